@@ -1,0 +1,49 @@
+#include "core/particles.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace intrude {
+
+GrainId Particles::add(const GrainInit& g) {
+  const double m = 4.0 / 3.0 * M_PI * g.radius * g.radius * g.radius * g.density;
+  x.push_back(g.position.x); y.push_back(g.position.y); z.push_back(g.position.z);
+  vx.push_back(g.velocity.x); vy.push_back(g.velocity.y); vz.push_back(g.velocity.z);
+  wx.push_back(g.angular_velocity.x); wy.push_back(g.angular_velocity.y); wz.push_back(g.angular_velocity.z);
+  fx.push_back(0.0); fy.push_back(0.0); fz.push_back(0.0);
+  tx.push_back(0.0); ty.push_back(0.0); tz.push_back(0.0);
+  radius.push_back(g.radius);
+  mass.push_back(m);
+  inv_mass.push_back(1.0 / m);
+  inv_inertia.push_back(1.0 / (0.4 * m * g.radius * g.radius));
+  material.push_back(g.material);
+  id.push_back(next_id_);
+  return next_id_++;
+}
+
+namespace {
+template <class T>
+void apply_order(std::vector<T>& a, std::span<const std::uint32_t> order, std::vector<T>& scratch) {
+  scratch.resize(a.size());
+  for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = a[order[k]];
+  a.swap(scratch);
+}
+}  // namespace
+
+void Particles::permute(std::span<const std::uint32_t> order) {
+  std::vector<double> scratch;
+  for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz,
+                  &radius, &mass, &inv_mass, &inv_inertia}) {
+    apply_order(*a, order, scratch);
+  }
+  std::vector<GrainId> id_scratch;
+  apply_order(id, order, id_scratch);
+  std::vector<std::uint8_t> material_scratch;
+  apply_order(material, order, material_scratch);
+}
+
+std::size_t Particles::index_of(GrainId grain_id) const {
+  return static_cast<std::size_t>(std::find(id.begin(), id.end(), grain_id) - id.begin());
+}
+
+}  // namespace intrude

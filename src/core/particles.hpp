@@ -1,0 +1,66 @@
+#pragma once
+// Grain storage as a structure of arrays. A grain's index changes when the arrays are re-sorted
+// for locality; its id never does. Everything the integrator and the force loop touch per step
+// lives here in separate contiguous arrays.
+//
+// Ghost grains (for the later domain decomposition) will be appended after the local ones;
+// today every grain is local.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace intrude {
+
+using GrainId = std::uint32_t;
+
+struct GrainInit {
+  Vec3 position;
+  Vec3 velocity;
+  Vec3 angular_velocity;
+  double radius = 0.0;
+  double density = 0.0;
+  std::uint8_t material = 0;
+};
+
+class Particles {
+ public:
+  std::vector<double> x, y, z;        // position, m
+  std::vector<double> vx, vy, vz;     // velocity, m/s
+  std::vector<double> wx, wy, wz;     // angular velocity, rad/s
+  std::vector<double> fx, fy, fz;     // force, N
+  std::vector<double> tx, ty, tz;     // torque, N m
+  std::vector<double> radius;         // m
+  std::vector<double> mass;           // kg
+  std::vector<double> inv_mass;       // 1/kg
+  std::vector<double> inv_inertia;    // 1/(kg m^2), solid sphere: I = 2/5 m r^2
+  std::vector<GrainId> id;            // stable identity
+  std::vector<std::uint8_t> material; // index into the contact-law table
+
+  std::size_t size() const { return id.size(); }
+
+  // Appends a solid sphere; its id is the next free one.
+  GrainId add(const GrainInit& g);
+
+  // Reorders every array so that new index k holds the grain that was at order[k].
+  void permute(std::span<const std::uint32_t> order);
+
+  Vec3 position(std::size_t i) const { return {x[i], y[i], z[i]}; }
+  Vec3 velocity(std::size_t i) const { return {vx[i], vy[i], vz[i]}; }
+  Vec3 angular_velocity(std::size_t i) const { return {wx[i], wy[i], wz[i]}; }
+  Vec3 force(std::size_t i) const { return {fx[i], fy[i], fz[i]}; }
+  Vec3 torque(std::size_t i) const { return {tx[i], ty[i], tz[i]}; }
+  void set_position(std::size_t i, const Vec3& p) { x[i] = p.x; y[i] = p.y; z[i] = p.z; }
+  void set_velocity(std::size_t i, const Vec3& v) { vx[i] = v.x; vy[i] = v.y; vz[i] = v.z; }
+  void set_angular_velocity(std::size_t i, const Vec3& w) { wx[i] = w.x; wy[i] = w.y; wz[i] = w.z; }
+
+  // Index of the grain with this id, or size() if absent (linear; for tests and tools).
+  std::size_t index_of(GrainId grain_id) const;
+
+ private:
+  GrainId next_id_ = 0;
+};
+
+}  // namespace intrude

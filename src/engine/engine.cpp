@@ -1,0 +1,217 @@
+#include "engine/engine.hpp"
+
+#include <omp.h>
+
+#include <cmath>
+
+#include "contact/hertz_history.hpp"
+#include "contact/hertz_mindlin.hpp"
+
+namespace intrude {
+
+template <class Law>
+Engine<Law>::Engine(Particles particles, Domain domain, std::vector<Body> bodies, LawTable<Law> laws,
+                    EngineSettings settings)
+    : particles_(std::move(particles)),
+      domain_(domain),
+      bodies_(std::move(bodies)),
+      laws_(std::move(laws)),
+      settings_(settings) {
+  if (settings_.threads <= 0) settings_.threads = omp_get_max_threads();
+  for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
+  body_loads_.assign(bodies_.size(), BodyLoad{});
+}
+
+template <class Law>
+void Engine<Law>::rebuild_lists() {
+  if (lists_valid_) memory_.remember(particles_, lists_, pair_history_, body_history_);
+  // A grain added after construction may be larger than any before.
+  for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
+  rebuild_neighbor_lists(particles_, domain_, bodies_, {settings_.skin_m, max_radius_}, lists_);
+  if (lists_valid_) {
+    memory_.restore(particles_, lists_, pair_history_, body_history_);
+  } else {
+    pair_history_.assign(lists_.pair_other.size(), History{});
+    body_history_.assign(lists_.body_index.size(), History{});
+  }
+  slab_loads_.assign(lists_.n_slabs, std::vector<BodyLoad>(bodies_.size()));
+  lists_valid_ = true;
+  ++rebuilds_;
+}
+
+template <class Law>
+ContactKinematics Engine<Law>::pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec3& d, double r) const {
+  const Particles& p = particles_;
+  const double ri = p.radius[i], rj = p.radius[j];
+  const double radius_sum = ri + rj;
+  return {d * (1.0 / r),
+          radius_sum - r,
+          p.velocity(i) - p.velocity(j),
+          p.angular_velocity(i) * ri + p.angular_velocity(j) * rj,
+          ri * rj / radius_sum,
+          p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j])};
+}
+
+template <class Law>
+ContactKinematics Engine<Law>::body_kinematics(std::uint32_t i, const Body& b, const SurfacePoint& s) const {
+  const Particles& p = particles_;
+  return {s.normal,
+          p.radius[i] - s.distance,
+          p.velocity(i) - b.surface_velocity(s.point),
+          p.angular_velocity(i) * p.radius[i],
+          p.radius[i],
+          p.mass[i]};
+}
+
+template <class Law>
+void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
+  Particles& p = particles_;
+  const double* x = p.x.data();
+  const double* y = p.y.data();
+  const double* z = p.z.data();
+  const double* radius = p.radius.data();
+  double* fx = p.fx.data();
+  double* fy = p.fy.data();
+  double* fz = p.fz.data();
+  double* tx = p.tx.data();
+  double* ty = p.ty.data();
+  double* tz = p.tz.data();
+  const std::uint32_t* offsets = lists_.pair_offsets.data();
+  const std::uint32_t* other = lists_.pair_other.data();
+  History* history = pair_history_.data();
+  const double dt = settings_.timestep_s;
+  // Minimum image without branches: the correction vanishes along non-periodic axes.
+  const Vec3 l = domain_.length();
+  const double lx = domain_.periodic[0] ? l.x : 0.0, inv_lx = domain_.periodic[0] ? 1.0 / l.x : 0.0;
+  const double ly = domain_.periodic[1] ? l.y : 0.0, inv_ly = domain_.periodic[1] ? 1.0 / l.y : 0.0;
+  const double lz = domain_.periodic[2] ? l.z : 0.0, inv_lz = domain_.periodic[2] ? 1.0 / l.z : 0.0;
+
+  for (auto& load : slab_loads) load = BodyLoad{};
+  const std::uint32_t begin = lists_.slab_begin[slab], end = lists_.slab_begin[slab + 1];
+  for (std::uint32_t i = begin; i < end; ++i) {
+    const double xi = x[i], yi = y[i], zi = z[i], ri = radius[i];
+    Vec3 force_i, torque_i;
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+      const std::uint32_t j = other[k];
+      double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+      dx -= lx * std::rint(dx * inv_lx);
+      dy -= ly * std::rint(dy * inv_ly);
+      dz -= lz * std::rint(dz * inv_lz);
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radius_sum = ri + radius[j];
+      if (rsq >= radius_sum * radius_sum) {
+        if (history[k].active()) history[k] = History{};
+        continue;
+      }
+      const double r = std::sqrt(rsq);
+      const ContactForce c = laws_.between(p.material[i], p.material[j])
+                                 .evaluate(pair_kinematics(i, j, {dx, dy, dz}, r), dt, history[k]);
+      const Vec3 n{dx / r, dy / r, dz / r};
+      const Vec3 n_cross_ft = cross(n, c.tangential);
+      force_i += c.on_i;
+      torque_i -= n_cross_ft * ri;
+      const double rj = radius[j];
+      fx[j] -= c.on_i.x; fy[j] -= c.on_i.y; fz[j] -= c.on_i.z;
+      tx[j] -= rj * n_cross_ft.x; ty[j] -= rj * n_cross_ft.y; tz[j] -= rj * n_cross_ft.z;
+    }
+    for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
+      const std::uint16_t b = lists_.body_index[k];
+      const Body& body = bodies_[b];
+      const SurfacePoint s = body.closest({xi, yi, zi});
+      if (s.distance >= ri) {
+        if (body_history_[k].active()) body_history_[k] = History{};
+        continue;
+      }
+      const ContactForce c = laws_.with_body(p.material[i], b).evaluate(body_kinematics(i, body, s), dt, body_history_[k]);
+      force_i += c.on_i;
+      torque_i -= cross(s.normal, c.tangential) * ri;
+      BodyLoad& load = slab_loads[b];
+      load.force -= c.on_i;
+      load.torque -= cross(s.point - body.origin, c.on_i);
+      ++load.contacts;
+    }
+    fx[i] += force_i.x; fy[i] += force_i.y; fz[i] += force_i.z;
+    tx[i] += torque_i.x; ty[i] += torque_i.y; tz[i] += torque_i.z;
+  }
+}
+
+template <class Law>
+void Engine<Law>::compute_forces() {
+  if (!lists_valid_ || neighbor_lists_stale(particles_, bodies_, lists_, settings_.skin_m)) rebuild_lists();
+  Particles& p = particles_;
+  const std::size_t n = p.size();
+  const Vec3 g = settings_.gravity;
+  const int n_slabs = lists_.n_slabs;
+#pragma omp parallel num_threads(settings_.threads) if (n > 2048)
+  {
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      p.fx[i] = p.mass[i] * g.x; p.fy[i] = p.mass[i] * g.y; p.fz[i] = p.mass[i] * g.z;
+      p.tx[i] = 0.0; p.ty[i] = 0.0; p.tz[i] = 0.0;
+    }
+    for (int colour = 0; colour < 2; ++colour) {
+#pragma omp for schedule(dynamic, 1)
+      for (int s = colour; s < n_slabs; s += 2) force_slab(s, slab_loads_[s]);
+    }
+  }
+  for (auto& load : body_loads_) load = BodyLoad{};
+  for (const auto& slab : slab_loads_) {
+    for (std::size_t b = 0; b < bodies_.size(); ++b) {
+      body_loads_[b].force += slab[b].force;
+      body_loads_[b].torque += slab[b].torque;
+      body_loads_[b].contacts += slab[b].contacts;
+    }
+  }
+  forces_valid_ = true;
+}
+
+template <class Law>
+void Engine<Law>::kick(double half_dt) {
+  Particles& p = particles_;
+  const std::size_t n = p.size();
+#pragma omp parallel for simd num_threads(settings_.threads) if (n > 8192) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = half_dt * p.inv_mass[i];
+    p.vx[i] += a * p.fx[i]; p.vy[i] += a * p.fy[i]; p.vz[i] += a * p.fz[i];
+    const double b = half_dt * p.inv_inertia[i];
+    p.wx[i] += b * p.tx[i]; p.wy[i] += b * p.ty[i]; p.wz[i] += b * p.tz[i];
+  }
+}
+
+template <class Law>
+void Engine<Law>::drift(double dt) {
+  Particles& p = particles_;
+  const std::size_t n = p.size();
+#pragma omp parallel for simd num_threads(settings_.threads) if (n > 8192) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    p.x[i] += dt * p.vx[i]; p.y[i] += dt * p.vy[i]; p.z[i] += dt * p.vz[i];
+  }
+  for (Body& b : bodies_) b.origin += b.velocity * dt;
+}
+
+template <class Law>
+void Engine<Law>::step() {
+  const double dt = settings_.timestep_s;
+  if (!forces_valid_) compute_forces();
+  kick(0.5 * dt);
+  drift(dt);
+  ++step_;
+  time_ = static_cast<double>(step_) * dt;
+  compute_forces();
+  kick(0.5 * dt);
+}
+
+template <class Law>
+void Engine<Law>::run(std::uint64_t n_steps, std::span<const ProbeSchedule> probes) {
+  for (std::uint64_t s = 0; s < n_steps; ++s) {
+    step();
+    for (const auto& schedule : probes) {
+      if (schedule.every > 0 && step_ % schedule.every == 0) schedule.probe->sample(view());
+    }
+  }
+}
+
+template class Engine<HertzHistoryLaw>;
+template class Engine<HertzMindlinLaw>;
+
+}  // namespace intrude

@@ -1,0 +1,132 @@
+#pragma once
+// The time-step loop: velocity Verlet with rotation (the LAMMPS nve/sphere scheme), gravity,
+// grain-grain and grain-body contacts through one contact law, Verlet lists with a skin, and
+// the load on every body summed each step for probes.
+//
+// Step: half kick (v, w) -> drift (x) -> move bodies -> rebuild lists if stale -> forces ->
+// half kick. The force loop parallelises over slabs (see neighbor/neighbor_lists.hpp); the
+// trajectory does not depend on the thread count.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "contact/hertz_history.hpp"
+#include "contact/hertz_mindlin.hpp"
+#include "contact/kinematics.hpp"
+#include "contact/law_table.hpp"
+#include "core/particles.hpp"
+#include "engine/probe.hpp"
+#include "geometry/body.hpp"
+#include "geometry/domain.hpp"
+#include "neighbor/contact_memory.hpp"
+#include "neighbor/neighbor_lists.hpp"
+
+namespace intrude {
+
+struct EngineSettings {
+  double timestep_s = 1e-6;
+  Vec3 gravity{0.0, 0.0, -9.81};  // m/s^2
+  double skin_m = 4e-4;
+  int threads = 1;
+};
+
+// One active contact as seen by observers (after the last force evaluation).
+template <class Law>
+struct ContactRecord {
+  std::uint32_t i;
+  std::int64_t other;  // grain index, or -1 - body index
+  ContactKinematics kinematics;
+  const typename Law::History* history;
+};
+
+template <class Law>
+class Engine {
+ public:
+  using History = typename Law::History;
+
+  Engine(Particles particles, Domain domain, std::vector<Body> bodies, LawTable<Law> laws,
+         EngineSettings settings);
+
+  void step();
+  // Runs n steps, calling each probe after every `every`-th step.
+  void run(std::uint64_t n_steps, std::span<const ProbeSchedule> probes = {});
+
+  const Particles& particles() const { return particles_; }
+  // Mutable access for set-up; the lists are rebuilt before the next force evaluation.
+  Particles& mutable_particles() { lists_valid_ = false; return particles_; }
+  std::span<const Body> bodies() const { return bodies_; }
+  std::vector<Body>& mutable_bodies() { return bodies_; }
+  std::span<const BodyLoad> body_loads() const { return body_loads_; }
+  const Domain& domain() const { return domain_; }
+  const LawTable<Law>& laws() const { return laws_; }
+  const EngineSettings& settings() const { return settings_; }
+  double time() const { return time_; }
+  std::uint64_t step_count() const { return step_; }
+  std::uint64_t rebuild_count() const { return rebuilds_; }
+  StateView view() const { return {particles_, bodies_, body_loads_, time_, step_}; }
+
+  // Visits every touching contact of the current configuration (positions and velocities as
+  // they are now) with its stored history.
+  template <class Visitor>
+  void for_each_contact(Visitor&& visit) const;
+
+  // Computes forces for the current state without advancing (called once at start-up).
+  void compute_forces();
+
+ private:
+  void rebuild_lists();
+  void kick(double half_dt);
+  void drift(double dt);
+  void force_slab(int slab, std::vector<BodyLoad>& slab_loads);
+  ContactKinematics pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec3& d, double r) const;
+  ContactKinematics body_kinematics(std::uint32_t i, const Body& b, const SurfacePoint& s) const;
+
+  Particles particles_;
+  Domain domain_;
+  std::vector<Body> bodies_;
+  LawTable<Law> laws_;
+  EngineSettings settings_;
+  double max_radius_ = 0.0;
+
+  NeighborLists lists_;
+  bool lists_valid_ = false;
+  std::vector<History> pair_history_;
+  std::vector<History> body_history_;
+  ContactMemory<History> memory_;
+
+  std::vector<BodyLoad> body_loads_;
+  std::vector<std::vector<BodyLoad>> slab_loads_;
+  double time_ = 0.0;
+  std::uint64_t step_ = 0;
+  std::uint64_t rebuilds_ = 0;
+  bool forces_valid_ = false;
+};
+
+template <class Law>
+template <class Visitor>
+void Engine<Law>::for_each_contact(Visitor&& visit) const {
+  const std::size_t n = particles_.size();
+  for (std::uint32_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = lists_.pair_offsets[i]; k < lists_.pair_offsets[i + 1]; ++k) {
+      const std::uint32_t j = lists_.pair_other[k];
+      const Vec3 d = domain_.displacement(particles_.position(i), particles_.position(j));
+      const double r = norm(d);
+      if (r >= particles_.radius[i] + particles_.radius[j]) continue;
+      visit(ContactRecord<Law>{i, j, pair_kinematics(i, j, d, r), &pair_history_[k]});
+    }
+    for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
+      const Body& b = bodies_[lists_.body_index[k]];
+      const SurfacePoint s = b.closest(particles_.position(i));
+      if (s.distance >= particles_.radius[i]) continue;
+      visit(ContactRecord<Law>{i, -1 - static_cast<std::int64_t>(lists_.body_index[k]),
+                               body_kinematics(i, b, s), &body_history_[k]});
+    }
+  }
+}
+
+}  // namespace intrude
+
+namespace intrude {
+extern template class Engine<HertzHistoryLaw>;
+extern template class Engine<HertzMindlinLaw>;
+}  // namespace intrude

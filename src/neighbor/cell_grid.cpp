@@ -1,0 +1,77 @@
+#include "neighbor/cell_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace intrude {
+
+CellGrid::CellGrid(const Domain& domain, double min_cell_size) : domain_(domain) {
+  const Vec3 l = domain.length();
+  const double lengths[3] = {l.x, l.y, l.z};
+  // Cells grow beyond the cutoff only if a huge, sparse domain would otherwise need more
+  // than max_cells of them.
+  constexpr double max_cells = 1 << 24;
+  double cell_size = min_cell_size;
+  for (;;) {
+    double total = 1.0;
+    for (int d = 0; d < 3; ++d) {
+      dims_[d] = static_cast<int>(std::max(1.0, std::floor(lengths[d] / cell_size)));
+      total *= dims_[d];
+    }
+    if (total <= max_cells) break;
+    cell_size *= 1.25;
+  }
+  for (int d = 0; d < 3; ++d) inv_cell_[d] = dims_[d] / lengths[d];
+  // Slabs of whole x-layers. Colouring alternates, so a periodic x needs an even count of at
+  // least 4; otherwise there is one slab and the force loop runs serially.
+  int slabs = dims_[0];
+  if (domain.periodic[0]) {
+    slabs -= slabs % 2;
+    if (slabs < 4) slabs = 1;
+  }
+  n_slabs_ = std::max(slabs, 1);
+  layer_slab_.resize(dims_[0]);
+  for (int ix = 0; ix < dims_[0]; ++ix) {
+    layer_slab_[ix] = static_cast<int>(static_cast<long long>(ix) * n_slabs_ / dims_[0]);
+  }
+}
+
+std::array<int, 3> CellGrid::coords(double x, double y, double z) const {
+  const double p[3] = {x - domain_.lo.x, y - domain_.lo.y, z - domain_.lo.z};
+  std::array<int, 3> c{};
+  for (int d = 0; d < 3; ++d) {
+    int k = static_cast<int>(std::floor(p[d] * inv_cell_[d]));
+    if (domain_.periodic[d]) {
+      k %= dims_[d];
+      if (k < 0) k += dims_[d];
+    } else {
+      k = std::clamp(k, 0, dims_[d] - 1);
+    }
+    c[d] = k;
+  }
+  return c;
+}
+
+void CellGrid::stencil(const std::array<int, 3>& c, std::vector<std::uint32_t>& out) const {
+  out.clear();
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        std::array<int, 3> n{c[0] + dx, c[1] + dy, c[2] + dz};
+        bool inside = true;
+        for (int d = 0; d < 3; ++d) {
+          if (domain_.periodic[d]) {
+            n[d] = (n[d] + dims_[d]) % dims_[d];
+          } else if (n[d] < 0 || n[d] >= dims_[d]) {
+            inside = false;
+          }
+        }
+        if (inside) out.push_back(index(n));
+      }
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+}  // namespace intrude

@@ -1,0 +1,100 @@
+#pragma once
+// Carries contact history across list rebuilds and re-sorts. Before a rebuild the active
+// entries are remembered under the grains' stable ids (a pair under its lower id, oriented from
+// it); after the rebuild each new entry looks its history up again. History types provide
+// active() and reversed() (the history seen from the other grain).
+#include <cstdint>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "neighbor/neighbor_lists.hpp"
+
+namespace intrude {
+
+template <class History>
+class ContactMemory {
+ public:
+  void remember(const Particles& p, const NeighborLists& lists, const std::vector<History>& pair_history,
+                const std::vector<History>& body_history) {
+    const std::size_t n = p.size();
+    GrainId max_id = 0;
+    for (GrainId g : p.id) max_id = std::max(max_id, g);
+    const std::size_t slots = n == 0 ? 0 : static_cast<std::size_t>(max_id) + 1;
+
+    pairs_.reset(slots);
+    bodies_.reset(slots);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (std::size_t i = 0; i < n; ++i) {
+        for (std::uint32_t k = lists.pair_offsets[i]; k < lists.pair_offsets[i + 1]; ++k) {
+          if (!pair_history[k].active()) continue;
+          const GrainId a = p.id[i], b = p.id[lists.pair_other[k]];
+          if (a < b) pairs_.put(pass, a, b, pair_history[k]);
+          else pairs_.put(pass, b, a, pair_history[k].reversed());
+        }
+        for (std::uint32_t k = lists.body_offsets[i]; k < lists.body_offsets[i + 1]; ++k) {
+          if (body_history[k].active()) bodies_.put(pass, p.id[i], lists.body_index[k], body_history[k]);
+        }
+      }
+      if (pass == 0) { pairs_.allocate(); bodies_.allocate(); }
+    }
+  }
+
+  // Fills histories for freshly built lists; entries not remembered start empty.
+  void restore(const Particles& p, const NeighborLists& lists, std::vector<History>& pair_history,
+               std::vector<History>& body_history) const {
+    pair_history.assign(lists.pair_other.size(), History{});
+    body_history.assign(lists.body_index.size(), History{});
+    if (pairs_.empty() && bodies_.empty()) return;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      for (std::uint32_t k = lists.pair_offsets[i]; k < lists.pair_offsets[i + 1]; ++k) {
+        const GrainId a = p.id[i], b = p.id[lists.pair_other[k]];
+        if (a < b) {
+          if (const History* h = pairs_.find(a, b)) pair_history[k] = *h;
+        } else if (const History* h = pairs_.find(b, a)) {
+          pair_history[k] = h->reversed();
+        }
+      }
+      for (std::uint32_t k = lists.body_offsets[i]; k < lists.body_offsets[i + 1]; ++k) {
+        if (const History* h = bodies_.find(p.id[i], lists.body_index[k])) body_history[k] = *h;
+      }
+    }
+  }
+
+ private:
+  // Entries bucketed by their first key, filled in two passes (count, then place).
+  struct Buckets {
+    std::vector<std::uint32_t> start, fill;
+    std::vector<std::uint32_t> second;
+    std::vector<History> value;
+
+    void reset(std::size_t slots) {
+      start.assign(slots + 1, 0);
+      second.clear();
+      value.clear();
+    }
+    void put(int pass, std::uint32_t first, std::uint32_t other, const History& h) {
+      if (pass == 0) { ++start[first + 1]; return; }
+      const std::uint32_t at = fill[first]++;
+      second[at] = other;
+      value[at] = h;
+    }
+    void allocate() {
+      for (std::size_t s = 1; s < start.size(); ++s) start[s] += start[s - 1];
+      fill.assign(start.begin(), start.end() - (start.empty() ? 0 : 1));
+      second.resize(start.empty() ? 0 : start.back());
+      value.resize(second.size());
+    }
+    const History* find(std::uint32_t first, std::uint32_t other) const {
+      if (first + 1 >= start.size()) return nullptr;
+      for (std::uint32_t k = start[first]; k < start[first + 1]; ++k) {
+        if (second[k] == other) return &value[k];
+      }
+      return nullptr;
+    }
+    bool empty() const { return value.empty(); }
+  };
+
+  Buckets pairs_, bodies_;
+};
+
+}  // namespace intrude

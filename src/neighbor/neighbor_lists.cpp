@@ -1,0 +1,134 @@
+#include "neighbor/neighbor_lists.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace intrude {
+
+namespace {
+
+void wrap_periodic(Particles& p, const Domain& domain) {
+  const Vec3 l = domain.length();
+  auto wrap = [](std::vector<double>& coord, double lo, double length) {
+    for (double& c : coord) c -= length * std::floor((c - lo) / length);
+  };
+  if (domain.periodic[0]) wrap(p.x, domain.lo.x, l.x);
+  if (domain.periodic[1]) wrap(p.y, domain.lo.y, l.y);
+  if (domain.periodic[2]) wrap(p.z, domain.lo.z, l.z);
+}
+
+// Does the pair (i in slab si, j in slab sj) belong to i?
+bool owns_pair(int si, int sj, std::uint32_t i, std::uint32_t j, int n_slabs, bool periodic_x) {
+  if (si == sj) return i < j;
+  const int next = periodic_x ? (si + 1) % n_slabs : si + 1;
+  return sj == next;
+}
+
+}  // namespace
+
+std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& domain,
+                                                  std::span<const Body> bodies,
+                                                  const NeighborSettings& settings, NeighborLists& lists) {
+  const double cutoff = 2.0 * settings.max_radius + settings.skin;
+  const Vec3 l = domain.length();
+  const double lengths[3] = {l.x, l.y, l.z};
+  for (int d = 0; d < 3; ++d) {
+    if (domain.periodic[d] && lengths[d] < 2.0 * cutoff) {
+      throw InputError("container", "periodic length " + std::to_string(lengths[d]) + " m",
+                       "a periodic side must be at least twice the neighbour cutoff (" +
+                           std::to_string(2.0 * cutoff) + " m)");
+    }
+  }
+  wrap_periodic(p, domain);
+  const CellGrid grid(domain, cutoff);
+  const std::size_t n = p.size();
+
+  // Counting sort by cell, stable in the current index order.
+  std::vector<std::uint32_t> cell_of(n);
+  std::vector<std::uint32_t> cell_start(grid.n_cells() + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell_of[i] = grid.index(grid.coords(p.x[i], p.y[i], p.z[i]));
+    ++cell_start[cell_of[i] + 1];
+  }
+  for (std::size_t c = 0; c < grid.n_cells(); ++c) cell_start[c + 1] += cell_start[c];
+  std::vector<std::uint32_t> order(n);
+  {
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  p.permute(order);
+
+  // Slab ranges: cells are numbered with x slowest, so a slab is a run of whole x-layers.
+  const auto dims = grid.dims();
+  const std::size_t layer_cells = static_cast<std::size_t>(dims[1]) * dims[2];
+  lists.n_slabs = grid.n_slabs();
+  lists.slab_begin.assign(lists.n_slabs + 1, static_cast<std::uint32_t>(n));
+  for (int ix = dims[0] - 1; ix >= 0; --ix) {
+    lists.slab_begin[grid.slab_of_layer(ix)] = cell_start[ix * layer_cells];
+  }
+  lists.slab_begin[0] = 0;
+
+  lists.pair_offsets.assign(n + 1, 0);
+  lists.pair_other.clear();
+  std::vector<std::uint32_t> stencil;
+  const double skin = settings.skin;
+  for (int ix = 0; ix < dims[0]; ++ix) {
+    const int si = grid.slab_of_layer(ix);
+    for (int iy = 0; iy < dims[1]; ++iy) {
+      for (int iz = 0; iz < dims[2]; ++iz) {
+        const std::uint32_t c = grid.index({ix, iy, iz});
+        grid.stencil({ix, iy, iz}, stencil);
+        for (std::uint32_t i = cell_start[c]; i < cell_start[c + 1]; ++i) {
+          const Vec3 xi = p.position(i);
+          for (std::uint32_t nc : stencil) {
+            const int sj = grid.slab_of_layer(static_cast<int>(nc / layer_cells));
+            for (std::uint32_t j = cell_start[nc]; j < cell_start[nc + 1]; ++j) {
+              if (j == i || !owns_pair(si, sj, i, j, lists.n_slabs, domain.periodic[0])) continue;
+              const double reach = p.radius[i] + p.radius[j] + skin;
+              if (norm2(domain.displacement(xi, p.position(j))) < reach * reach) lists.pair_other.push_back(j);
+            }
+          }
+          lists.pair_offsets[i + 1] = static_cast<std::uint32_t>(lists.pair_other.size());
+        }
+      }
+    }
+  }
+
+  lists.body_offsets.assign(n + 1, 0);
+  lists.body_index.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 xi = p.position(i);
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      if (bodies[b].closest(xi).distance < p.radius[i] + skin) lists.body_index.push_back(static_cast<std::uint16_t>(b));
+    }
+    lists.body_offsets[i + 1] = static_cast<std::uint32_t>(lists.body_index.size());
+  }
+
+  lists.x0 = p.x;
+  lists.y0 = p.y;
+  lists.z0 = p.z;
+  lists.body_origin0.resize(bodies.size());
+  for (std::size_t b = 0; b < bodies.size(); ++b) lists.body_origin0[b] = bodies[b].origin;
+  return order;
+}
+
+bool neighbor_lists_stale(const Particles& p, std::span<const Body> bodies, const NeighborLists& lists,
+                          double skin) {
+  if (lists.x0.size() != p.size() || lists.body_origin0.size() != bodies.size()) return true;
+  const double limit2 = 0.25 * skin * skin;
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    if (norm2(bodies[b].origin - lists.body_origin0[b]) > limit2) return true;
+  }
+  const std::size_t n = p.size();
+  double max2 = 0.0;
+#pragma omp simd reduction(max : max2)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = p.x[i] - lists.x0[i], dy = p.y[i] - lists.y0[i], dz = p.z[i] - lists.z0[i];
+    max2 = std::max(max2, dx * dx + dy * dy + dz * dz);
+  }
+  return max2 > limit2;
+}
+
+}  // namespace intrude

@@ -1,0 +1,49 @@
+#pragma once
+// Verlet lists with a skin: a half list of grain pairs and, per grain, the bodies it may touch.
+//
+// Ownership and threads: grains are sorted by cell, x-layers are grouped into slabs, and a pair
+// belongs to the grain in the lower slab (the higher one across the periodic seam; by index
+// within a slab). Processing a slab therefore writes only its own grains and those of the next
+// slab, so slabs of one parity can run concurrently without atomics, and every grain receives
+// its force contributions in the same order whatever the thread count: trajectories are
+// bitwise identical for 1 and N threads.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "geometry/body.hpp"
+#include "geometry/domain.hpp"
+#include "neighbor/cell_grid.hpp"
+
+namespace intrude {
+
+struct NeighborLists {
+  std::vector<std::uint32_t> pair_offsets;  // n + 1, CSR over owner grains
+  std::vector<std::uint32_t> pair_other;    // partner index per entry
+  std::vector<std::uint32_t> body_offsets;  // n + 1, CSR over grains
+  std::vector<std::uint16_t> body_index;    // body per entry
+  std::vector<std::uint32_t> slab_begin;    // n_slabs + 1 grain index ranges
+  int n_slabs = 1;
+
+  // Grain positions and body origins when the lists were built, for the skin criterion.
+  std::vector<double> x0, y0, z0;
+  std::vector<Vec3> body_origin0;
+};
+
+struct NeighborSettings {
+  double skin = 0.0;        // m
+  double max_radius = 0.0;  // largest grain radius the lists must serve, m
+};
+
+// Re-sorts the grains by cell (returns the applied order: new index k held old index order[k])
+// and rebuilds both lists. Wraps positions into the box along periodic axes first.
+std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& particles, const Domain& domain,
+                                                  std::span<const Body> bodies,
+                                                  const NeighborSettings& settings, NeighborLists& lists);
+
+// True once a grain or a body has moved more than half the skin since the last build.
+bool neighbor_lists_stale(const Particles& particles, std::span<const Body> bodies,
+                          const NeighborLists& lists, double skin);
+
+}  // namespace intrude

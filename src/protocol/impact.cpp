@@ -1,0 +1,247 @@
+#include "protocol/impact.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "contact/hertz_history.hpp"
+#include "contact/hertz_mindlin.hpp"
+#include "contact/law_table.hpp"
+#include "contact/materials.hpp"
+#include "core/error.hpp"
+#include "engine/engine.hpp"
+
+namespace intrude {
+
+namespace {
+
+constexpr double default_steps_per_contact = 200.0;
+
+struct Setup {
+  Particles particles;
+  std::vector<Body> bodies;
+  Domain domain;
+};
+
+Setup make_setup(const ImpactSpec& spec) {
+  Setup s;
+  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (std::size_t k = 0; k < spec.spheres.size(); ++k) {
+    const auto& sp = spec.spheres[k];
+    s.particles.add({sp.position, sp.velocity, sp.angular_velocity, sp.radius, sp.density,
+                     static_cast<std::uint8_t>(k)});
+    lo = {std::min(lo.x, sp.position.x - 4 * sp.radius), std::min(lo.y, sp.position.y - 4 * sp.radius),
+          std::min(lo.z, sp.position.z - 4 * sp.radius)};
+    hi = {std::max(hi.x, sp.position.x + 4 * sp.radius), std::max(hi.y, sp.position.y + 4 * sp.radius),
+          std::max(hi.z, sp.position.z + 4 * sp.radius)};
+  }
+  if (spec.plane) s.bodies.push_back(Body::plane(spec.plane->point, spec.plane->normal));
+  s.domain = {lo, hi, {false, false, false}};
+  return s;
+}
+
+template <class Law>
+LawTable<Law> make_laws(const ImpactSpec& spec);
+
+template <>
+LawTable<HertzMindlinLaw> make_laws(const ImpactSpec& spec) {
+  const auto& c = spec.contact;
+  const MindlinOptions options{c.restitution, c.friction, c.tangential_damping_ratio, c.no_attraction};
+  LawTable<HertzMindlinLaw> t;
+  t.n_materials = spec.spheres.size();
+  t.n_bodies = spec.plane ? 1 : 0;
+  for (const auto& a : spec.spheres) {
+    for (const auto& b : spec.spheres) t.grain_grain.push_back(make_hertz_mindlin(*a.material, b.material, options));
+  }
+  for (const auto& a : spec.spheres) {
+    if (spec.plane) t.grain_body.push_back(make_hertz_mindlin(*a.material, spec.plane->material, options));
+  }
+  return t;
+}
+
+template <>
+LawTable<HertzHistoryLaw> make_laws(const ImpactSpec& spec) {
+  const auto& c = spec.contact;
+  const HertzHistoryLaw law{c.kn, c.kt, c.gamma_n, c.gamma_t, c.friction, c.no_attraction};
+  LawTable<HertzHistoryLaw> t = LawTable<HertzHistoryLaw>::uniform(law, spec.plane ? 1 : 0);
+  t.n_materials = spec.spheres.size();
+  t.grain_grain.assign(t.n_materials * t.n_materials, law);
+  t.grain_body.assign(t.n_materials * t.n_bodies, law);
+  return t;
+}
+
+// A contact the spheres may make: who, with what law stiffness, and how soon.
+struct PotentialContact {
+  double contact_time;     // undamped Hertz t_c at the relative speed
+  double time_to_touch;    // gap / normal approach speed (infinite if not approaching)
+};
+
+template <class Law>
+std::vector<PotentialContact> potential_contacts(const ImpactSpec& spec, const LawTable<Law>& laws,
+                                                 const Particles& p) {
+  std::vector<PotentialContact> out;
+  auto add = [&](double kn, double r_eff, double m_eff, const Vec3& v_rel, const Vec3& towards, double gap) {
+    const double speed = norm(v_rel);
+    const double approach = dot(v_rel, towards);
+    out.push_back({speed > 0.0 ? hertz_contact_time(kn, r_eff, m_eff, speed) : INFINITY,
+                   approach > 0.0 ? std::max(gap, 0.0) / approach : (gap <= 0.0 ? 0.0 : INFINITY)});
+  };
+  const std::size_t n = spec.spheres.size();
+  for (std::size_t a = 0; a < n; ++a) {
+    for (std::size_t b = a + 1; b < n; ++b) {
+      const Vec3 d = spec.spheres[b].position - spec.spheres[a].position;
+      const double r = norm(d);
+      const double gap = r - spec.spheres[a].radius - spec.spheres[b].radius;
+      if (gap < 0.0) {
+        throw InputError("sphere[" + std::to_string(b) + "].position", "overlaps sphere[" + std::to_string(a) + "]",
+                         "the spheres must not overlap at the start");
+      }
+      add(laws.between(static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b)).kn,
+          p.radius[a] * p.radius[b] / (p.radius[a] + p.radius[b]), p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]),
+          spec.spheres[a].velocity - spec.spheres[b].velocity, d * (1.0 / r), gap);
+    }
+    if (spec.plane) {
+      const double gap = dot(spec.spheres[a].position - spec.plane->point, spec.plane->normal) - spec.spheres[a].radius;
+      if (gap < 0.0) {
+        throw InputError("sphere[" + std::to_string(a) + "].position", "overlaps the plane",
+                         "the sphere must not overlap the plane at the start");
+      }
+      add(laws.with_body(static_cast<std::uint8_t>(a), 0).kn, p.radius[a], p.mass[a], spec.spheres[a].velocity,
+          -spec.plane->normal, gap);
+    }
+  }
+  return out;
+}
+
+template <class Law>
+ImpactResult simulate(const ImpactSpec& spec) {
+  Setup setup = make_setup(spec);
+  LawTable<Law> laws = make_laws<Law>(spec);
+  const auto contacts = potential_contacts(spec, laws, setup.particles);
+
+  double t_c = INFINITY, first_touch = INFINITY, last_touch = 0.0;
+  for (const auto& c : contacts) {
+    t_c = std::min(t_c, c.contact_time);
+    if (std::isfinite(c.time_to_touch)) {
+      first_touch = std::min(first_touch, c.time_to_touch);
+      last_touch = std::max(last_touch, c.time_to_touch);
+    }
+  }
+  if (!std::isfinite(first_touch) || !std::isfinite(t_c)) {
+    throw InputError("sphere[0].velocity", fmt::format("[{:g}, {:g}, {:g}]", spec.spheres[0].velocity.x,
+                                                       spec.spheres[0].velocity.y, spec.spheres[0].velocity.z),
+                     "the bodies never meet: give them an approach velocity");
+  }
+  const double dt = spec.timestep_s.value_or(t_c / default_steps_per_contact);
+  if (dt > t_c / 10.0) {
+    throw InputError("timestep", fmt::format("{:g}", dt),
+                     fmt::format("must be <= t_c/10 = {:g} s (Hertz contact time {:g} s at the impact speed)", t_c / 10.0, t_c));
+  }
+  const std::uint64_t max_steps = static_cast<std::uint64_t>(std::ceil(
+      spec.duration_s ? *spec.duration_s / dt : (last_touch + 100.0 * t_c) / dt));
+
+  EngineSettings settings;
+  settings.timestep_s = dt;
+  settings.gravity = {};
+  settings.threads = 1;
+  settings.skin_m = 0.1 * spec.spheres[0].radius;
+  Engine<Law> engine(std::move(setup.particles), setup.domain, std::move(setup.bodies), std::move(laws), settings);
+
+  const bool pair_primary = spec.spheres.size() == 2;
+  auto state = [&](GrainId g) {
+    const std::size_t i = engine.particles().index_of(g);
+    return std::pair{engine.particles().position(i), engine.particles().velocity(i)};
+  };
+  auto primary_normal_and_overlap = [&]() {
+    const auto [x0, v0] = state(0);
+    if (pair_primary) {
+      const auto [x1, v1] = state(1);
+      const Vec3 d = x0 - x1;
+      const double r = norm(d);
+      return std::pair{d * (1.0 / r), spec.spheres[0].radius + spec.spheres[1].radius - r};
+    }
+    return std::pair{spec.plane->normal, spec.spheres[0].radius - dot(x0 - spec.plane->point, spec.plane->normal)};
+  };
+  auto relative_velocity = [&]() {
+    const Vec3 v0 = state(0).second;
+    return pair_primary ? v0 - state(1).second : v0;
+  };
+  auto primary_normal_force = [&]() {
+    double force = 0.0;
+    engine.for_each_contact([&](const ContactRecord<Law>& c) {
+      const auto& p = engine.particles();
+      const bool is_primary = pair_primary ? c.other >= 0 : (c.other == -1 && p.id[c.i] == 0);
+      if (!is_primary) return;
+      auto history = *c.history;
+      const Law& law = c.other >= 0 ? engine.laws().between(p.material[c.i], p.material[c.other])
+                                    : engine.laws().with_body(p.material[c.i], 0);
+      force = law.evaluate(c.kinematics, dt, history).normal;
+    });
+    return force;
+  };
+
+  ImpactResult result;
+  result.timestep_s = dt;
+  result.contact_time_estimate_s = t_c;
+  const Vec3 v_before = relative_velocity();
+  Vec3 touch_normal;
+  double overlap_prev = primary_normal_and_overlap().second;
+  double touch_start = overlap_prev >= 0.0 ? 0.0 : NAN;
+  bool touched = overlap_prev > 0.0, ended = false;
+  if (overlap_prev >= 0.0) touch_normal = primary_normal_and_overlap().first;
+
+  for (std::uint64_t s = 0; s < max_steps; ++s) {
+    engine.step();
+    const auto [normal, overlap] = primary_normal_and_overlap();
+    const double t = engine.time();
+    if (overlap > 0.0 && overlap_prev <= 0.0 && !touched) {
+      touch_start = t - dt * overlap / (overlap - overlap_prev);
+      touch_normal = normal;
+      touched = true;
+    }
+    if (touched && !ended) {
+      result.max_overlap_m = std::max(result.max_overlap_m, overlap);
+      if (overlap > 0.0) result.max_normal_force_N = std::max(result.max_normal_force_N, primary_normal_force());
+      if (overlap <= 0.0 && overlap_prev > 0.0) {
+        result.contact_duration_s = t - dt * (-overlap) / (overlap_prev - overlap) - touch_start;
+        ended = true;
+      }
+    }
+    overlap_prev = overlap;
+    result.steps = engine.step_count();
+    if (ended && !spec.duration_s) {
+      bool any_contact = false;
+      engine.for_each_contact([&](const ContactRecord<Law>&) { any_contact = true; });
+      if (!any_contact) break;
+    }
+  }
+
+  if (touched && ended) {
+    const Vec3 v_after = relative_velocity();
+    const double vn_before = dot(v_before, touch_normal);
+    if (vn_before != 0.0) result.normal_restitution = -dot(v_after, touch_normal) / vn_before;
+    const Vec3 vt_before = v_before - touch_normal * vn_before;
+    const double vt_mag = norm(vt_before);
+    if (vt_mag > 1e-12 * norm(v_before)) {
+      const Vec3 vt_after = v_after - touch_normal * dot(v_after, touch_normal);
+      result.tangential_restitution = dot(vt_after, vt_before) / (vt_mag * vt_mag);
+    }
+  } else if (touched) {
+    result.contact_duration_s = engine.time() - touch_start;
+  }
+  for (GrainId g = 0; g < spec.spheres.size(); ++g) {
+    const std::size_t i = engine.particles().index_of(g);
+    result.spheres.push_back({engine.particles().velocity(i), engine.particles().angular_velocity(i)});
+  }
+  return result;
+}
+
+}  // namespace
+
+ImpactResult run_impact(const ImpactSpec& spec) {
+  if (spec.contact.law == ContactLawKind::hertz_mindlin) return simulate<HertzMindlinLaw>(spec);
+  return simulate<HertzHistoryLaw>(spec);
+}
+
+}  // namespace intrude

@@ -1,0 +1,12 @@
+find_package(GTest REQUIRED)
+file(GLOB INTRUDE_TEST_SOURCES CONFIGURE_DEPENDS *.cpp)
+add_executable(intrude_tests ${INTRUDE_TEST_SOURCES})
+target_compile_options(intrude_tests PRIVATE ${INTRUDE_WARNINGS})
+target_compile_definitions(intrude_tests PRIVATE
+  INTRUDE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  INTRUDE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+  INTRUDE_EXECUTABLE="$<TARGET_FILE:intrude>")
+target_link_libraries(intrude_tests PRIVATE intrude_lib GTest::gtest GTest::gtest_main)
+add_dependencies(intrude_tests intrude)
+include(GoogleTest)
+gtest_discover_tests(intrude_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
