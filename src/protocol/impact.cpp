@@ -71,44 +71,53 @@ LawTable<HertzHistoryLaw> make_laws(const ImpactSpec& spec) {
   return t;
 }
 
-// A contact the spheres may make: who, with what law stiffness, and how soon.
+// A contact the bodies may make, if they keep their initial velocities.
 struct PotentialContact {
-  double contact_time;     // undamped Hertz t_c at the relative speed
-  double time_to_touch;    // gap / normal approach speed (infinite if not approaching)
+  double contact_time;   // undamped Hertz t_c at the relative speed
+  double time_to_touch;  // infinite if they never meet
 };
+
+// Straight-line time until |d + v t| = reach, or infinity if the bodies pass each other.
+double time_to_touch(const Vec3& d, const Vec3& v, double reach) {
+  const double a = norm2(v), b = dot(d, v), c = norm2(d) - reach * reach;
+  if (c <= 0.0) return 0.0;
+  const double discriminant = b * b - a * c;
+  if (a == 0.0 || b >= 0.0 || discriminant < 0.0) return INFINITY;
+  return (-b - std::sqrt(discriminant)) / a;
+}
 
 template <class Law>
 std::vector<PotentialContact> potential_contacts(const ImpactSpec& spec, const LawTable<Law>& laws,
                                                  const Particles& p) {
   std::vector<PotentialContact> out;
-  auto add = [&](double kn, double r_eff, double m_eff, const Vec3& v_rel, const Vec3& towards, double gap) {
+  auto add = [&](double kn, double r_eff, double m_eff, const Vec3& v_rel, double touch_time) {
     const double speed = norm(v_rel);
-    const double approach = dot(v_rel, towards);
-    out.push_back({speed > 0.0 ? hertz_contact_time(kn, r_eff, m_eff, speed) : INFINITY,
-                   approach > 0.0 ? std::max(gap, 0.0) / approach : (gap <= 0.0 ? 0.0 : INFINITY)});
+    out.push_back({speed > 0.0 ? hertz_contact_time(kn, r_eff, m_eff, speed) : INFINITY, touch_time});
   };
   const std::size_t n = spec.spheres.size();
   for (std::size_t a = 0; a < n; ++a) {
+    const auto& sa = spec.spheres[a];
     for (std::size_t b = a + 1; b < n; ++b) {
-      const Vec3 d = spec.spheres[b].position - spec.spheres[a].position;
-      const double r = norm(d);
-      const double gap = r - spec.spheres[a].radius - spec.spheres[b].radius;
-      if (gap < 0.0) {
+      const auto& sb = spec.spheres[b];
+      const Vec3 d = sa.position - sb.position;
+      if (norm(d) < sa.radius + sb.radius) {
         throw InputError("sphere[" + std::to_string(b) + "].position", "overlaps sphere[" + std::to_string(a) + "]",
                          "the spheres must not overlap at the start");
       }
+      const Vec3 v = sa.velocity - sb.velocity;
       add(laws.between(static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b)).kn,
           p.radius[a] * p.radius[b] / (p.radius[a] + p.radius[b]), p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]),
-          spec.spheres[a].velocity - spec.spheres[b].velocity, d * (1.0 / r), gap);
+          v, time_to_touch(d, v, sa.radius + sb.radius));
     }
     if (spec.plane) {
-      const double gap = dot(spec.spheres[a].position - spec.plane->point, spec.plane->normal) - spec.spheres[a].radius;
+      const double gap = dot(sa.position - spec.plane->point, spec.plane->normal) - sa.radius;
       if (gap < 0.0) {
         throw InputError("sphere[" + std::to_string(a) + "].position", "overlaps the plane",
                          "the sphere must not overlap the plane at the start");
       }
-      add(laws.with_body(static_cast<std::uint8_t>(a), 0).kn, p.radius[a], p.mass[a], spec.spheres[a].velocity,
-          -spec.plane->normal, gap);
+      const double approach = -dot(sa.velocity, spec.plane->normal);
+      add(laws.with_body(static_cast<std::uint8_t>(a), 0).kn, p.radius[a], p.mass[a], sa.velocity,
+          gap == 0.0 ? 0.0 : (approach > 0.0 ? gap / approach : INFINITY));
     }
   }
   return out;
