@@ -74,17 +74,17 @@ TEST(RestAndIncline, JsonMatchesStatedFormula) {
   EXPECT_NEAR(eq.at("delta_eq_on_identical_sphere").get<double>() / pair, 1.0, 1e-12);
 }
 
-// Runs until the total kinetic energy is below 1e-12 m g R (the JSON's settling criterion).
+// Runs until the total kinetic energy is below 1e-12 m g R (the JSON's settling criterion) and
+// stays below it for 2000 consecutive steps (several normal-oscillation periods, about 0.26 ms
+// each), so that a velocity zero at a turning point of a still-ringing contact does not count.
 void settle(Eng& engine, const SphereConstants& c, std::uint64_t max_steps) {
   const double threshold = 1e-12 * c.mass * c.g * c.radius;
-  std::uint64_t s = 0;
-  // At least a few oscillation periods, so that a momentary KE zero at a turning point of the
-  // first bounce does not count as settled.
-  for (; s < max_steps; ++s) {
+  std::uint64_t s = 0, quiet = 0;
+  for (; s < max_steps && quiet < 2000; ++s) {
     engine.step();
-    if (s > 5000 && kinetic_energy(engine.particles()) < threshold) break;
+    quiet = kinetic_energy(engine.particles()) < threshold ? quiet + 1 : 0;
   }
-  ASSERT_LT(s, max_steps) << "did not settle: KE = " << kinetic_energy(engine.particles());
+  ASSERT_EQ(quiet, 2000u) << "did not settle: KE = " << kinetic_energy(engine.particles());
 }
 
 TEST(RestAndIncline, SphereRestingOnWall) {
@@ -95,7 +95,7 @@ TEST(RestAndIncline, SphereRestingOnWall) {
 
   Particles p;
   p.add({{0.0, 0.0, r}, {}, {}, r, c.density, 0});  // just touching the floor
-  const HertzHistoryLaw law{c.kn, 2.0 / 7.0 * c.kn, 3e9, 1.5e9, 0.5, false};
+  const HertzHistoryLaw law{c.kn, 2.0 / 7.0 * c.kn, 3e8, 1.5e8, 0.5, false};
   std::vector<Body> bodies{Body::plane({0.0, 0.0, 0.0}, {0.0, 0.0, 1.0})};
   const Domain domain{{-5 * r, -5 * r, -r}, {5 * r, 5 * r, 10 * r}, {false, false, false}};
   EngineSettings settings;
@@ -121,7 +121,7 @@ TEST(RestAndIncline, SphereRestingOnIdenticalSphere) {
   Particles p;
   p.add({{0.0, 0.0, r}, {}, {}, r, c.density, 0});
   p.add({{0.0, 0.0, 3 * r}, {}, {}, r, c.density, 0});
-  const HertzHistoryLaw law{c.kn, 2.0 / 7.0 * c.kn, 3e9, 1.5e9, 0.5, false};
+  const HertzHistoryLaw law{c.kn, 2.0 / 7.0 * c.kn, 3e8, 1.5e8, 0.5, false};
   std::vector<Body> bodies{Body::plane({0.0, 0.0, 0.0}, {0.0, 0.0, 1.0})};
   const Domain domain{{-5 * r, -5 * r, -r}, {5 * r, 5 * r, 10 * r}, {false, false, false}};
   EngineSettings settings;

@@ -80,9 +80,10 @@ struct PotentialContact {
 // Straight-line time until |d + v t| = reach, or infinity if the bodies pass each other.
 double time_to_touch(const Vec3& d, const Vec3& v, double reach) {
   const double a = norm2(v), b = dot(d, v), c = norm2(d) - reach * reach;
+  if (a == 0.0 || b >= 0.0) return INFINITY;
   if (c <= 0.0) return 0.0;
   const double discriminant = b * b - a * c;
-  if (a == 0.0 || b >= 0.0 || discriminant < 0.0) return INFINITY;
+  if (discriminant < 0.0) return INFINITY;
   return (-b - std::sqrt(discriminant)) / a;
 }
 
@@ -117,7 +118,7 @@ std::vector<PotentialContact> potential_contacts(const ImpactSpec& spec, const L
       }
       const double approach = -dot(sa.velocity, spec.plane->normal);
       add(laws.with_body(static_cast<std::uint8_t>(a), 0).kn, p.radius[a], p.mass[a], sa.velocity,
-          gap == 0.0 ? 0.0 : (approach > 0.0 ? gap / approach : INFINITY));
+          approach > 0.0 ? gap / approach : INFINITY);
     }
   }
   return out;
