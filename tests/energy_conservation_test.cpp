@@ -86,7 +86,7 @@ Gas make_gas(std::uint64_t seed) {
   return s;
 }
 
-double total_energy(const Particles& p, const Domain& domain) {
+double total_energy(const Particles& p, const Domain& domain, std::uint64_t* touching = nullptr) {
   double e = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     e += 0.5 * p.mass[i] * norm2(p.velocity(i)) + 0.5 / p.inv_inertia[i] * norm2(p.angular_velocity(i));
@@ -96,6 +96,7 @@ double total_energy(const Particles& p, const Domain& domain) {
       const double r = norm(domain.displacement(p.position(i), p.position(j)));
       const double delta = p.radius[i] + p.radius[j] - r;
       if (delta <= 0.0) continue;
+      if (touching) ++*touching;
       const double r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
       e += 0.4 * kn * std::sqrt(r_eff) * std::pow(delta, 2.5);
     }
@@ -113,7 +114,7 @@ struct RunResult {
   double max_rel_dev = 0.0;
   double final_rel = 0.0;
   double max_momentum_change = 0.0;  // relative to sum m |v| at t = 0
-  std::uint64_t contact_steps = 0;   // steps summed over pairs in contact, to check collisions happen
+  std::uint64_t contact_steps = 0;   // touching pairs summed over every 64th step
 };
 
 RunResult run(double dt, double duration, std::uint64_t seed) {
@@ -133,13 +134,12 @@ RunResult run(double dt, double duration, std::uint64_t seed) {
   const auto steps = static_cast<std::uint64_t>(std::llround(duration / dt));
   for (std::uint64_t k = 0; k < steps; ++k) {
     engine.step();
-    const double dev = total_energy(engine.particles(), domain) / e0 - 1.0;
+    const double dev = total_energy(engine.particles(), domain, k % 64 == 0 ? &r.contact_steps : nullptr) / e0 - 1.0;
     r.max_rel_dev = std::max(r.max_rel_dev, std::fabs(dev));
     r.final_rel = dev;
     if (k % 64 == 0) {
       r.max_momentum_change =
           std::max(r.max_momentum_change, norm(total_momentum(engine.particles()) - p0) / momentum_scale);
-      engine.for_each_contact([&](const auto&) { ++r.contact_steps; });
     }
   }
   r.max_momentum_change = std::max(r.max_momentum_change, norm(total_momentum(engine.particles()) - p0) / momentum_scale);
@@ -183,10 +183,13 @@ TEST_F(EnergyConservation, SetupMatchesSpec) {
                      (s.domain.length().x * s.domain.length().y * s.domain.length().z);
   EXPECT_NEAR(phi, packing_fraction, 1e-12);
   EXPECT_NEAR(duration_ / tc_, 3000.0, 1.0);
-  // About 60 collisions per particle over the run: the contact count must be substantial.
-  // (Sampled every 64 steps; a collision lasts about t_c = 50 steps at t_c/50.)
-  RecordProperty("contact_samples_tc50", std::to_string(results_.at(50).contact_steps));
-  EXPECT_GT(results_.at(50).contact_steps, 1000u);
+  // The run must actually be collisional: the reference saw ~4000 collisions. Contacts are
+  // sampled every 64 steps and one lasts about t_c = 50 steps, so collisions ~ samples * 64/50.
+  const double collisions = static_cast<double>(results_.at(50).contact_steps) * 64.0 / 50.0;
+  RecordProperty("approx_collisions_tc50", sci(collisions));
+  const double reference = load_case().at("observed").at("50").at("approx_collisions").get<double>();
+  EXPECT_GT(collisions, 0.5 * reference);
+  EXPECT_LT(collisions, 2.0 * reference);
 }
 
 TEST_F(EnergyConservation, DriftBoundAtTcOver50) {
