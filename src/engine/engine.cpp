@@ -2,10 +2,14 @@
 
 #include <omp.h>
 
+#include <fmt/format.h>
+
 #include <cmath>
 
 #include "contact/hertz_history.hpp"
 #include "contact/hertz_mindlin.hpp"
+#include "core/error.hpp"
+#include "engine/timestep.hpp"
 
 namespace intrude {
 
@@ -18,6 +22,14 @@ Engine<Law>::Engine(Particles particles, Domain domain, std::vector<Body> bodies
       laws_(std::move(laws)),
       settings_(settings) {
   if (settings_.threads <= 0) settings_.threads = omp_get_max_threads();
+  if (settings_.max_impact_speed_m_s > 0.0 && particles_.size() > 0) {
+    const double t_c = shortest_contact_time(particles_, laws_, settings_.max_impact_speed_m_s);
+    if (settings_.timestep_s > t_c / 10.0) {
+      throw InputError("timestep", fmt::format("{:g}", settings_.timestep_s),
+                       fmt::format("must be <= t_c/10 = {:g} s (Hertz contact time {:g} s of the smallest grains at "
+                                   "{:g} m/s)", t_c / 10.0, t_c, settings_.max_impact_speed_m_s));
+    }
+  }
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
   body_loads_.assign(bodies_.size(), BodyLoad{});
 }

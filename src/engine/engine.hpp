@@ -27,7 +27,10 @@ struct EngineSettings {
   double timestep_s = 1e-6;
   Vec3 gravity{0.0, 0.0, -9.81};  // m/s^2
   double skin_m = 4e-4;
-  int threads = 1;
+  int threads = 1;              // 0 = all cores
+  // The largest relative speed a contact is expected to see; with it the engine refuses a
+  // time step above t_c/10 (InputError on "timestep"). 0 skips the check.
+  double max_impact_speed_m_s = 0.0;
 };
 
 // One active contact as seen by observers (after the last force evaluation).
