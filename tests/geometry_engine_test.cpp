@@ -94,5 +94,33 @@ TEST(Engine, GrainInsideCylinderFeelsTheWallAndTheWallFeelsTheGrain) {
   EXPECT_EQ(engine.body_loads()[0].contacts, 1u);
 }
 
+// A probe sampling every 5 steps sees the steps it asked for, and the floor's load on a grain
+// resting on it settles to the grain's weight.
+TEST(Engine, ProbesSampleEveryKStepsAndSeeBodyLoads) {
+  struct Recorder : Probe {
+    std::vector<std::uint64_t> steps;
+    double last_floor_force_z = 0.0;
+    void sample(const StateView& s) override {
+      steps.push_back(s.step);
+      last_floor_force_z = s.body_loads[0].force.z;
+    }
+  } recorder;
+  const double r = 1e-3;
+  EngineSettings s;
+  s.timestep_s = 1e-6;
+  HertzHistoryLaw heavy_damping = paper_law;
+  heavy_damping.gamma_n = 3e9;
+  Engine<HertzHistoryLaw> engine(one_grain({0, 0, r}, r), Domain{{-0.01, -0.01, 0}, {0.01, 0.01, 0.01}},
+                                 {Body::plane({0, 0, 0}, {0, 0, 1})},
+                                 LawTable<HertzHistoryLaw>::uniform(heavy_damping, 1), s);
+  const ProbeSchedule schedule[] = {{&recorder, 5}};
+  engine.run(20000, schedule);
+  ASSERT_EQ(recorder.steps.size(), 4000u);
+  EXPECT_EQ(recorder.steps.front(), 5u);
+  EXPECT_EQ(recorder.steps.back(), 20000u);
+  const double weight = engine.particles().mass[0] * 9.81;
+  EXPECT_NEAR(recorder.last_floor_force_z, -weight, 1e-3 * weight);  // the grain pushes the floor down
+}
+
 }  // namespace
 }  // namespace intrude
