@@ -148,23 +148,38 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
 }
 
 template <class Law>
-void Engine<Law>::compute_forces() {
-  if (!lists_valid_ || neighbor_lists_stale(particles_, bodies_, lists_, settings_.skin_m)) rebuild_lists();
+bool Engine<Law>::use_threads() const {
+  // Below a few thousand grains a parallel region costs more than it saves.
+  return settings_.threads > 1 && particles_.size() > 2048;
+}
+
+template <class Law>
+void Engine<Law>::accumulate_forces() {
+  // Orphaned work-sharing loops: inside a parallel region they split among its threads,
+  // outside one they run serially.
   Particles& p = particles_;
   const std::size_t n = p.size();
   const Vec3 g = settings_.gravity;
   const int n_slabs = lists_.n_slabs;
-#pragma omp parallel num_threads(settings_.threads) if (n > 2048)
-  {
 #pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      p.fx[i] = p.mass[i] * g.x; p.fy[i] = p.mass[i] * g.y; p.fz[i] = p.mass[i] * g.z;
-      p.tx[i] = 0.0; p.ty[i] = 0.0; p.tz[i] = 0.0;
-    }
-    for (int colour = 0; colour < 2; ++colour) {
+  for (std::size_t i = 0; i < n; ++i) {
+    p.fx[i] = p.mass[i] * g.x; p.fy[i] = p.mass[i] * g.y; p.fz[i] = p.mass[i] * g.z;
+    p.tx[i] = 0.0; p.ty[i] = 0.0; p.tz[i] = 0.0;
+  }
+  for (int colour = 0; colour < 2; ++colour) {
 #pragma omp for schedule(dynamic, 1)
-      for (int s = colour; s < n_slabs; s += 2) force_slab(s, slab_loads_[s]);
-    }
+    for (int s = colour; s < n_slabs; s += 2) force_slab(s, slab_loads_[s]);
+  }
+}
+
+template <class Law>
+void Engine<Law>::compute_forces() {
+  if (!lists_valid_ || neighbor_lists_stale(particles_, bodies_, lists_, settings_.skin_m)) rebuild_lists();
+  if (use_threads()) {
+#pragma omp parallel num_threads(settings_.threads)
+    accumulate_forces();
+  } else {
+    accumulate_forces();
   }
   for (auto& load : body_loads_) load = BodyLoad{};
   for (const auto& slab : slab_loads_) {
@@ -181,24 +196,45 @@ template <class Law>
 void Engine<Law>::kick(double half_dt) {
   Particles& p = particles_;
   const std::size_t n = p.size();
-#pragma omp parallel for simd num_threads(settings_.threads) if (n > 8192) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = half_dt * p.inv_mass[i];
-    p.vx[i] += a * p.fx[i]; p.vy[i] += a * p.fy[i]; p.vz[i] += a * p.fz[i];
-    const double b = half_dt * p.inv_inertia[i];
-    p.wx[i] += b * p.tx[i]; p.wy[i] += b * p.ty[i]; p.wz[i] += b * p.tz[i];
-  }
+  auto kick_range = [&p, half_dt](std::size_t begin, std::size_t end) {
+#pragma omp simd
+    for (std::size_t i = begin; i < end; ++i) {
+      const double a = half_dt * p.inv_mass[i];
+      p.vx[i] += a * p.fx[i]; p.vy[i] += a * p.fy[i]; p.vz[i] += a * p.fz[i];
+      const double b = half_dt * p.inv_inertia[i];
+      p.wx[i] += b * p.tx[i]; p.wy[i] += b * p.ty[i]; p.wz[i] += b * p.tz[i];
+    }
+  };
+  for_ranges(n, kick_range);
 }
 
 template <class Law>
 void Engine<Law>::drift(double dt) {
   Particles& p = particles_;
-  const std::size_t n = p.size();
-#pragma omp parallel for simd num_threads(settings_.threads) if (n > 8192) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    p.x[i] += dt * p.vx[i]; p.y[i] += dt * p.vy[i]; p.z[i] += dt * p.vz[i];
-  }
+  auto drift_range = [&p, dt](std::size_t begin, std::size_t end) {
+#pragma omp simd
+    for (std::size_t i = begin; i < end; ++i) {
+      p.x[i] += dt * p.vx[i]; p.y[i] += dt * p.vy[i]; p.z[i] += dt * p.vz[i];
+    }
+  };
+  for_ranges(p.size(), drift_range);
   for (Body& b : bodies_) b.origin += b.velocity * dt;
+}
+
+template <class Law>
+template <class RangeFunction>
+void Engine<Law>::for_ranges(std::size_t n, RangeFunction&& f) {
+  if (!use_threads()) {
+    f(0, n);
+    return;
+  }
+  const int threads = settings_.threads;
+#pragma omp parallel num_threads(threads)
+  {
+    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t count = static_cast<std::size_t>(omp_get_num_threads());
+    f(n * t / count, n * (t + 1) / count);
+  }
 }
 
 template <class Law>

@@ -78,6 +78,10 @@ class Engine {
 
  private:
   void rebuild_lists();
+  bool use_threads() const;
+  void accumulate_forces();
+  template <class RangeFunction>
+  void for_ranges(std::size_t n, RangeFunction&& f);
   void kick(double half_dt);
   void drift(double dt);
   void force_slab(int slab, std::vector<BodyLoad>& slab_loads);
