@@ -64,8 +64,10 @@ template <>
 LawTable<HertzHistoryLaw> make_laws(const ImpactSpec& spec) {
   const auto& c = spec.contact;
   const HertzHistoryLaw law{c.kn, c.kt, c.gamma_n, c.gamma_t, c.friction, c.no_attraction};
-  LawTable<HertzHistoryLaw> t = LawTable<HertzHistoryLaw>::uniform(law, spec.plane ? 1 : 0);
+  // Each sphere is its own material (for hertz-mindlin); here they all share one law.
+  LawTable<HertzHistoryLaw> t;
   t.n_materials = spec.spheres.size();
+  t.n_bodies = spec.plane ? 1 : 0;
   t.grain_grain.assign(t.n_materials * t.n_materials, law);
   t.grain_body.assign(t.n_materials * t.n_bodies, law);
   return t;
