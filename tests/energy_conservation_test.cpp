@@ -162,7 +162,13 @@ class EnergyConservation : public ::testing::Test {
     tc_ = hertz_contact_time(kn, radius / 2, grain_mass / 2, 2.0 * s.max_speed);
     // Same duration as the reference (3000 t_c, "~60 collisions/particle").
     duration_ = data.at("observed").at("50").at("T").get<double>() / data.at("observed").at("50").at("tc").get<double>() * tc_;
-    for (int div : {25, 50, 100}) results_[div] = run(tc_ / div, duration_, seed);
+  }
+  // Runs are made on first use and shared by the tests of one process (ctest runs each test
+  // in its own process, so a test only pays for the time steps it needs).
+  static const RunResult& result(int div) {
+    auto it = results_.find(div);
+    if (it == results_.end()) it = results_.emplace(div, run(tc_ / div, duration_, seed)).first;
+    return it->second;
   }
   static constexpr std::uint64_t seed = 20240611;
   static inline double tc_ = 0.0, duration_ = 0.0;
@@ -185,7 +191,7 @@ TEST_F(EnergyConservation, SetupMatchesSpec) {
   EXPECT_NEAR(duration_ / tc_, 3000.0, 1.0);
   // The run must actually be collisional: the reference saw ~4000 collisions. Contacts are
   // sampled every 64 steps and one lasts about t_c = 50 steps, so collisions ~ samples * 64/50.
-  const double collisions = static_cast<double>(results_.at(50).contact_steps) * 64.0 / 50.0;
+  const double collisions = static_cast<double>(result(50).contact_steps) * 64.0 / 50.0;
   RecordProperty("approx_collisions_tc50", sci(collisions));
   const double reference = load_case().at("observed").at("50").at("approx_collisions").get<double>();
   EXPECT_GT(collisions, 0.5 * reference);
@@ -194,7 +200,7 @@ TEST_F(EnergyConservation, SetupMatchesSpec) {
 
 TEST_F(EnergyConservation, DriftBoundAtTcOver50) {
   const Json expected = load_case().at("expected");
-  const RunResult& r = results_.at(50);
+  const RunResult& r = result(50);
   RecordProperty("tc", sci(tc_));
   RecordProperty("max_rel_dev_tc50", sci(r.max_rel_dev));
   RecordProperty("final_rel_tc50", sci(r.final_rel));
@@ -203,15 +209,16 @@ TEST_F(EnergyConservation, DriftBoundAtTcOver50) {
 }
 
 TEST_F(EnergyConservation, MomentumConserved) {
-  for (const auto& [div, r] : results_) {
+  for (int div : {25, 50, 100}) {
+    const RunResult& r = result(div);
     RecordProperty("momentum_change_tc" + std::to_string(div), sci(r.max_momentum_change));
     EXPECT_LT(r.max_momentum_change, 1e-12) << "dt = t_c/" << div;
   }
 }
 
 TEST_F(EnergyConservation, SecondOrderInTimestep) {
-  const double e25 = results_.at(25).max_rel_dev, e50 = results_.at(50).max_rel_dev,
-               e100 = results_.at(100).max_rel_dev;
+  const double e25 = result(25).max_rel_dev, e50 = result(50).max_rel_dev,
+               e100 = result(100).max_rel_dev;
   RecordProperty("max_rel_dev_tc25", sci(e25));
   RecordProperty("max_rel_dev_tc100", sci(e100));
   // Second order: halving dt should cut the error by ~4x. The maximum over a chaotic run is a

@@ -143,11 +143,13 @@ TEST(RestAndIncline, SphereRestingOnIdenticalSphere) {
 
 struct InclineResult {
   double a_com, angular_acc;
+  double friction;  // mean force the sphere exerts on the plane along the slope, N
 };
 
 // A sphere released at rest touching a plane tilted by theta about y (normal
 // (-sin, 0, cos)); gravity along -z. Accelerations from linear fits of the velocity along the
-// slope and of the spin about the rolling axis over [t_fit_begin, t_end].
+// slope and of the spin about the rolling axis over [t_fit_begin, t_end]; the friction force is
+// the plane's load along the slope averaged over the same window.
 InclineResult run_incline(const SphereConstants& c, double mu, double theta, double t_fit_begin, double t_end) {
   const double r = c.radius;
   const Vec3 n{-std::sin(theta), 0.0, std::cos(theta)};
@@ -166,6 +168,7 @@ InclineResult run_incline(const SphereConstants& c, double mu, double theta, dou
   Eng engine(std::move(p), domain, bodies, LawTable<HertzHistoryLaw>::uniform(law, 1), settings);
 
   std::vector<double> t, v, w;
+  double friction_sum = 0.0;
   const auto steps = static_cast<std::uint64_t>(std::llround(t_end / settings.timestep_s));
   for (std::uint64_t s = 0; s < steps; ++s) {
     engine.step();
@@ -173,8 +176,9 @@ InclineResult run_incline(const SphereConstants& c, double mu, double theta, dou
     t.push_back(engine.time());
     v.push_back(dot(engine.particles().velocity(0), downhill));
     w.push_back(dot(engine.particles().angular_velocity(0), roll_axis));
+    friction_sum += dot(engine.body_loads()[0].force, downhill);
   }
-  return {fit_slope(t, v), fit_slope(t, w)};
+  return {fit_slope(t, v), fit_slope(t, w), friction_sum / static_cast<double>(t.size())};
 }
 
 TEST(RestAndIncline, InclineAccelerationsMatchRollAndSlipRule) {
@@ -197,6 +201,10 @@ TEST(RestAndIncline, InclineAccelerationsMatchRollAndSlipRule) {
                                          << " expected " << a;
     EXPECT_NEAR(res.angular_acc / alpha, 1.0, tol)
         << "mu " << mu << " theta " << theta_deg << ": alpha = " << res.angular_acc << " expected " << alpha;
+    // Friction on the sphere points uphill, so the plane is pulled downhill by it.
+    const double friction = row.at("friction_force_over_mg").get<double>() * c.mass * c.g;
+    EXPECT_NEAR(res.friction / friction, 1.0, tol)
+        << "mu " << mu << " theta " << theta_deg << ": friction = " << res.friction << " expected " << friction;
   }
 }
 

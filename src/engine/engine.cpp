@@ -40,8 +40,9 @@ void Engine<Law>::rebuild_lists() {
   // A grain added after construction may be larger than any before.
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
   rebuild_neighbor_lists(particles_, domain_, bodies_, {settings_.skin_m, max_radius_}, lists_);
-  if (lists_valid_) {
+  if (lists_valid_ || memory_pending_) {
     memory_.restore(particles_, lists_, pair_history_, body_history_);
+    memory_pending_ = false;
   } else {
     pair_history_.assign(lists_.pair_other.size(), History{});
     body_history_.assign(lists_.body_index.size(), History{});

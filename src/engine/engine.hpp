@@ -55,10 +55,20 @@ class Engine {
   void run(std::uint64_t n_steps, std::span<const ProbeSchedule> probes = {});
 
   const Particles& particles() const { return particles_; }
-  // Mutable access for set-up; the lists are rebuilt before the next force evaluation.
-  Particles& mutable_particles() { lists_valid_ = false; return particles_; }
+  // Mutable access for set-up or edits between steps: the lists are rebuilt and the forces
+  // recomputed before the next step, and contact histories are kept (under grain ids).
+  Particles& mutable_particles() {
+    if (lists_valid_) {
+      memory_.remember(particles_, lists_, pair_history_, body_history_);
+      memory_pending_ = true;
+    }
+    lists_valid_ = false;
+    forces_valid_ = false;
+    return particles_;
+  }
   std::span<const Body> bodies() const { return bodies_; }
-  std::vector<Body>& mutable_bodies() { return bodies_; }
+  // Bodies may be moved or re-driven, not added: the law table and loads are sized for them.
+  std::span<Body> mutable_bodies() { return bodies_; }
   std::span<const BodyLoad> body_loads() const { return body_loads_; }
   const Domain& domain() const { return domain_; }
   const LawTable<Law>& laws() const { return laws_; }
@@ -100,6 +110,7 @@ class Engine {
   std::vector<History> pair_history_;
   std::vector<History> body_history_;
   ContactMemory<History> memory_;
+  bool memory_pending_ = false;  // remembered by mutable_particles(), to restore at the rebuild
 
   std::vector<BodyLoad> body_loads_;
   std::vector<std::vector<BodyLoad>> slab_loads_;
