@@ -12,6 +12,11 @@ namespace intrude {
 enum class BodyShape {
   plane,            // origin on the plane, axis = unit normal towards the grains
   cylinder_inside,  // grains inside a cylinder: origin on the axis, axis = unit direction
+  rod,              // solid flat-bottomed cylinder: origin = centre of the bottom disk,
+                    // axis = unit direction from the bottom up; endless upwards
+  sphere,           // solid sphere: origin = centre
+  cone,             // solid cone: origin = tip, axis = unit direction from the tip into
+                    // the cone; half_angle between axis and side; endless upwards
 };
 
 struct SurfacePoint {
@@ -24,7 +29,8 @@ struct Body {
   BodyShape shape = BodyShape::plane;
   Vec3 origin;
   Vec3 axis{0.0, 0.0, 1.0};
-  double radius = 0.0;  // cylinder radius, m
+  double radius = 0.0;      // cylinder, rod or sphere radius, m
+  double half_angle = 0.0;  // cone, rad
   Vec3 velocity;          // m/s
   Vec3 angular_velocity;  // rad/s, about origin
 
@@ -44,6 +50,27 @@ struct Body {
     return b;
   }
 
+  static Body rod(const Vec3& bottom_centre, const Vec3& axis, double radius) {
+    Body b = cylinder_inside(bottom_centre, axis, radius);
+    b.shape = BodyShape::rod;
+    return b;
+  }
+  static Body solid_sphere(const Vec3& centre, double radius) {
+    Body b;
+    b.shape = BodyShape::sphere;
+    b.origin = centre;
+    b.radius = radius;
+    return b;
+  }
+  static Body cone(const Vec3& tip, const Vec3& axis, double half_angle) {
+    Body b;
+    b.shape = BodyShape::cone;
+    b.origin = tip;
+    b.axis = axis * (1.0 / norm(axis));
+    b.half_angle = half_angle;
+    return b;
+  }
+
   SurfacePoint closest(const Vec3& centre) const {
     switch (shape) {
       case BodyShape::plane: {
@@ -58,6 +85,14 @@ struct Body {
         const Vec3 outward = s > 0.0 ? radial * (1.0 / s) : perpendicular_to_axis();
         return {radius - s, -outward, centre + outward * (radius - s)};
       }
+      case BodyShape::rod: return closest_on_rod(centre);
+      case BodyShape::sphere: {
+        const Vec3 rel = centre - origin;
+        const double r = norm(rel);
+        const Vec3 outward = r > 0.0 ? rel * (1.0 / r) : axis;
+        return {r - radius, outward, origin + outward * radius};
+      }
+      case BodyShape::cone: return closest_on_cone(centre);
     }
     return {INFINITY, axis, centre};
   }
@@ -65,6 +100,46 @@ struct Body {
   Vec3 surface_velocity(const Vec3& point) const { return velocity + cross(angular_velocity, point - origin); }
 
  private:
+  // Bottom disk, rim edge or side, whichever is nearest; inside the rod, the surface the
+  // centre is least deep behind.
+  SurfacePoint closest_on_rod(const Vec3& centre) const {
+    const Vec3 rel = centre - origin;
+    const double height = dot(rel, axis);
+    const Vec3 radial = rel - axis * height;
+    const double s = norm(radial);
+    const Vec3 outward = s > 0.0 ? radial * (1.0 / s) : perpendicular_to_axis();
+    const Vec3 rim_foot = origin + outward * radius;  // rim point in this grain's half-plane
+    if (height <= 0.0) {
+      if (s <= radius) return {-height, -axis, centre - axis * height};
+      const Vec3 from_rim = centre - rim_foot;
+      const double d = norm(from_rim);
+      return {d, from_rim * (1.0 / d), rim_foot};
+    }
+    if (s >= radius || s - radius > -height) {
+      return {s - radius, outward, centre - outward * (s - radius)};
+    }
+    return {-height, -axis, centre - axis * height};
+  }
+
+  // In the half-plane through the axis and the centre, the side is the line from the tip at
+  // half_angle to the axis; beyond the tip (behind the side's normal) the tip is nearest.
+  SurfacePoint closest_on_cone(const Vec3& centre) const {
+    const Vec3 rel = centre - origin;
+    const double height = dot(rel, axis);
+    const Vec3 radial = rel - axis * height;
+    const double s = norm(radial);
+    const Vec3 outward = s > 0.0 ? radial * (1.0 / s) : perpendicular_to_axis();
+    const double c = std::cos(half_angle), sn = std::sin(half_angle);
+    const double along_side = s * sn + height * c;
+    if (along_side <= 0.0) {
+      const double r = norm(rel);
+      return {r, r > 0.0 ? rel * (1.0 / r) : -axis, origin};
+    }
+    const double d = s * c - height * sn;
+    const Vec3 normal = outward * c - axis * sn;
+    return {d, normal, centre - normal * d};
+  }
+
   Vec3 perpendicular_to_axis() const {
     const Vec3 trial = std::fabs(axis.x) < 0.9 ? Vec3{1.0, 0.0, 0.0} : Vec3{0.0, 1.0, 0.0};
     const Vec3 p = trial - axis * dot(trial, axis);
