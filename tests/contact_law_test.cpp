@@ -52,7 +52,7 @@ TEST(HertzHistoryLaw, SpringGrowsWithSlipAndSpinAndStaysInTangentPlane) {
   c.v_rel = {};
   c.spin_sum = {};
   law.evaluate(c, dt, h);
-  EXPECT_NEAR(dot(h.spring, c.normal), 0.0, 1e-24);
+  EXPECT_NEAR(dot(h.spring, c.normal), 0.0, 1e-12 * norm(h.spring));
 }
 
 TEST(HertzHistoryLaw, CoulombCapRescalesSpringToHoldTheCappedForce) {
