@@ -78,21 +78,36 @@ ContactKinematics Engine<Law>::body_kinematics(std::uint32_t i, const Body& b, c
 
 template <class Law>
 void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
+  // Raw restrict pointers: the arrays never alias, and saying so keeps them in registers.
   Particles& p = particles_;
-  const double* x = p.x.data();
-  const double* y = p.y.data();
-  const double* z = p.z.data();
-  const double* radius = p.radius.data();
-  double* fx = p.fx.data();
-  double* fy = p.fy.data();
-  double* fz = p.fz.data();
-  double* tx = p.tx.data();
-  double* ty = p.ty.data();
-  double* tz = p.tz.data();
-  const std::uint32_t* offsets = lists_.pair_offsets.data();
-  const std::uint32_t* other = lists_.pair_other.data();
-  History* history = pair_history_.data();
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict wx = p.wx.data();
+  const double* __restrict wy = p.wy.data();
+  const double* __restrict wz = p.wz.data();
+  const double* __restrict radius = p.radius.data();
+  const double* __restrict mass = p.mass.data();
+  const std::uint8_t* __restrict material = p.material.data();
+  double* __restrict fx = p.fx.data();
+  double* __restrict fy = p.fy.data();
+  double* __restrict fz = p.fz.data();
+  double* __restrict tx = p.tx.data();
+  double* __restrict ty = p.ty.data();
+  double* __restrict tz = p.tz.data();
+  const std::uint32_t* __restrict offsets = lists_.pair_offsets.data();
+  const std::uint32_t* __restrict other = lists_.pair_other.data();
+  const std::uint32_t* __restrict body_offsets = lists_.body_offsets.data();
+  const std::uint16_t* __restrict body_index = lists_.body_index.data();
+  History* __restrict history = pair_history_.data();
+  History* __restrict body_history = body_history_.data();
   const double dt = settings_.timestep_s;
+  // One grain material is the common case: then the law is a loop constant.
+  const bool one_material = laws_.n_materials == 1;
+  const Law& only_law = laws_.grain_grain.front();
   // Minimum image without branches: the correction vanishes along non-periodic axes.
   const Vec3 l = domain_.length();
   const double lx = domain_.periodic[0] ? l.x : 0.0, inv_lx = domain_.periodic[0] ? 1.0 / l.x : 0.0;
@@ -102,7 +117,9 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
   for (auto& load : slab_loads) load = BodyLoad{};
   const std::uint32_t begin = lists_.slab_begin[slab], end = lists_.slab_begin[slab + 1];
   for (std::uint32_t i = begin; i < end; ++i) {
-    const double xi = x[i], yi = y[i], zi = z[i], ri = radius[i];
+    const double xi = x[i], yi = y[i], zi = z[i], ri = radius[i], mi = mass[i];
+    const Vec3 vi{vx[i], vy[i], vz[i]};
+    const Vec3 spin_i{wx[i] * ri, wy[i] * ri, wz[i] * ri};
     Vec3 force_i, torque_i;
     for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
       const std::uint32_t j = other[k];
@@ -111,36 +128,44 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
       dy -= ly * std::rint(dy * inv_ly);
       dz -= lz * std::rint(dz * inv_lz);
       const double rsq = dx * dx + dy * dy + dz * dz;
-      const double radius_sum = ri + radius[j];
+      const double rj = radius[j];
+      const double radius_sum = ri + rj;
       if (rsq >= radius_sum * radius_sum) {
         if (history[k].active()) history[k] = History{};
         continue;
       }
       const double r = std::sqrt(rsq);
-      const ContactForce c = laws_.between(p.material[i], p.material[j])
-                                 .evaluate(pair_kinematics(i, j, {dx, dy, dz}, r), dt, history[k]);
-      const Vec3 n{dx / r, dy / r, dz / r};
-      const Vec3 n_cross_ft = cross(n, c.tangential);
-      force_i += c.on_i;
+      const double inv_r = 1.0 / r;
+      const double mj = mass[j];
+      const Vec3 n{dx * inv_r, dy * inv_r, dz * inv_r};
+      const ContactKinematics c{n,
+                                radius_sum - r,
+                                {vi.x - vx[j], vi.y - vy[j], vi.z - vz[j]},
+                                {spin_i.x + wx[j] * rj, spin_i.y + wy[j] * rj, spin_i.z + wz[j] * rj},
+                                ri * rj / radius_sum,
+                                mi * mj / (mi + mj)};
+      const Law& law = one_material ? only_law : laws_.between(material[i], material[j]);
+      const ContactForce f = law.evaluate(c, dt, history[k]);
+      const Vec3 n_cross_ft = cross(n, f.tangential);
+      force_i += f.on_i;
       torque_i -= n_cross_ft * ri;
-      const double rj = radius[j];
-      fx[j] -= c.on_i.x; fy[j] -= c.on_i.y; fz[j] -= c.on_i.z;
+      fx[j] -= f.on_i.x; fy[j] -= f.on_i.y; fz[j] -= f.on_i.z;
       tx[j] -= rj * n_cross_ft.x; ty[j] -= rj * n_cross_ft.y; tz[j] -= rj * n_cross_ft.z;
     }
-    for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
-      const std::uint16_t b = lists_.body_index[k];
+    for (std::uint32_t k = body_offsets[i]; k < body_offsets[i + 1]; ++k) {
+      const std::uint16_t b = body_index[k];
       const Body& body = bodies_[b];
       const SurfacePoint s = body.closest({xi, yi, zi});
       if (s.distance >= ri) {
-        if (body_history_[k].active()) body_history_[k] = History{};
+        if (body_history[k].active()) body_history[k] = History{};
         continue;
       }
-      const ContactForce c = laws_.with_body(p.material[i], b).evaluate(body_kinematics(i, body, s), dt, body_history_[k]);
-      force_i += c.on_i;
-      torque_i -= cross(s.normal, c.tangential) * ri;
+      const ContactForce f = laws_.with_body(material[i], b).evaluate(body_kinematics(i, body, s), dt, body_history[k]);
+      force_i += f.on_i;
+      torque_i -= cross(s.normal, f.tangential) * ri;
       BodyLoad& load = slab_loads[b];
-      load.force -= c.on_i;
-      load.torque -= cross(s.point - body.origin, c.on_i);
+      load.force -= f.on_i;
+      load.torque -= cross(s.point - body.origin, f.on_i);
       ++load.contacts;
     }
     fx[i] += force_i.x; fy[i] += force_i.y; fz[i] += force_i.z;
