@@ -79,6 +79,21 @@ std::string TomlSection::string_or(std::string_view key, std::string fallback) {
   return optional_string(key).value_or(std::move(fallback));
 }
 
+std::optional<std::vector<double>> TomlSection::optional_numbers(std::string_view key) {
+  const toml::node* node = lookup(key);
+  if (!node) return std::nullopt;
+  const toml::array* array = node->as_array();
+  if (!array) throw InputError(path_of(key), describe(*node), "must be an array of numbers, e.g. [0.5, 1.0]");
+  std::vector<double> out;
+  for (const toml::node& e : *array) {
+    if (auto i = e.as_integer()) out.push_back(static_cast<double>(i->get()));
+    else if (auto f = e.as_floating_point()) out.push_back(f->get());
+    else throw InputError(path_of(key), describe(*node), "must be an array of numbers, e.g. [0.5, 1.0]");
+    if (!std::isfinite(out.back())) throw InputError(path_of(key), describe(*node), "must hold finite numbers");
+  }
+  return out;
+}
+
 std::optional<Vec3> TomlSection::optional_vec3(std::string_view key) {
   const toml::node* node = lookup(key);
   if (!node) return std::nullopt;

@@ -27,6 +27,7 @@ class TomlSection {
   bool boolean_or(std::string_view key, bool fallback);
   std::optional<std::string> optional_string(std::string_view key);
   std::string string_or(std::string_view key, std::string fallback);
+  std::optional<std::vector<double>> optional_numbers(std::string_view key);
   std::optional<Vec3> optional_vec3(std::string_view key);
   Vec3 vec3(std::string_view key);
   Vec3 vec3_or(std::string_view key, const Vec3& fallback);

@@ -1,0 +1,237 @@
+#include "io/scenario.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "contact/materials.hpp"
+#include "core/error.hpp"
+#include "io/toml_section.hpp"
+
+namespace intrude {
+
+namespace {
+
+std::string g(double v) { return fmt::format("{:g}", v); }
+
+GrainSpec read_grains(TomlSection s) {
+  GrainSpec out;
+  out.diameter_m = require_positive(s.path_of("diameter"), s.number_or("diameter", out.diameter_m), "m");
+  out.polydispersity = require_in_range(s.path_of("polydispersity"), s.number_or("polydispersity", out.polydispersity),
+                                        0.0, 1.0, "full relative width of the size spread; 1 gives a size ratio of 3");
+  out.density_kg_m3 = require_positive(s.path_of("density"), s.number_or("density", out.density_kg_m3), "kg/m^3");
+  s.finish();
+  return out;
+}
+
+ContactSpec read_contact(TomlSection s) {
+  ContactSpec c;
+  const std::string law = s.string_or("law", "hertz-history");
+  if (law == "hertz-history") c.law = ContactLawKind::hertz_history;
+  else if (law == "hertz-mindlin") c.law = ContactLawKind::hertz_mindlin;
+  else throw InputError(s.path_of("law"), '"' + law + '"', "must be \"hertz-history\" or \"hertz-mindlin\"");
+  c.friction = require_non_negative(s.path_of("friction"), s.number_or("friction", c.friction), "Coulomb coefficient");
+  c.wall_friction = require_non_negative(s.path_of("wall_friction"), s.number_or("wall_friction", c.friction),
+                                         "Coulomb coefficient against floor, walls and intruder");
+  c.no_attraction = s.boolean_or("no_attraction", false);
+  if (c.law == ContactLawKind::hertz_history) {
+    c.kn_pa = require_positive(s.path_of("kn"), s.number_or("kn", c.kn_pa), "Pa");
+    c.kt_pa = require_non_negative(s.path_of("kt"), s.number_or("kt", 2.0 / 7.0 * c.kn_pa), "Pa");
+    c.gamma_n = require_non_negative(s.path_of("gamma_n"), s.number_or("gamma_n", c.gamma_n), "1/(s m)");
+    c.gamma_t = require_non_negative(s.path_of("gamma_t"), s.number_or("gamma_t", 0.5 * c.gamma_n), "1/(s m)");
+  } else {
+    c.young_modulus_pa = require_positive(s.path_of("young_modulus"), s.number("young_modulus"), "Pa");
+    c.poisson_ratio = require_in_range(s.path_of("poisson_ratio"), s.number("poisson_ratio"), -0.999, 0.5, "Poisson's ratio");
+    c.restitution = s.number_or("restitution", 0.8);
+    if (!(c.restitution > 0.0 && c.restitution <= 1.0)) throw InputError(s.path_of("restitution"), g(c.restitution), "must be in (0, 1]");
+    c.tangential_damping_ratio = require_non_negative(s.path_of("tangential_damping_ratio"),
+                                                      s.number_or("tangential_damping_ratio", 0.5), "eta_t / eta_n");
+  }
+  s.finish();
+  return c;
+}
+
+ContainerSpec read_container(TomlSection s) {
+  ContainerSpec c;
+  const std::string shape = s.string_or("shape", "box");
+  if (shape == "box") c.shape = ContainerShape::box;
+  else if (shape == "cylinder") c.shape = ContainerShape::cylinder;
+  else throw InputError(s.path_of("shape"), '"' + shape + '"', "must be \"box\" or \"cylinder\"");
+  if (c.shape == ContainerShape::box) {
+    c.length_x_m = require_positive(s.path_of("length_x"), s.number_or("length_x", c.length_x_m), "m");
+    c.length_y_m = require_positive(s.path_of("length_y"), s.number_or("length_y", c.length_x_m), "m");
+    const std::string sides = s.string_or("sides", "periodic");
+    if (sides != "periodic" && sides != "walls") {
+      throw InputError(s.path_of("sides"), '"' + sides + '"', "must be \"periodic\" or \"walls\"");
+    }
+    c.periodic = sides == "periodic";
+  } else {
+    c.diameter_m = require_positive(s.path_of("diameter"), s.number_or("diameter", c.diameter_m), "m");
+  }
+  c.height_m = require_positive(s.path_of("height"), s.number_or("height", c.height_m), "m");
+  s.finish();
+  return c;
+}
+
+PreparationSpec read_preparation(TomlSection s) {
+  PreparationSpec p;
+  p.bed_height_m = require_positive(s.path_of("bed_height"), s.number_or("bed_height", p.bed_height_m), "m");
+  p.guess_packing = require_in_range(s.path_of("guess_packing"), s.number_or("guess_packing", p.guess_packing), 0.3, 0.74,
+                                     "expected settled packing fraction");
+  p.insertion_packing = require_in_range(s.path_of("insertion_packing"), s.number_or("insertion_packing", p.insertion_packing),
+                                         0.01, 0.45, "packing fraction of the loose fill the pour starts from");
+  p.settled_kinetic_energy = require_positive(s.path_of("settled_kinetic_energy"),
+                                              s.number_or("settled_kinetic_energy", p.settled_kinetic_energy),
+                                              "mean kinetic energy per grain in units of m g d");
+  p.max_time_s = require_positive(s.path_of("max_time"), s.number_or("max_time", p.max_time_s), "s");
+  s.finish();
+  return p;
+}
+
+IntruderSpec read_intruder(TomlSection s) {
+  IntruderSpec in;
+  const std::string shape = s.string_or("shape", "rod");
+  if (shape == "rod") in.shape = IntruderShape::rod;
+  else if (shape == "sphere") in.shape = IntruderShape::sphere;
+  else if (shape == "cone") in.shape = IntruderShape::cone;
+  else throw InputError(s.path_of("shape"), '"' + shape + '"', "must be \"rod\", \"sphere\" or \"cone\"");
+  in.diameter_m = require_positive(s.path_of("diameter"), s.number_or("diameter", in.diameter_m), "m");
+  const double half_angle_deg = require_in_range(s.path_of("half_angle_deg"), s.number_or("half_angle_deg", 30.0), 1.0, 89.0,
+                                                 "cone half-angle, degrees");
+  in.half_angle_rad = half_angle_deg * M_PI / 180.0;
+  if (auto speeds = s.optional_numbers("speeds")) {
+    if (speeds->empty()) throw InputError(s.path_of("speeds"), "[]", "must list at least one speed (m/s)");
+    for (double v : *speeds) {
+      if (!(v > 0.0)) throw InputError(s.path_of("speeds"), g(v), "every speed must be > 0 (m/s)");
+    }
+    in.speeds_m_s = *speeds;
+  }
+  in.max_depth_m = require_positive(s.path_of("max_depth"), s.number_or("max_depth", in.max_depth_m), "m");
+  in.start_gap_m = require_non_negative(s.path_of("start_gap"), s.number_or("start_gap", in.start_gap_m), "m");
+  s.finish();
+  return in;
+}
+
+RunSpec read_run(TomlSection s) {
+  RunSpec r;
+  r.timestep_s = require_positive(s.path_of("timestep"), s.number_or("timestep", r.timestep_s), "s");
+  r.skin_m = require_positive(s.path_of("skin"), s.number_or("skin", r.skin_m), "m");
+  r.sample_depth_m = require_positive(s.path_of("sample_depth"), s.number_or("sample_depth", r.sample_depth_m), "m");
+  s.finish();
+  return r;
+}
+
+template <class Reader>
+auto section(TomlSection& root, std::string_view key, Reader read) {
+  auto t = root.optional_table(key);
+  static const toml::table empty;
+  return read(t ? *t : TomlSection(empty, std::string(key)));
+}
+
+// Checks that need several sections at once.
+void check_consistency(const Scenario& sc) {
+  const double min_width = sc.container.shape == ContainerShape::box
+                               ? std::min(sc.container.length_x_m, sc.container.length_y_m)
+                               : sc.container.diameter_m;
+  if (sc.intruder.diameter_m >= min_width) {
+    throw InputError("intruder.diameter", g(sc.intruder.diameter_m),
+                     fmt::format("must be narrower than the container ({:g} m)", min_width));
+  }
+  if (sc.preparation.bed_height_m >= sc.container.height_m) {
+    throw InputError("preparation.bed_height", g(sc.preparation.bed_height_m),
+                     fmt::format("must be below container.height ({:g} m)", sc.container.height_m));
+  }
+  // The tip must stay above the floor with a few grain diameters to spare.
+  const double deepest = sc.preparation.bed_height_m - 3.0 * sc.grains.diameter_m;
+  if (sc.intruder.max_depth_m >= deepest) {
+    throw InputError("intruder.max_depth", g(sc.intruder.max_depth_m),
+                     fmt::format("must leave 3 grain diameters above the floor: < {:g} m for a {:g} m bed", deepest,
+                                 sc.preparation.bed_height_m));
+  }
+  const double loose_height = sc.preparation.bed_height_m * sc.preparation.guess_packing / sc.preparation.insertion_packing;
+  if (loose_height >= sc.container.height_m) {
+    throw InputError("container.height", g(sc.container.height_m),
+                     fmt::format("must hold the loose fill before it settles: > {:g} m", loose_height));
+  }
+  // Time step: a tenth of the Hertz contact time of the smallest grains at the fastest impact
+  // (the intruder, or a grain falling through the loose fill).
+  const double r_min = 0.5 * sc.grains.diameter_m * (1.0 - 0.5 * sc.grains.polydispersity);
+  const double m_min = 4.0 / 3.0 * M_PI * r_min * r_min * r_min * sc.grains.density_kg_m3;
+  const double kn = sc.contact.law == ContactLawKind::hertz_history
+                        ? sc.contact.kn_pa
+                        : 4.0 / 3.0 * effective_young_modulus({sc.contact.young_modulus_pa, sc.contact.poisson_ratio},
+                                                              Material{sc.contact.young_modulus_pa, sc.contact.poisson_ratio});
+  double v_max = std::sqrt(2.0 * sc.gravity_m_s2 * loose_height);
+  for (double v : sc.intruder.speeds_m_s) v_max = std::max(v_max, v);
+  const double t_c = hertz_contact_time(kn, 0.5 * r_min, 0.5 * m_min, v_max);
+  if (sc.run.timestep_s > t_c / 10.0) {
+    throw InputError("run.timestep", g(sc.run.timestep_s),
+                     fmt::format("must be <= t_c/10 = {:g} s (Hertz contact time of the smallest grains at {:g} m/s)",
+                                 t_c / 10.0, v_max));
+  }
+}
+
+}  // namespace
+
+Scenario parse_scenario(const toml::table& table) {
+  TomlSection root(table, "");
+  Scenario sc;
+  const double seed = root.number_or("seed", 1.0);
+  if (!(seed >= 0.0 && seed == std::floor(seed) && seed < 9.0e15)) {
+    throw InputError("seed", g(seed), "must be a whole number >= 0");
+  }
+  sc.seed = static_cast<std::uint64_t>(seed);
+  sc.gravity_m_s2 = require_in_range("gravity", root.number_or("gravity", sc.gravity_m_s2), 1e-3, 1e3, "m/s^2, along -z");
+  const double threads = root.number_or("threads", 0.0);
+  if (!(threads >= 0.0 && threads == std::floor(threads) && threads <= 1024)) {
+    throw InputError("threads", g(threads), "must be a whole number in [0, 1024]; 0 = all cores");
+  }
+  sc.threads = static_cast<int>(threads);
+  sc.grains = section(root, "grains", read_grains);
+  sc.contact = section(root, "contact", read_contact);
+  sc.container = section(root, "container", read_container);
+  sc.preparation = section(root, "preparation", read_preparation);
+  sc.intruder = section(root, "intruder", read_intruder);
+  sc.run = section(root, "run", read_run);
+  root.finish();
+  check_consistency(sc);
+  return sc;
+}
+
+
+void apply_override(toml::table& table, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw InputError("--set", assignment, "must be KEY=VALUE, e.g. --set gravity=4.9");
+  }
+  const std::string key = assignment.substr(0, eq);
+  const std::string value = assignment.substr(eq + 1);
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    throw InputError(key, value, "--set needs a TOML value (a number, true/false, \"text\" or [a, b])");
+  }
+  toml::table* at = &table;
+  std::size_t start = 0;
+  for (;;) {
+    const auto dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (part.empty()) throw InputError("--set", assignment, "the key has an empty part");
+    if (dot == std::string::npos) {
+      at->insert_or_assign(part, *parsed.get("v"));
+      return;
+    }
+    toml::node* next = at->get(part);
+    if (!next) {
+      at->insert(part, toml::table{});
+      next = at->get(part);
+    }
+    if (!next->is_table()) throw InputError(key, value, "'" + part + "' is not a table");
+    at = next->as_table();
+    start = dot + 1;
+  }
+}
+
+}  // namespace intrude

@@ -1,0 +1,85 @@
+#pragma once
+// A study's scenario (CONTRACTS.md, "Scenario keys"): plain structs in SI units, parsed and
+// validated strictly from TOML. Every key is documented in docs/scenario.md.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "io/impact_spec.hpp"
+
+namespace intrude {
+
+struct GrainSpec {
+  double diameter_m = 0.002;
+  double polydispersity = 0.1;  // full width of a uniform spread, relative to the mean
+  double density_kg_m3 = 3000.0;
+};
+
+struct ContactSpec {
+  ContactLawKind law = ContactLawKind::hertz_history;
+  double friction = 0.3;
+  double wall_friction = 0.3;
+  bool no_attraction = false;
+  // hertz-history
+  double kn_pa = 1e9, kt_pa = 2.0 / 7.0 * 1e9, gamma_n = 3e8, gamma_t = 1.5e8;
+  // hertz-mindlin
+  double young_modulus_pa = 0.0, poisson_ratio = 0.0, restitution = 1.0, tangential_damping_ratio = 0.5;
+};
+
+enum class ContainerShape { box, cylinder };
+
+struct ContainerSpec {
+  ContainerShape shape = ContainerShape::box;
+  double length_x_m = 0.12, length_y_m = 0.12;  // box
+  bool periodic = true;                          // box sides periodic (else walls)
+  double diameter_m = 0.12;                      // cylinder
+  double height_m = 0.2;                         // room above the floor for the pour
+};
+
+struct PreparationSpec {
+  double bed_height_m = 0.04;         // target settled height; sets the grain count
+  double guess_packing = 0.6;          // phi used to turn bed_height into a grain count
+  double insertion_packing = 0.3;      // loose random fill the pour starts from
+  double settled_kinetic_energy = 1e-9;  // J per grain, relative to m g d (dimensionless)
+  double max_time_s = 2.0;
+};
+
+enum class IntruderShape { rod, sphere, cone };
+
+struct IntruderSpec {
+  IntruderShape shape = IntruderShape::rod;
+  double diameter_m = 0.02;
+  double half_angle_rad = 0.5235987755982988;  // cone
+  std::vector<double> speeds_m_s{0.2, 0.5, 1.0, 1.6, 2.0};
+  double max_depth_m = 0.05;
+  double start_gap_m = 0.0005;  // tip height above the surface at the start
+};
+
+struct RunSpec {
+  double timestep_s = 1e-6;
+  double skin_m = 4e-4;
+  double sample_depth_m = 1e-4;  // force.csv row spacing in depth
+};
+
+struct Scenario {
+  std::uint64_t seed = 1;
+  double gravity_m_s2 = 9.81;
+  int threads = 0;
+  GrainSpec grains;
+  ContactSpec contact;
+  ContainerSpec container;
+  PreparationSpec preparation;
+  IntruderSpec intruder;
+  RunSpec run;
+};
+
+// Applies `key=value` overrides (dotted paths, TOML values) to a parsed table; throws
+// InputError naming the key for a malformed override.
+void apply_override(toml::table& table, const std::string& assignment);
+
+// Parses and validates; throws InputError naming the first bad key.
+Scenario parse_scenario(const toml::table& table);
+
+}  // namespace intrude

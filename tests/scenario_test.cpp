@@ -1,0 +1,103 @@
+// Scenario parsing and validation: defaults, overrides, and bad input naming its key.
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "io/scenario.hpp"
+
+namespace intrude {
+namespace {
+
+const char* kMinimal = R"(
+seed = 7
+[grains]
+diameter = 0.002
+[intruder]
+speeds = [0.5, 1.0]
+max_depth = 0.02
+)";
+
+TEST(Scenario, DefaultsAreThePapersSystem) {
+  const Scenario s = parse_scenario(toml::parse(kMinimal));
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_DOUBLE_EQ(s.gravity_m_s2, 9.81);
+  EXPECT_DOUBLE_EQ(s.grains.density_kg_m3, 3000.0);
+  EXPECT_EQ(s.contact.law, ContactLawKind::hertz_history);
+  EXPECT_DOUBLE_EQ(s.contact.kn_pa, 1e9);
+  EXPECT_DOUBLE_EQ(s.contact.kt_pa, 2.0 / 7.0 * 1e9);
+  EXPECT_DOUBLE_EQ(s.contact.gamma_t, 0.5 * s.contact.gamma_n);
+  EXPECT_DOUBLE_EQ(s.contact.friction, 0.3);
+  EXPECT_DOUBLE_EQ(s.intruder.diameter_m, 0.02);
+  EXPECT_EQ(s.intruder.speeds_m_s, (std::vector<double>{0.5, 1.0}));
+}
+
+TEST(Scenario, OverridesByDottedPath) {
+  toml::table t = toml::parse(kMinimal);
+  apply_override(t, "gravity=4.9");
+  apply_override(t, "intruder.diameter=0.016");
+  apply_override(t, "intruder.speeds=[0.3]");
+  apply_override(t, "contact.law=\"hertz-history\"");
+  const Scenario s = parse_scenario(t);
+  EXPECT_DOUBLE_EQ(s.gravity_m_s2, 4.9);
+  EXPECT_DOUBLE_EQ(s.intruder.diameter_m, 0.016);
+  EXPECT_EQ(s.intruder.speeds_m_s, (std::vector<double>{0.3}));
+}
+
+std::string error_key(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  try {
+    toml::table t = toml::parse(text);
+    for (const auto& o : overrides) apply_override(t, o);
+    parse_scenario(t);
+  } catch (const InputError& e) {
+    return std::string(e.what());
+  }
+  return "(accepted)";
+}
+
+struct Bad {
+  const char* name;
+  std::vector<std::string> overrides;
+  const char* must_name;
+};
+
+TEST(Scenario, BadInputNamesTheKey) {
+  const std::vector<Bad> cases = {
+      {"typo in a key", {"grains.diamter=0.002"}, "did you mean 'grains.diameter'"},
+      {"unknown top-level key", {"gravty=9.81"}, "did you mean 'gravity'"},
+      {"negative diameter", {"grains.diameter=-0.002"}, "grains.diameter"},
+      {"negative friction", {"contact.friction=-0.1"}, "contact.friction"},
+      {"rod wider than the container", {"intruder.diameter=0.2"}, "intruder.diameter"},
+      {"max_depth deeper than the bed", {"intruder.max_depth=0.5"}, "intruder.max_depth"},
+      {"empty speed list", {"intruder.speeds=[]"}, "intruder.speeds"},
+      {"zero speed", {"intruder.speeds=[0.0, 1.0]"}, "intruder.speeds"},
+      {"negative speed", {"intruder.speeds=[-1.0]"}, "intruder.speeds"},
+      {"time step above t_c/10", {"run.timestep=1e-5"}, "run.timestep"},
+      {"wrong type", {"gravity=\"strong\""}, "gravity"},
+      {"wrong type for a table", {"grains=3"}, "grains"},
+      {"speeds not an array", {"intruder.speeds=1.0"}, "intruder.speeds"},
+      {"missing required key", {"contact.law=\"hertz-mindlin\""}, "contact.young_modulus"},
+      {"unknown law", {"contact.law=\"hooke\""}, "contact.law"},
+      {"unknown shape", {"intruder.shape=\"cube\""}, "intruder.shape"},
+      {"unknown container", {"container.shape=\"sphere\""}, "container.shape"},
+      {"polydispersity beyond size ratio 3", {"grains.polydispersity=1.5"}, "grains.polydispersity"},
+      {"fractional threads", {"threads=1.5"}, "threads"},
+      {"negative seed", {"seed=-1"}, "seed"},
+      {"bed above container", {"preparation.bed_height=0.5"}, "preparation.bed_height"},
+      {"cone half-angle out of range", {"intruder.half_angle_deg=95"}, "intruder.half_angle_deg"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string message = error_key(kMinimal, c.overrides);
+    EXPECT_NE(message.find(c.must_name), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+}
+
+TEST(Scenario, MalformedOverride) {
+  toml::table t = toml::parse(kMinimal);
+  EXPECT_THROW(apply_override(t, "gravity"), InputError);
+  EXPECT_THROW(apply_override(t, "gravity=[1,"), InputError);
+  EXPECT_THROW(apply_override(t, "seed.x=1"), InputError);
+}
+
+}  // namespace
+}  // namespace intrude
