@@ -42,7 +42,9 @@ struct PreparationSpec {
   double bed_height_m = 0.04;         // target settled height; sets the grain count
   double guess_packing = 0.6;          // phi used to turn bed_height into a grain count
   double insertion_packing = 0.3;      // loose random fill the pour starts from
-  double settled_kinetic_energy = 1e-9;  // J per grain, relative to m g d (dimensionless)
+  // Mean kinetic energy per grain, in units of m g d. Without rolling or twisting resistance a few
+  // grains on the floor keep rolling or spinning (a plateau near 2e-6 m g d), so the default sits above it.
+  double settled_kinetic_energy = 1e-5;
   double max_time_s = 2.0;
 };
 

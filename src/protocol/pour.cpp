@@ -1,0 +1,182 @@
+#include "protocol/pour.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "engine/engine.hpp"
+#include "protocol/laws.hpp"
+
+namespace intrude {
+
+namespace {
+
+double mean_cubed_radius(const GrainSpec& g) {
+  // Uniform radius in [a, b]: <r^3> = (b^4 - a^4) / (4 (b - a)).
+  const double r = 0.5 * g.diameter_m, a = r * (1.0 - 0.5 * g.polydispersity), b = r * (1.0 + 0.5 * g.polydispersity);
+  return b > a ? (std::pow(b, 4) - std::pow(a, 4)) / (4.0 * (b - a)) : r * r * r;
+}
+
+double cross_section(const ContainerSpec& c) {
+  return c.shape == ContainerShape::box ? c.length_x_m * c.length_y_m : M_PI * 0.25 * c.diameter_m * c.diameter_m;
+}
+
+}  // namespace
+
+Container make_container(const Scenario& s) {
+  const ContainerSpec& c = s.container;
+  Container out;
+  out.walls.push_back(Body::plane({0, 0, 0}, {0, 0, 1}));
+  if (c.shape == ContainerShape::box) {
+    const double hx = 0.5 * c.length_x_m, hy = 0.5 * c.length_y_m;
+    out.domain = {{-hx, -hy, 0.0}, {hx, hy, c.height_m}, {c.periodic, c.periodic, false}};
+    if (!c.periodic) {
+      out.walls.push_back(Body::plane({-hx, 0, 0}, {1, 0, 0}));
+      out.walls.push_back(Body::plane({hx, 0, 0}, {-1, 0, 0}));
+      out.walls.push_back(Body::plane({0, -hy, 0}, {0, 1, 0}));
+      out.walls.push_back(Body::plane({0, hy, 0}, {0, -1, 0}));
+    }
+  } else {
+    const double r = 0.5 * c.diameter_m;
+    out.domain = {{-r, -r, 0.0}, {r, r, c.height_m}, {false, false, false}};
+    out.walls.push_back(Body::cylinder_inside({0, 0, 0}, {0, 0, 1}, r));
+  }
+  return out;
+}
+
+Particles loose_fill(const Scenario& s, const Container& container) {
+  const GrainSpec& g = s.grains;
+  const double r_mean = 0.5 * g.diameter_m;
+  const double r_max = r_mean * (1.0 + 0.5 * g.polydispersity);
+  const double area = cross_section(s.container);
+  const double grain_volume = 4.0 / 3.0 * M_PI * mean_cubed_radius(g);
+  const auto n_grains = static_cast<std::size_t>(std::llround(s.preparation.guess_packing * area * s.preparation.bed_height_m / grain_volume));
+  const double spacing = std::max(std::cbrt(grain_volume / s.preparation.insertion_packing), 2.0 * r_max * 1.02);
+  const double jitter = 0.5 * (spacing - 2.0 * r_max);
+
+  // Lattice sites inside the container, bottom layer first.
+  const Domain& d = container.domain;
+  const bool walls_x = !(s.container.shape == ContainerShape::box && s.container.periodic);
+  const double margin = walls_x ? r_max + jitter : 0.0;
+  const int nx = static_cast<int>(std::floor((d.hi.x - d.lo.x - 2.0 * margin) / spacing));
+  const int ny = static_cast<int>(std::floor((d.hi.y - d.lo.y - 2.0 * margin) / spacing));
+  std::vector<Vec3> sites;
+  for (int iz = 0; sites.size() < n_grains; ++iz) {
+    const double z = r_max + jitter + iz * spacing;
+    if (z + r_max > d.hi.z) {
+      throw InputError("container.height", fmt::format("{:g}", d.hi.z),
+                       fmt::format("too low to hold {} grains at insertion_packing {:g}", n_grains, s.preparation.insertion_packing));
+    }
+    for (int ix = 0; ix < nx && sites.size() < n_grains; ++ix) {
+      for (int iy = 0; iy < ny && sites.size() < n_grains; ++iy) {
+        const Vec3 p{d.lo.x + margin + (ix + 0.5) * spacing, d.lo.y + margin + (iy + 0.5) * spacing, z};
+        if (s.container.shape == ContainerShape::cylinder &&
+            std::hypot(p.x, p.y) > 0.5 * s.container.diameter_m - r_max - jitter) {
+          continue;
+        }
+        sites.push_back(p);
+      }
+    }
+    if (iz > 100000) throw InputError("container", "(too narrow)", "no lattice site fits between the walls");
+  }
+
+  Rng rng(s.seed);
+  Particles p;
+  for (const Vec3& site : sites) {
+    const double r = r_mean * (1.0 + g.polydispersity * (rng.uniform() - 0.5));
+    const Vec3 offset{jitter * (2.0 * rng.uniform() - 1.0), jitter * (2.0 * rng.uniform() - 1.0),
+                      jitter * (2.0 * rng.uniform() - 1.0)};
+    p.add({site + offset, {}, {}, r, g.density_kg_m3, 0});
+  }
+  return p;
+}
+
+BedProfile measure_bed(const Particles& p, double area, double mean_diameter) {
+  const double dz = 0.1 * mean_diameter;
+  double top = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.z[i] + p.radius[i]);
+  const std::size_t n_bins = static_cast<std::size_t>(top / dz) + 1;
+  std::vector<double> volume(n_bins, 0.0);
+  // Volume of a sphere of radius r below height h above its bottom.
+  auto cap = [](double r, double h) {
+    h = std::clamp(h, 0.0, 2.0 * r);
+    return M_PI * h * h * (3.0 * r - h) / 3.0;
+  };
+  double total = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double r = p.radius[i], bottom = p.z[i] - r;
+    total += 4.0 / 3.0 * M_PI * r * r * r;
+    const auto b0 = static_cast<std::size_t>(std::max(0.0, std::floor(bottom / dz)));
+    const auto b1 = std::min(n_bins - 1, static_cast<std::size_t>(std::max(0.0, std::floor((bottom + 2 * r) / dz))));
+    for (std::size_t b = b0; b <= b1; ++b) {
+      const double lo = static_cast<double>(b) * dz;
+      volume[b] += cap(r, lo + dz - bottom) - cap(r, lo - bottom);
+    }
+  }
+  std::vector<double> phi(n_bins);
+  for (std::size_t b = 0; b < n_bins; ++b) phi[b] = volume[b] / (area * dz);
+  const double height_guess = total / (area * 0.6);
+  double sum = 0.0;
+  int count = 0;
+  for (std::size_t b = 0; b < n_bins; ++b) {
+    const double zc = (static_cast<double>(b) + 0.5) * dz;
+    if (zc >= 3.0 * mean_diameter && zc <= height_guess - 3.0 * mean_diameter) { sum += phi[b]; ++count; }
+  }
+  const double phi_bulk = count > 0 ? sum / count : 0.0;
+  double surface = 0.0;
+  for (std::size_t b = n_bins - 1; b > 0; --b) {
+    if (phi[b] >= 0.5 * phi_bulk) {
+      const double next = b + 1 < n_bins ? phi[b + 1] : 0.0;
+      const double zc = (static_cast<double>(b) + 0.5) * dz;
+      surface = phi[b] != next ? zc + (phi[b] - 0.5 * phi_bulk) / (phi[b] - next) * dz : zc;
+      break;
+    }
+  }
+  return {phi_bulk, surface};
+}
+
+SettledBed pour_and_settle(const Scenario& s, const std::function<void(const SettleProgress&)>& progress) {
+  const Container container = make_container(s);
+  Particles grains = loose_fill(s, container);
+  EngineSettings settings;
+  settings.timestep_s = s.run.timestep_s;
+  settings.gravity = {0.0, 0.0, -s.gravity_m_s2};
+  settings.skin_m = s.run.skin_m;
+  settings.threads = s.threads;
+  auto run = [&](auto laws) {
+    Engine engine(std::move(grains), container.domain, container.walls, std::move(laws), settings);
+    const double mean_mass = 4.0 / 3.0 * M_PI * mean_cubed_radius(s.grains) * s.grains.density_kg_m3;
+    const double energy_unit = mean_mass * s.gravity_m_s2 * s.grains.diameter_m;
+    double loose_top = 0.0;
+    for (double z : engine.particles().z) loose_top = std::max(loose_top, z);
+    const double fall_time = std::sqrt(2.0 * loose_top / s.gravity_m_s2);
+    const std::uint64_t check_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / settings.timestep_s));
+    for (;;) {
+      engine.run(check_every);
+      const Particles& p = engine.particles();
+      double kinetic = 0.0;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        kinetic += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]) +
+                   0.5 / p.inv_inertia[i] * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]);
+      }
+      const double per_grain = kinetic / static_cast<double>(p.size()) / energy_unit;
+      if (progress) progress({engine.time(), per_grain});
+      if (engine.time() > fall_time && per_grain < s.preparation.settled_kinetic_energy) break;
+      if (engine.time() > s.preparation.max_time_s) {
+        throw RunError(fmt::format("the bed did not settle within preparation.max_time = {:g} s (kinetic energy per "
+                                   "grain {:.3g} m g d, threshold {:g})", s.preparation.max_time_s, per_grain,
+                                   s.preparation.settled_kinetic_energy));
+      }
+    }
+    SettledBed bed{engine.particles(), {}, engine.time(), engine.step_count()};
+    bed.profile = measure_bed(bed.particles, cross_section(s.container), s.grains.diameter_m);
+    return bed;
+  };
+  return s.contact.law == ContactLawKind::hertz_history ? run(grain_laws<HertzHistoryLaw>(s, container.walls.size()))
+                                                        : run(grain_laws<HertzMindlinLaw>(s, container.walls.size()));
+}
+
+}  // namespace intrude
