@@ -63,7 +63,6 @@ class Reader {
   [[noreturn]] void fail(const std::string& value, const std::string& allowed) const {
     throw InputError(path_, value, allowed);
   }
-  const std::string& path() const { return path_; }
 
  private:
   std::string path_;
@@ -135,7 +134,12 @@ LammpsBed read_lammps_data(const std::string& path) {
   bed.domain.hi = {box[0]->second, box[1]->second, box[2]->second};
 
   // Sections: a name line, then body lines up to the next name.
-  std::vector<std::pair<std::int64_t, GrainInit>> atoms;
+  struct Atom {
+    std::int64_t id;
+    GrainInit grain;
+    std::array<int, 3> image;
+  };
+  std::vector<Atom> atoms;
   std::vector<std::pair<std::int64_t, std::pair<Vec3, Vec3>>> velocities;
   bool seen_atoms = false, seen_velocities = false;
   while (k < lines.size()) {
@@ -168,8 +172,11 @@ LammpsBed read_lammps_data(const std::string& path) {
           if (!value) r.fail(l.number, l.text, "diameter, density and x y z must be finite numbers");
           v[c] = *value;
         }
+        std::array<int, 3> image{0, 0, 0};
         for (std::size_t c = 7; c < t.size(); ++c) {
-          if (!parse<std::int64_t>(t[c])) r.fail(l.number, l.text, "image flags must be integers");
+          const auto flag = parse<int>(t[c]);
+          if (!flag) r.fail(l.number, l.text, "image flags must be integers");
+          image[c - 7] = *flag;
         }
         const auto type = parse<std::int64_t>(t[1]);
         if (!type || *type < 1 || *type > (n_types > 0 ? n_types : 256)) {
@@ -181,7 +188,7 @@ LammpsBed read_lammps_data(const std::string& path) {
         g.density = v[1];
         g.position = {v[2], v[3], v[4]};
         g.material = static_cast<std::uint8_t>(*type - 1);
-        atoms.emplace_back(*id, g);
+        atoms.push_back({*id, g, image});
       } else {
         if (t.size() != 7) r.fail(l.number, l.text, "a Velocities line must be: id vx vy vz wx wy wz");
         double v[6];
@@ -202,28 +209,32 @@ LammpsBed read_lammps_data(const std::string& path) {
   }
   if (*n_atoms > 0 && !seen_atoms) r.fail("(no Atoms section)", "the file must have an \"Atoms # sphere\" section");
 
-  std::sort(atoms.begin(), atoms.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(atoms.begin(), atoms.end(), [](const Atom& a, const Atom& b) { return a.id < b.id; });
   for (std::size_t i = 1; i < atoms.size(); ++i) {
-    if (atoms[i].first == atoms[i - 1].first) {
-      r.fail("atom id " + std::to_string(atoms[i].first), "atom ids must be unique");
+    if (atoms[i].id == atoms[i - 1].id) {
+      r.fail("atom id " + std::to_string(atoms[i].id), "atom ids must be unique");
     }
   }
   std::vector<bool> has_velocity(atoms.size(), false);
   for (const auto& [id, vw] : velocities) {
     const auto it = std::lower_bound(atoms.begin(), atoms.end(), id,
-                                     [](const auto& a, std::int64_t key) { return a.first < key; });
-    if (it == atoms.end() || it->first != id) {
+                                     [](const Atom& a, std::int64_t key) { return a.id < key; });
+    if (it == atoms.end() || it->id != id) {
       r.fail("Velocities: atom id " + std::to_string(id), "every velocity must belong to an atom in the Atoms section");
     }
     const std::size_t i = static_cast<std::size_t>(it - atoms.begin());
     if (has_velocity[i]) r.fail("Velocities: atom id " + std::to_string(id), "each atom may have one velocity line");
     has_velocity[i] = true;
-    it->second.velocity = vw.first;
-    it->second.angular_velocity = vw.second;
+    it->grain.velocity = vw.first;
+    it->grain.angular_velocity = vw.second;
   }
 
   bed.grains.reserve(atoms.size());
-  for (auto& [id, g] : atoms) bed.grains.push_back(g);
+  bed.image.reserve(atoms.size());
+  for (const Atom& a : atoms) {
+    bed.grains.push_back(a.grain);
+    bed.image.push_back(a.image);
+  }
   return bed;
 }
 
@@ -236,13 +247,24 @@ LammpsBed replicate(const LammpsBed& bed, int nx, int ny) {
   out.domain = bed.domain;
   out.domain.hi.x = bed.domain.lo.x + nx * l.x;
   out.domain.hi.y = bed.domain.lo.y + ny * l.y;
-  out.grains.reserve(bed.grains.size() * static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny));
+  const Vec3 big = out.domain.length();
+  const std::size_t n = bed.grains.size() * static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  out.grains.reserve(n);
+  out.image.reserve(n);
+  // Wraps an unwrapped coordinate into [lo, lo + length), counting the images crossed.
+  auto wrap = [](double u, double lo, double length, int& image) {
+    image = static_cast<int>(std::floor((u - lo) / length));
+    return u - image * length;
+  };
   for (int iy = 0; iy < ny; ++iy) {
     for (int ix = 0; ix < nx; ++ix) {
-      const Vec3 shift{ix * l.x, iy * l.y, 0.0};
-      for (GrainInit g : bed.grains) {
-        g.position += shift;
+      for (std::size_t k = 0; k < bed.grains.size(); ++k) {
+        GrainInit g = bed.grains[k];
+        std::array<int, 3> image = k < bed.image.size() ? bed.image[k] : std::array<int, 3>{0, 0, 0};
+        g.position.x = wrap(g.position.x + (ix + image[0]) * l.x, out.domain.lo.x, big.x, image[0]);
+        g.position.y = wrap(g.position.y + (iy + image[1]) * l.y, out.domain.lo.y, big.y, image[1]);
         out.grains.push_back(g);
+        out.image.push_back(image);
       }
     }
   }

@@ -4,7 +4,7 @@
 //
 // Read: the header counts and box, the "Atoms # sphere" section (id type diameter density x y z
 // [ix iy iz]) and, if present, "Velocities" (id vx vy vz wx wy wz). Other sections are skipped.
-// Image flags are ignored: the positions in the box are what a periodic engine needs.
+#include <array>
 #include <string>
 #include <vector>
 
@@ -16,14 +16,17 @@ namespace intrude {
 struct LammpsBed {
   Domain domain;  // box only: a data file does not record which sides are periodic
   std::vector<GrainInit> grains;  // ordered by LAMMPS id; material = atom type - 1
+  // Per grain, the periodic images crossed (0 when the file has none). Only replicate needs
+  // them: LAMMPS replicates unwrapped positions, which decides the copy a grain lands in.
+  std::vector<std::array<int, 3>> image;
 };
 
 // Throws InputError (key = path) for an unreadable file or malformed content.
 LammpsBed read_lammps_data(const std::string& path);
 
 // nx x ny copies side by side, each shifted by whole box lengths; the box grows to match.
-// Grains are ordered as LAMMPS `replicate` numbers them: copies with x fastest, then y, each
-// copy in the original order.
+// Matches LAMMPS `replicate` grain for grain: copies ordered with x fastest, then y, each in
+// the original order; each copy shifts the unwrapped position and wraps it into the new box.
 LammpsBed replicate(const LammpsBed& bed, int nx, int ny);
 
 }  // namespace intrude
