@@ -47,6 +47,10 @@ void Engine<Law>::rebuild_lists() {
     pair_history_.assign(lists_.pair_other.size(), History{});
     body_history_.assign(lists_.body_index.size(), History{});
   }
+  // One byte per entry says whether its history holds anything, so the force loop reads the
+  // (much larger) history only for contacts.
+  pair_touching_.resize(pair_history_.size());
+  for (std::size_t k = 0; k < pair_history_.size(); ++k) pair_touching_[k] = pair_history_[k].active() ? 1 : 0;
   slab_loads_.assign(lists_.n_slabs, std::vector<BodyLoad>(bodies_.size()));
   lists_valid_ = true;
   ++rebuilds_;
@@ -103,6 +107,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
   const std::uint32_t* __restrict body_offsets = lists_.body_offsets.data();
   const std::uint16_t* __restrict body_index = lists_.body_index.data();
   History* __restrict history = pair_history_.data();
+  std::uint8_t* __restrict touching = pair_touching_.data();
   History* __restrict body_history = body_history_.data();
   const double dt = settings_.timestep_s;
   // One grain material is the common case: then the law is a loop constant.
@@ -131,9 +136,13 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
       const double rj = radius[j];
       const double radius_sum = ri + rj;
       if (rsq >= radius_sum * radius_sum) {
-        if (history[k].active()) history[k] = History{};
+        if (touching[k]) {
+          history[k] = History{};
+          touching[k] = 0;
+        }
         continue;
       }
+      touching[k] = 1;
       const double r = std::sqrt(rsq);
       const double inv_r = 1.0 / r;
       const double mj = mass[j];

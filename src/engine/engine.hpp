@@ -108,6 +108,7 @@ class Engine {
   NeighborLists lists_;
   bool lists_valid_ = false;
   std::vector<History> pair_history_;
+  std::vector<std::uint8_t> pair_touching_;
   std::vector<History> body_history_;
   ContactMemory<History> memory_;
   bool memory_pending_ = false;  // remembered by mutable_particles(), to restore at the rebuild
