@@ -209,7 +209,9 @@ void Engine<Law>::accumulate_forces() {
 
 template <class Law>
 void Engine<Law>::compute_forces() {
-  if (!lists_valid_ || neighbor_lists_stale(particles_, bodies_, lists_, settings_.skin_m)) rebuild_lists();
+  const bool stale = drift_known_ ? drift_stale_ : neighbor_lists_stale(particles_, bodies_, lists_, settings_.skin_m);
+  drift_known_ = false;
+  if (!lists_valid_ || stale) rebuild_lists();
   if (use_threads()) {
 #pragma omp parallel num_threads(settings_.threads)
     accumulate_forces();
@@ -230,46 +232,78 @@ void Engine<Law>::compute_forces() {
 template <class Law>
 void Engine<Law>::kick(double half_dt) {
   Particles& p = particles_;
-  const std::size_t n = p.size();
-  auto kick_range = [&p, half_dt](std::size_t begin, std::size_t end) {
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict vz = p.vz.data();
+  double* __restrict wx = p.wx.data();
+  double* __restrict wy = p.wy.data();
+  double* __restrict wz = p.wz.data();
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict fz = p.fz.data();
+  const double* __restrict tx = p.tx.data();
+  const double* __restrict ty = p.ty.data();
+  const double* __restrict tz = p.tz.data();
+  const double* __restrict inv_mass = p.inv_mass.data();
+  const double* __restrict inv_inertia = p.inv_inertia.data();
+  for_ranges(p.size(), [=](std::size_t begin, std::size_t end) {
 #pragma omp simd
     for (std::size_t i = begin; i < end; ++i) {
-      const double a = half_dt * p.inv_mass[i];
-      p.vx[i] += a * p.fx[i]; p.vy[i] += a * p.fy[i]; p.vz[i] += a * p.fz[i];
-      const double b = half_dt * p.inv_inertia[i];
-      p.wx[i] += b * p.tx[i]; p.wy[i] += b * p.ty[i]; p.wz[i] += b * p.tz[i];
+      const double a = half_dt * inv_mass[i];
+      vx[i] += a * fx[i]; vy[i] += a * fy[i]; vz[i] += a * fz[i];
+      const double b = half_dt * inv_inertia[i];
+      wx[i] += b * tx[i]; wy[i] += b * ty[i]; wz[i] += b * tz[i];
     }
-  };
-  for_ranges(n, kick_range);
+    return 0.0;
+  });
 }
 
 template <class Law>
 void Engine<Law>::drift(double dt) {
   Particles& p = particles_;
-  auto drift_range = [&p, dt](std::size_t begin, std::size_t end) {
-#pragma omp simd
+  double* __restrict x = p.x.data();
+  double* __restrict y = p.y.data();
+  double* __restrict z = p.z.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  // The skin criterion rides along: the largest displacement since the last list build.
+  const bool have_origin = lists_valid_ && lists_.x0.size() == p.size();
+  const double* __restrict x0 = lists_.x0.data();
+  const double* __restrict y0 = lists_.y0.data();
+  const double* __restrict z0 = lists_.z0.data();
+  const double max2 = for_ranges(p.size(), [=](std::size_t begin, std::size_t end) {
+    double local = 0.0;
+#pragma omp simd reduction(max : local)
     for (std::size_t i = begin; i < end; ++i) {
-      p.x[i] += dt * p.vx[i]; p.y[i] += dt * p.vy[i]; p.z[i] += dt * p.vz[i];
+      x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
+      if (have_origin) {
+        const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+        local = std::max(local, dx * dx + dy * dy + dz * dz);
+      }
     }
-  };
-  for_ranges(p.size(), drift_range);
+    return local;
+  });
   for (Body& b : bodies_) b.origin += b.velocity * dt;
+  drift_known_ = have_origin;
+  drift_stale_ = max2 > 0.25 * settings_.skin_m * settings_.skin_m;
+  for (std::size_t b = 0; b < bodies_.size() && have_origin; ++b) {
+    if (norm2(bodies_[b].origin - lists_.body_origin0[b]) > 0.25 * settings_.skin_m * settings_.skin_m) drift_stale_ = true;
+  }
 }
 
 template <class Law>
 template <class RangeFunction>
-void Engine<Law>::for_ranges(std::size_t n, RangeFunction&& f) {
-  if (!use_threads()) {
-    f(0, n);
-    return;
-  }
-  const int threads = settings_.threads;
-#pragma omp parallel num_threads(threads)
+double Engine<Law>::for_ranges(std::size_t n, RangeFunction&& f) {
+  if (!use_threads()) return f(0, n);
+  double result = 0.0;
+#pragma omp parallel num_threads(settings_.threads) reduction(max : result)
   {
     const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t count = static_cast<std::size_t>(omp_get_num_threads());
-    f(n * t / count, n * (t + 1) / count);
+    result = f(n * t / count, n * (t + 1) / count);
   }
+  return result;
 }
 
 template <class Law>

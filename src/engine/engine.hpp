@@ -58,6 +58,7 @@ class Engine {
   // Mutable access for set-up or edits between steps: the lists are rebuilt and the forces
   // recomputed before the next step, and contact histories are kept (under grain ids).
   Particles& mutable_particles() {
+    drift_known_ = false;
     if (lists_valid_) {
       memory_.remember(particles_, lists_, pair_history_, body_history_);
       memory_pending_ = true;
@@ -90,8 +91,9 @@ class Engine {
   void rebuild_lists();
   bool use_threads() const;
   void accumulate_forces();
+  // Runs f(begin, end) over [0, n), split among the threads if any; returns the largest result.
   template <class RangeFunction>
-  void for_ranges(std::size_t n, RangeFunction&& f);
+  double for_ranges(std::size_t n, RangeFunction&& f);
   void kick(double half_dt);
   void drift(double dt);
   void force_slab(int slab, std::vector<BodyLoad>& slab_loads);
@@ -119,6 +121,8 @@ class Engine {
   std::uint64_t step_ = 0;
   std::uint64_t rebuilds_ = 0;
   bool forces_valid_ = false;
+  bool drift_known_ = false;  // drift() measured the displacement since the last build
+  bool drift_stale_ = false;
 };
 
 template <class Law>
