@@ -9,4 +9,6 @@ target_compile_definitions(intrude_tests PRIVATE
 target_link_libraries(intrude_tests PRIVATE intrude_lib GTest::gtest GTest::gtest_main)
 add_dependencies(intrude_tests intrude)
 include(GoogleTest)
-gtest_discover_tests(intrude_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# ctest runs tests side by side on 2 cores: threads that sleep instead of spinning keep the
+# multi-threaded tests from starving each other.
+gtest_discover_tests(intrude_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT OMP_WAIT_POLICY=passive)
