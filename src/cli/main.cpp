@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "app/impact_command.hpp"
+#include "app/run_command.hpp"
 #include "core/error.hpp"
 
 int main(int argc, char** argv) {
@@ -16,6 +17,16 @@ int main(int argc, char** argv) {
   std::string impact_spec;
   auto* impact = app.add_subcommand("impact", "Two-body impact experiment; JSON result on stdout");
   impact->add_option("SPEC", impact_spec, "impact spec (TOML)")->required();
+
+  intrude::RunOptions run_options;
+  auto* run = app.add_subcommand("run", "Prepare the bed, drive the intruder at every speed, write the results");
+  run->add_option("SCENARIO", run_options.scenario_path, "scenario (TOML)")->required();
+  run->add_option("--out", run_options.out_dir, "result folder (default runs/<scenario stem>)");
+  run->add_option("--threads", run_options.threads, "threads (0 = all cores)");
+  run->add_option("--set", run_options.overrides, "override a scenario key: --set gravity=4.9")->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  run->add_flag("--force", run_options.force, "start over in a folder that holds results");
+  run->add_flag("--resume", run_options.resume, "continue from the newest checkpoint (not implemented yet)");
+  run->add_flag("--quiet", run_options.quiet, "no progress line");
 
   try {
     app.parse(argc, argv);
@@ -30,6 +41,8 @@ int main(int argc, char** argv) {
   try {
     if (impact->parsed()) {
       std::cout << intrude::run_impact_file(impact_spec).dump(2) << "\n";
+    } else if (run->parsed()) {
+      intrude::run_study(run_options);
     }
   } catch (const intrude::InputError& e) {
     std::cerr << "intrude: " << e.what() << "\n";

@@ -138,45 +138,48 @@ BedProfile measure_bed(const Particles& p, double area, double mean_diameter) {
   return {phi_bulk, surface};
 }
 
-SettledBed pour_and_settle(const Scenario& s, const std::function<void(const SettleProgress&)>& progress) {
-  const Container container = make_container(s);
-  Particles grains = loose_fill(s, container);
+template <class Law>
+SettledBed<Law> pour_and_settle(const Scenario& s, const Container& container, std::vector<Body> bodies,
+                                const std::function<void(const SettleProgress&)>& progress) {
   EngineSettings settings;
   settings.timestep_s = s.run.timestep_s;
   settings.gravity = {0.0, 0.0, -s.gravity_m_s2};
   settings.skin_m = s.run.skin_m;
   settings.threads = s.threads;
-  auto run = [&](auto laws) {
-    Engine engine(std::move(grains), container.domain, container.walls, std::move(laws), settings);
-    const double mean_mass = 4.0 / 3.0 * M_PI * mean_cubed_radius(s.grains) * s.grains.density_kg_m3;
-    const double energy_unit = mean_mass * s.gravity_m_s2 * s.grains.diameter_m;
-    double loose_top = 0.0;
-    for (double z : engine.particles().z) loose_top = std::max(loose_top, z);
-    const double fall_time = std::sqrt(2.0 * loose_top / s.gravity_m_s2);
-    const std::uint64_t check_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / settings.timestep_s));
-    for (;;) {
-      engine.run(check_every);
-      const Particles& p = engine.particles();
-      double kinetic = 0.0;
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        kinetic += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]) +
-                   0.5 / p.inv_inertia[i] * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]);
-      }
-      const double per_grain = kinetic / static_cast<double>(p.size()) / energy_unit;
-      if (progress) progress({engine.time(), per_grain});
-      if (engine.time() > fall_time && per_grain < s.preparation.settled_kinetic_energy) break;
-      if (engine.time() > s.preparation.max_time_s) {
-        throw RunError(fmt::format("the bed did not settle within preparation.max_time = {:g} s (kinetic energy per "
-                                   "grain {:.3g} m g d, threshold {:g})", s.preparation.max_time_s, per_grain,
-                                   s.preparation.settled_kinetic_energy));
-      }
+  const std::size_t n_bodies = bodies.size();
+  Engine<Law> engine(loose_fill(s, container), container.domain, std::move(bodies), grain_laws<Law>(s, n_bodies), settings);
+  const double mean_mass = 4.0 / 3.0 * M_PI * mean_cubed_radius(s.grains) * s.grains.density_kg_m3;
+  const double energy_unit = mean_mass * s.gravity_m_s2 * s.grains.diameter_m;
+  double loose_top = 0.0;
+  for (double z : engine.particles().z) loose_top = std::max(loose_top, z);
+  const double fall_time = std::sqrt(2.0 * loose_top / s.gravity_m_s2);
+  const std::uint64_t check_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / settings.timestep_s));
+  for (;;) {
+    engine.run(check_every);
+    const Particles& p = engine.particles();
+    double kinetic = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      kinetic += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]) +
+                 0.5 / p.inv_inertia[i] * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]);
     }
-    SettledBed bed{engine.particles(), {}, engine.time(), engine.step_count()};
-    bed.profile = measure_bed(bed.particles, cross_section(s.container), s.grains.diameter_m);
-    return bed;
-  };
-  return s.contact.law == ContactLawKind::hertz_history ? run(grain_laws<HertzHistoryLaw>(s, container.walls.size()))
-                                                        : run(grain_laws<HertzMindlinLaw>(s, container.walls.size()));
+    const double per_grain = kinetic / static_cast<double>(p.size()) / energy_unit;
+    if (progress) progress({engine.time(), per_grain});
+    if (engine.time() > fall_time && per_grain < s.preparation.settled_kinetic_energy) break;
+    if (engine.time() > s.preparation.max_time_s) {
+      throw RunError(fmt::format("the bed did not settle within preparation.max_time = {:g} s (kinetic energy per "
+                                 "grain {:.3g} m g d, threshold {:g})", s.preparation.max_time_s, per_grain,
+                                 s.preparation.settled_kinetic_energy));
+    }
+  }
+  const BedProfile profile = measure_bed(engine.particles(), cross_section_m2(s.container), s.grains.diameter_m);
+  return {std::move(engine), profile};
 }
+
+double cross_section_m2(const ContainerSpec& c) { return cross_section(c); }
+
+template SettledBed<HertzHistoryLaw> pour_and_settle(const Scenario&, const Container&, std::vector<Body>,
+                                                     const std::function<void(const SettleProgress&)>&);
+template SettledBed<HertzMindlinLaw> pour_and_settle(const Scenario&, const Container&, std::vector<Body>,
+                                                     const std::function<void(const SettleProgress&)>&);
 
 }  // namespace intrude

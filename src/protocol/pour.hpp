@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/particles.hpp"
+#include "engine/engine.hpp"
 #include "geometry/body.hpp"
 #include "geometry/domain.hpp"
 #include "io/scenario.hpp"
@@ -38,14 +39,21 @@ struct SettleProgress {
   double kinetic_energy_per_grain;  // in units of m g d
 };
 
+// The settled bed is the whole engine, contact histories included, so that every run starts
+// from the same state.
+template <class Law>
 struct SettledBed {
-  Particles particles;
+  Engine<Law> engine;
   BedProfile profile;
-  double settle_time_s;
-  std::uint64_t steps;
 };
 
-// Throws RunError if the bed has not settled by preparation.max_time.
-SettledBed pour_and_settle(const Scenario& scenario, const std::function<void(const SettleProgress&)>& progress);
+// `bodies` are the container's walls followed by any bodies the later stages drive (parked
+// out of reach while the bed settles). Throws RunError if the bed has not settled by
+// preparation.max_time.
+template <class Law>
+SettledBed<Law> pour_and_settle(const Scenario& scenario, const Container& container, std::vector<Body> bodies,
+                                const std::function<void(const SettleProgress&)>& progress);
+
+double cross_section_m2(const ContainerSpec& container);
 
 }  // namespace intrude

@@ -1,0 +1,165 @@
+#include "app/run_command.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/scenario.hpp"
+#include "io/toml_section.hpp"
+#include "protocol/intrusion.hpp"
+#include "protocol/pour.hpp"
+
+namespace intrude {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// One progress line on stderr, rewritten in place at most twice a second.
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool quiet) : quiet_(quiet) {}
+  void show(const std::string& text, bool force = false) {
+    if (quiet_) return;
+    if (!force && seconds_since(last_) < 0.5) return;
+    last_ = Clock::now();
+    std::fprintf(stderr, "\r%-100s", text.c_str());
+    std::fflush(stderr);
+  }
+  void done() {
+    if (!quiet_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool quiet_;
+  Clock::time_point last_ = Clock::now() - std::chrono::seconds(1);
+};
+
+std::string run_dir_name(double v0) { return fmt::format("v{:.3f}", v0); }
+
+std::string force_csv(const std::vector<ForceSample>& samples) {
+  std::string out =
+      "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,contacts\n";
+  for (const auto& s : samples) {
+    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.4g}\n", s.time_s, s.depth_m,
+                       s.tip_z_m, s.force_N.x, s.force_N.y, s.force_N.z, s.torque_N_m.x, s.torque_N_m.y, s.torque_N_m.z,
+                       s.contacts);
+  }
+  return out;
+}
+
+const char* shape_name(IntruderShape s) {
+  switch (s) {
+    case IntruderShape::rod: return "rod";
+    case IntruderShape::sphere: return "sphere";
+    case IntruderShape::cone: return "cone";
+  }
+  return "rod";
+}
+
+template <class Law>
+void run_with_law(const Scenario& sc, const fs::path& out, bool quiet) {
+  ProgressLine line(quiet);
+  const Container container = make_container(sc);
+  std::vector<Body> bodies = container.walls;
+  const std::size_t intruder_index = bodies.size();
+  // Parked far above the bed while it settles.
+  bodies.push_back(make_intruder(sc.intruder, {0.0, 0.0, sc.container.height_m + 10.0 * sc.intruder.diameter_m}));
+
+  const auto t_prep = Clock::now();
+  SettledBed<Law> bed = pour_and_settle<Law>(sc, container, bodies, [&](const SettleProgress& p) {
+    line.show(fmt::format("prepare: t = {:.3f} s, kinetic energy {:.2e} m g d per grain (target {:.0e}), {:.0f} s",
+                          p.time_s, p.kinetic_energy_per_grain, sc.preparation.settled_kinetic_energy, seconds_since(t_prep)));
+  });
+  const double prep_wall = seconds_since(t_prep);
+  line.show(fmt::format("prepare: settled after {:.3f} s simulated, {:.0f} s wall", bed.engine.time(), prep_wall), true);
+  line.done();
+  const std::size_t n_grains = bed.engine.particles().size();
+  const double surface_z = bed.profile.surface_z_m;
+  if (surface_z - sc.intruder.max_depth_m < 3.0 * sc.grains.diameter_m) {
+    throw RunError(fmt::format("the settled bed's surface is at {:.4g} m: intruder.max_depth = {:g} m would come within "
+                               "3 grain diameters of the floor", surface_z, sc.intruder.max_depth_m));
+  }
+  const nlohmann::json bed_json = {
+      {"n_grains", n_grains},
+      {"phi0", bed.profile.phi_bulk},
+      {"surface_z_m", surface_z},
+      {"surface_definition", "height where the horizontally averaged packing fraction falls to phi0/2"},
+      {"phi0_region", "from 3 grain diameters above the floor to 3 below the surface, whole cross-section"},
+      {"settle_time_s", bed.engine.time()},
+      {"preparation_wall_s", prep_wall}};
+  write_file_atomically((out / "bed.json").string(), bed_json.dump(2) + "\n");
+
+  nlohmann::json runs = nlohmann::json::array();
+  for (double v0 : sc.intruder.speeds_m_s) {
+    const std::string dir = run_dir_name(v0);
+    fs::create_directories(out / dir);
+    const auto t_run = Clock::now();
+    const IntrusionResult r = drive_intruder<Law>(bed.engine, intruder_index, sc, v0, surface_z, [&](const IntrusionProgress& p) {
+      const double wall = seconds_since(t_run);
+      const double eta = p.fraction_done > 0.0 ? wall * (1.0 - p.fraction_done) / p.fraction_done : 0.0;
+      line.show(fmt::format("intrude v0 = {:g} m/s: depth {:.1f} mm, t = {:.4f} s, {:.0f}% , ETA {:.0f} s", v0,
+                            1e3 * p.depth_m, p.time_s, 100.0 * p.fraction_done, eta));
+    });
+    const double wall = seconds_since(t_run);
+    line.show(fmt::format("intrude v0 = {:g} m/s: done in {:.0f} s ({:.3g} grain-steps/s)", v0, wall,
+                          static_cast<double>(n_grains * r.steps) / wall), true);
+    line.done();
+    write_file_atomically((out / dir / "force.csv").string(), force_csv(r.samples));
+    const nlohmann::json run_json = {{"v0_m_s", v0},
+                                     {"shape", shape_name(sc.intruder.shape)},
+                                     {"diameter_m", sc.intruder.diameter_m},
+                                     {"gravity_m_s2", sc.gravity_m_s2},
+                                     {"friction", sc.contact.friction},
+                                     {"grain_density_kg_m3", sc.grains.density_kg_m3},
+                                     {"grain_diameter_m", sc.grains.diameter_m},
+                                     {"n_grains", n_grains},
+                                     {"timestep_s", sc.run.timestep_s},
+                                     {"steps", r.steps},
+                                     {"wall_s", wall},
+                                     {"surface_z_m", surface_z},
+                                     {"start_tip_z_m", r.start_tip_z_m},
+                                     {"max_depth_m", sc.intruder.max_depth_m}};
+    write_file_atomically((out / dir / "run.json").string(), run_json.dump(2) + "\n");
+    runs.push_back({{"v0_m_s", v0}, {"dir", dir}, {"force_csv", dir + "/force.csv"}, {"run_json", dir + "/run.json"}});
+  }
+  const nlohmann::json summary = {{"n_grains", n_grains},      {"phi0", bed.profile.phi_bulk},
+                                  {"surface_z_m", surface_z},  {"preparation_wall_s", prep_wall},
+                                  {"bed_json", "bed.json"},    {"runs", runs}};
+  write_file_atomically((out / "summary.json").string(), summary.dump(2) + "\n");
+}
+
+}  // namespace
+
+void run_study(const RunOptions& o) {
+  toml::table table = parse_toml_file(o.scenario_path);
+  for (const auto& assignment : o.overrides) apply_override(table, assignment);
+  Scenario sc = parse_scenario(table);
+  if (o.threads) {
+    if (*o.threads < 0) throw InputError("--threads", std::to_string(*o.threads), "must be >= 0 (0 = all cores)");
+    sc.threads = *o.threads;
+  }
+  if (o.resume) throw InputError("--resume", "(given)", "resuming is not implemented yet; use --force to start over");
+  const fs::path out = o.out_dir ? fs::path(*o.out_dir) : fs::path("runs") / fs::path(o.scenario_path).stem();
+  if (fs::exists(out) && !fs::is_empty(out)) {
+    if (!o.force) {
+      throw InputError("--out", out.string(), "already holds results; give --force to start over (or another --out)");
+    }
+    for (const auto& entry : fs::directory_iterator(out)) fs::remove_all(entry.path());
+  }
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError("--out", out.string(), "cannot be created: " + ec.message());
+  if (sc.contact.law == ContactLawKind::hertz_history) run_with_law<HertzHistoryLaw>(sc, out, o.quiet);
+  else run_with_law<HertzMindlinLaw>(sc, out, o.quiet);
+}
+
+}  // namespace intrude

@@ -1,0 +1,23 @@
+#pragma once
+// Use case `intrude run`: prepare the bed, drive the intruder at every speed, write the outputs
+// of CONTRACTS.md ("Run outputs").
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace intrude {
+
+struct RunOptions {
+  std::string scenario_path;
+  std::optional<std::string> out_dir;  // default runs/<scenario stem>
+  std::optional<int> threads;
+  std::vector<std::string> overrides;  // KEY=VALUE
+  bool force = false;
+  bool resume = false;
+  bool quiet = false;
+};
+
+// Throws InputError for bad input (nothing written), RunError for a failure while running.
+void run_study(const RunOptions& options);
+
+}  // namespace intrude
