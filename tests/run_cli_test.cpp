@@ -1,0 +1,71 @@
+// `intrude run` input handling: bad scenarios and flags exit 2 naming the key, and a folder
+// that already holds results is left alone without --force.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int exit_code;
+  std::string err;
+};
+
+Outcome intrude(const std::string& args) {
+  const std::string err_path = (fs::temp_directory_path() / ("intrude_run_err_" + std::to_string(::getpid()))).string();
+  const int status = std::system((std::string(INTRUDE_EXECUTABLE) + " " + args + " >/dev/null 2>" + err_path).c_str());
+  std::ifstream in(err_path);
+  Outcome o{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), std::string(std::istreambuf_iterator<char>(in), {})};
+  fs::remove(err_path);
+  return o;
+}
+
+const std::string kScenario = std::string(INTRUDE_EXAMPLES_DIR) + "/quick.toml";
+
+TEST(RunCli, BadOverridesExitTwoNamingTheKey) {
+  const fs::path out = fs::temp_directory_path() / "intrude_run_bad";
+  fs::remove_all(out);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--set grains.diamter=0.002", "grains.diamter"},
+      {"--set grains.diameter=-1", "grains.diameter"},
+      {"--set contact.friction=-0.3", "contact.friction"},
+      {"--set intruder.diameter=0.5", "intruder.diameter"},
+      {"--set intruder.max_depth=0.2", "intruder.max_depth"},
+      {"--set intruder.speeds=[]", "intruder.speeds"},
+      {"--set intruder.speeds=[0.0]", "intruder.speeds"},
+      {"--set run.timestep=1e-4", "run.timestep"},
+      {"--set gravity=\\\"high\\\"", "gravity"},
+      {"--set contact.law=\\\"hertz-mindlin\\\"", "contact.young_modulus"},
+      {"--set gravity", "--set"},
+      {"--threads -1", "--threads"},
+      {"--resume", "--resume"},
+  };
+  for (const auto& [args, key] : cases) {
+    SCOPED_TRACE(args);
+    const Outcome o = intrude("run " + kScenario + " --out " + out.string() + " --quiet " + args);
+    EXPECT_EQ(o.exit_code, 2);
+    EXPECT_NE(o.err.find(key), std::string::npos) << o.err;
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+  }
+  EXPECT_EQ(intrude("run /nonexistent.toml --quiet").exit_code, 2);
+}
+
+TEST(RunCli, ExistingResultsAreNotOverwrittenWithoutForce) {
+  const fs::path out = fs::temp_directory_path() / "intrude_run_existing";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  std::ofstream(out / "summary.json") << "{\"keep\": true}\n";
+  const Outcome o = intrude("run " + kScenario + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("--force"), std::string::npos) << o.err;
+  std::ifstream in(out / "summary.json");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "{\"keep\": true}\n");
+  fs::remove_all(out);
+}
+
+}  // namespace
