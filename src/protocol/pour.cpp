@@ -119,11 +119,16 @@ BedProfile measure_bed(const Particles& p, double area, double mean_diameter) {
   std::vector<double> phi(n_bins);
   for (std::size_t b = 0; b < n_bins; ++b) phi[b] = volume[b] / (area * dz);
   const double height_guess = total / (area * 0.6);
+  double bulk_lo = 3.0 * mean_diameter, bulk_hi = height_guess - 3.0 * mean_diameter;
+  if (bulk_hi - bulk_lo < mean_diameter) {  // a bed too shallow for that: its middle half
+    bulk_lo = 0.25 * height_guess;
+    bulk_hi = 0.75 * height_guess;
+  }
   double sum = 0.0;
   int count = 0;
   for (std::size_t b = 0; b < n_bins; ++b) {
     const double zc = (static_cast<double>(b) + 0.5) * dz;
-    if (zc >= 3.0 * mean_diameter && zc <= height_guess - 3.0 * mean_diameter) { sum += phi[b]; ++count; }
+    if (zc >= bulk_lo && zc <= bulk_hi) { sum += phi[b]; ++count; }
   }
   const double phi_bulk = count > 0 ? sum / count : 0.0;
   double surface = 0.0;

@@ -31,7 +31,8 @@ struct BedProfile {
 };
 
 // Packing-fraction profile in horizontal slices (exact sphere-slab volumes) over the given
-// cross-section area; bulk from 3 mean diameters above the floor to 3 below the surface.
+// cross-section area; bulk from 3 mean diameters above the floor to 3 below the surface (the
+// middle half of the bed if it is shallower than that).
 BedProfile measure_bed(const Particles& p, double cross_section_m2, double mean_diameter_m);
 
 struct SettleProgress {
