@@ -1,6 +1,9 @@
 // Scenario parsing and validation: defaults, overrides, and bad input naming its key.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <filesystem>
+
 #include "core/error.hpp"
 #include "io/scenario.hpp"
 
@@ -97,6 +100,35 @@ TEST(Scenario, MalformedOverride) {
   EXPECT_THROW(apply_override(t, "gravity"), InputError);
   EXPECT_THROW(apply_override(t, "gravity=[1,"), InputError);
   EXPECT_THROW(apply_override(t, "seed.x=1"), InputError);
+}
+
+}  // namespace
+}  // namespace intrude
+
+namespace intrude {
+namespace {
+
+TEST(Scenario, ShippedExamplesAreValid) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(INTRUDE_EXAMPLES_DIR)) {
+    if (entry.path().extension() != ".toml") continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW(parse_scenario(toml::parse_file(entry.path().string())));
+    ++count;
+  }
+  EXPECT_GE(count, 3);
+}
+
+TEST(Scenario, Roth2021HasThePapersGeometry) {
+  const Scenario s = parse_scenario(toml::parse_file(std::string(INTRUDE_EXAMPLES_DIR) + "/roth2021.toml"));
+  const double D = s.intruder.diameter_m;
+  // Side boundaries at least 2.5 D from the rod surface.
+  EXPECT_GE(0.5 * (s.container.length_x_m - D), 2.5 * D - 1e-12);
+  // Deep enough for the crossover at 1.6 m/s, z* = v0 sqrt(D/g), with 2 cm below the tip.
+  const double z_star = 1.6 * std::sqrt(D / s.gravity_m_s2);
+  EXPECT_GE(s.intruder.max_depth_m, z_star);
+  EXPECT_GE(s.preparation.bed_height_m - s.intruder.max_depth_m, 0.02);
+  EXPECT_EQ(s.intruder.speeds_m_s, (std::vector<double>{0.2, 0.5, 1.0, 1.6, 2.0}));
 }
 
 }  // namespace
