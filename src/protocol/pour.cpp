@@ -20,10 +20,6 @@ double mean_cubed_radius(const GrainSpec& g) {
   return b > a ? (std::pow(b, 4) - std::pow(a, 4)) / (4.0 * (b - a)) : r * r * r;
 }
 
-double cross_section(const ContainerSpec& c) {
-  return c.shape == ContainerShape::box ? c.length_x_m * c.length_y_m : M_PI * 0.25 * c.diameter_m * c.diameter_m;
-}
-
 }  // namespace
 
 Container make_container(const Scenario& s) {
@@ -51,7 +47,7 @@ Particles loose_fill(const Scenario& s, const Container& container) {
   const GrainSpec& g = s.grains;
   const double r_mean = 0.5 * g.diameter_m;
   const double r_max = r_mean * (1.0 + 0.5 * g.polydispersity);
-  const double area = cross_section(s.container);
+  const double area = cross_section_m2(s.container);
   const double grain_volume = 4.0 / 3.0 * M_PI * mean_cubed_radius(g);
   const auto n_grains = static_cast<std::size_t>(std::llround(s.preparation.guess_packing * area * s.preparation.bed_height_m / grain_volume));
   const double spacing = std::max(std::cbrt(grain_volume / s.preparation.insertion_packing), 2.0 * r_max * 1.02);
@@ -180,7 +176,9 @@ SettledBed<Law> pour_and_settle(const Scenario& s, const Container& container, s
   return {std::move(engine), profile};
 }
 
-double cross_section_m2(const ContainerSpec& c) { return cross_section(c); }
+double cross_section_m2(const ContainerSpec& c) {
+  return c.shape == ContainerShape::box ? c.length_x_m * c.length_y_m : M_PI * 0.25 * c.diameter_m * c.diameter_m;
+}
 
 template SettledBed<HertzHistoryLaw> pour_and_settle(const Scenario&, const Container&, std::vector<Body>,
                                                      const std::function<void(const SettleProgress&)>&);
