@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/scenario.hpp"
+#include "io/vtu_writer.hpp"
 #include "io/toml_section.hpp"
 #include "protocol/intrusion.hpp"
 #include "protocol/pour.hpp"
@@ -108,6 +109,8 @@ void run_with_law(const Scenario& sc, const fs::path& out, bool quiet) {
       const double eta = p.fraction_done > 0.0 ? wall * (1.0 - p.fraction_done) / p.fraction_done : 0.0;
       line.show(fmt::format("intrude v0 = {:g} m/s: depth {:.1f} mm, t = {:.4f} s, {:.0f}% , ETA {:.0f} s", v0,
                             1e3 * p.depth_m, p.time_s, 100.0 * p.fraction_done, eta));
+    }, [&](double depth, const Particles& grains) {
+      write_file_atomically((out / dir / fmt::format("grains_depth_{:.4f}.vtu", depth)).string(), grains_vtu(grains));
     });
     const double wall = seconds_since(t_run);
     line.show(fmt::format("intrude v0 = {:g} m/s: done in {:.0f} s ({:.3g} grain-steps/s)", v0, wall,

@@ -118,6 +118,13 @@ RunSpec read_run(TomlSection s) {
   r.timestep_s = require_positive(s.path_of("timestep"), s.number_or("timestep", r.timestep_s), "s");
   r.skin_m = require_positive(s.path_of("skin"), s.number_or("skin", r.skin_m), "m");
   r.sample_depth_m = require_positive(s.path_of("sample_depth"), s.number_or("sample_depth", r.sample_depth_m), "m");
+  if (auto depths = s.optional_numbers("snapshot_depths")) {
+    for (double d : *depths) {
+      if (!(d >= 0.0)) throw InputError(s.path_of("snapshot_depths"), g(d), "every depth must be >= 0 (m)");
+    }
+    r.snapshot_depths_m = *depths;
+    std::sort(r.snapshot_depths_m.begin(), r.snapshot_depths_m.end());
+  }
   s.finish();
   return r;
 }

@@ -63,6 +63,7 @@ struct RunSpec {
   double timestep_s = 1e-6;
   double skin_m = 4e-4;
   double sample_depth_m = 1e-4;  // force.csv row spacing in depth
+  std::vector<double> snapshot_depths_m;  // VTU snapshots of the grains when the tip passes these depths
 };
 
 struct Scenario {

@@ -54,9 +54,31 @@ class LoadAverager : public Probe {
 
 }  // namespace
 
+// Hands the grains to the sink when the tip first passes each requested depth.
+class DepthSnapshots : public Probe {
+ public:
+  DepthSnapshots(std::size_t body, const IntruderSpec& spec, double surface_z, const std::vector<double>& depths,
+                 const SnapshotSink& sink)
+      : body_(body), spec_(spec), surface_z_(surface_z), depths_(depths), sink_(sink) {}
+
+  void sample(const StateView& s) override {
+    const double depth = surface_z_ - intruder_tip_z(spec_, s.bodies[body_]);
+    while (next_ < depths_.size() && depth >= depths_[next_]) sink_(depths_[next_++], s.particles);
+  }
+
+ private:
+  std::size_t body_;
+  const IntruderSpec& spec_;
+  double surface_z_;
+  const std::vector<double>& depths_;
+  const SnapshotSink& sink_;
+  std::size_t next_ = 0;
+};
+
 template <class Law>
 IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, const Scenario& s, double v0,
-                               double surface_z, const std::function<void(const IntrusionProgress&)>& progress) {
+                               double surface_z, const std::function<void(const IntrusionProgress&)>& progress,
+                               const SnapshotSink& snapshot) {
   const IntruderSpec& spec = s.intruder;
   // Start just above the highest grain under the intruder's footprint.
   const Particles& p = engine.particles();
@@ -74,7 +96,9 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
   const auto total_steps = static_cast<std::uint64_t>(std::ceil((start_tip - surface_z + spec.max_depth_m) / (v0 * dt)));
   const auto every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(s.run.sample_depth_m / (v0 * dt))));
   LoadAverager averager(intruder_index, spec, surface_z, every);
-  const ProbeSchedule schedule[] = {{&averager, 1}};
+  const std::vector<double> no_depths;
+  DepthSnapshots snapshots(intruder_index, spec, surface_z, snapshot ? s.run.snapshot_depths_m : no_depths, snapshot);
+  const ProbeSchedule schedule[] = {{&averager, 1}, {&snapshots, 1}};
   const std::uint64_t chunk = std::max<std::uint64_t>(every, 1000);
   const std::uint64_t start_step = engine.step_count();
   for (std::uint64_t done = 0; done < total_steps;) {
@@ -90,8 +114,8 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
 }
 
 template IntrusionResult drive_intruder(Engine<HertzHistoryLaw>, std::size_t, const Scenario&, double, double,
-                                        const std::function<void(const IntrusionProgress&)>&);
+                                        const std::function<void(const IntrusionProgress&)>&, const SnapshotSink&);
 template IntrusionResult drive_intruder(Engine<HertzMindlinLaw>, std::size_t, const Scenario&, double, double,
-                                        const std::function<void(const IntrusionProgress&)>&);
+                                        const std::function<void(const IntrusionProgress&)>&, const SnapshotSink&);
 
 }  // namespace intrude
