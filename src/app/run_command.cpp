@@ -4,7 +4,10 @@
 
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
+#include <mutex>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
@@ -67,8 +70,8 @@ const char* shape_name(IntruderShape s) {
 }
 
 template <class Law>
-void run_with_law(const Scenario& sc, const fs::path& out, bool quiet) {
-  ProgressLine line(quiet);
+void run_with_law(const Scenario& sc, const fs::path& out, const RunOptions& o) {
+  ProgressLine line(o.quiet);
   const Container container = make_container(sc);
   std::vector<Body> bodies = container.walls;
   const std::size_t intruder_index = bodies.size();
@@ -99,12 +102,19 @@ void run_with_law(const Scenario& sc, const fs::path& out, bool quiet) {
       {"preparation_wall_s", prep_wall}};
   write_file_atomically((out / "bed.json").string(), bed_json.dump(2) + "\n");
 
-  nlohmann::json runs = nlohmann::json::array();
-  for (double v0 : sc.intruder.speeds_m_s) {
+  const std::vector<double>& speeds = sc.intruder.speeds_m_s;
+  const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(speeds.size())));
+  const int threads_per_job = std::max(1, bed.engine.settings().threads / jobs);
+  std::mutex print;
+  auto run_one = [&](std::size_t k) {
+    const double v0 = speeds[k];
     const std::string dir = run_dir_name(v0);
     fs::create_directories(out / dir);
+    Engine<Law> engine = bed.engine;
+    engine.set_threads(threads_per_job);
     const auto t_run = Clock::now();
-    const IntrusionResult r = drive_intruder<Law>(bed.engine, intruder_index, sc, v0, surface_z, [&](const IntrusionProgress& p) {
+    const IntrusionResult r = drive_intruder<Law>(std::move(engine), intruder_index, sc, v0, surface_z, [&](const IntrusionProgress& p) {
+      if (jobs > 1) return;
       const double wall = seconds_since(t_run);
       const double eta = p.fraction_done > 0.0 ? wall * (1.0 - p.fraction_done) / p.fraction_done : 0.0;
       line.show(fmt::format("intrude v0 = {:g} m/s: depth {:.1f} mm, t = {:.4f} s, {:.0f}% , ETA {:.0f} s", v0,
@@ -113,9 +123,12 @@ void run_with_law(const Scenario& sc, const fs::path& out, bool quiet) {
       write_file_atomically((out / dir / fmt::format("grains_depth_{:.4f}.vtu", depth)).string(), grains_vtu(grains));
     });
     const double wall = seconds_since(t_run);
-    line.show(fmt::format("intrude v0 = {:g} m/s: done in {:.0f} s ({:.3g} grain-steps/s)", v0, wall,
-                          static_cast<double>(n_grains * r.steps) / wall), true);
-    line.done();
+    {
+      const std::lock_guard<std::mutex> lock(print);
+      line.show(fmt::format("intrude v0 = {:g} m/s: done in {:.0f} s ({:.3g} grain-steps/s)", v0, wall,
+                            static_cast<double>(n_grains * r.steps) / wall), true);
+      line.done();
+    }
     write_file_atomically((out / dir / "force.csv").string(), force_csv(r.samples));
     const nlohmann::json run_json = {{"v0_m_s", v0},
                                      {"shape", shape_name(sc.intruder.shape)},
@@ -132,11 +145,41 @@ void run_with_law(const Scenario& sc, const fs::path& out, bool quiet) {
                                      {"start_tip_z_m", r.start_tip_z_m},
                                      {"max_depth_m", sc.intruder.max_depth_m}};
     write_file_atomically((out / dir / "run.json").string(), run_json.dump(2) + "\n");
+  };
+  // Speeds in waves of `jobs`; each run is independent of the others and of its thread count.
+  for (std::size_t first = 0; first < speeds.size(); first += static_cast<std::size_t>(jobs)) {
+    const std::size_t last = std::min(speeds.size(), first + static_cast<std::size_t>(jobs));
+    if (last - first == 1) {
+      run_one(first);
+      continue;
+    }
+    std::vector<std::exception_ptr> errors(last - first);
+    std::vector<std::thread> workers;
+    for (std::size_t k = first; k < last; ++k) {
+      workers.emplace_back([&, k] {
+        try {
+          run_one(k);
+        } catch (...) {
+          errors[k - first] = std::current_exception();
+        }
+      });
+    }
+    for (auto& w : workers) w.join();
+    for (auto& e : errors) {
+      if (e) std::rethrow_exception(e);
+    }
+  }
+  nlohmann::json runs = nlohmann::json::array();
+  for (double v0 : speeds) {
+    const std::string dir = run_dir_name(v0);
     runs.push_back({{"v0_m_s", v0}, {"dir", dir}, {"force_csv", dir + "/force.csv"}, {"run_json", dir + "/run.json"}});
   }
-  const nlohmann::json summary = {{"n_grains", n_grains},      {"phi0", bed.profile.phi_bulk},
-                                  {"surface_z_m", surface_z},  {"preparation_wall_s", prep_wall},
-                                  {"bed_json", "bed.json"},    {"runs", runs}};
+  // No wall times here: summary.json is the same bytes for the same scenario and seed.
+  const nlohmann::json summary = {{"n_grains", n_grains},
+                                  {"phi0", bed.profile.phi_bulk},
+                                  {"surface_z_m", surface_z},
+                                  {"bed_json", "bed.json"},
+                                  {"runs", runs}};
   write_file_atomically((out / "summary.json").string(), summary.dump(2) + "\n");
 }
 
@@ -150,6 +193,7 @@ void run_study(const RunOptions& o) {
     if (*o.threads < 0) throw InputError("--threads", std::to_string(*o.threads), "must be >= 0 (0 = all cores)");
     sc.threads = *o.threads;
   }
+  if (o.jobs < 1) throw InputError("--jobs", std::to_string(o.jobs), "must be >= 1");
   if (o.resume) throw InputError("--resume", "(given)", "resuming is not implemented yet; use --force to start over");
   const fs::path out = o.out_dir ? fs::path(*o.out_dir) : fs::path("runs") / fs::path(o.scenario_path).stem();
   if (fs::exists(out) && !fs::is_empty(out)) {
@@ -161,8 +205,8 @@ void run_study(const RunOptions& o) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw InputError("--out", out.string(), "cannot be created: " + ec.message());
-  if (sc.contact.law == ContactLawKind::hertz_history) run_with_law<HertzHistoryLaw>(sc, out, o.quiet);
-  else run_with_law<HertzMindlinLaw>(sc, out, o.quiet);
+  if (sc.contact.law == ContactLawKind::hertz_history) run_with_law<HertzHistoryLaw>(sc, out, o);
+  else run_with_law<HertzMindlinLaw>(sc, out, o);
 }
 
 }  // namespace intrude

@@ -11,6 +11,7 @@ struct RunOptions {
   std::string scenario_path;
   std::optional<std::string> out_dir;  // default runs/<scenario stem>
   std::optional<int> threads;
+  int jobs = 1;  // speeds run at once, each on threads / jobs threads
   std::vector<std::string> overrides;  // KEY=VALUE
   bool force = false;
   bool resume = false;

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   run->add_option("SCENARIO", run_options.scenario_path, "scenario (TOML)")->required();
   run->add_option("--out", run_options.out_dir, "result folder (default runs/<scenario stem>)");
   run->add_option("--threads", run_options.threads, "threads (0 = all cores)");
+  run->add_option("--jobs", run_options.jobs, "speeds run at once from the one bed, sharing the threads");
   run->add_option("--set", run_options.overrides, "override a scenario key: --set gravity=4.9")->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_flag("--force", run_options.force, "start over in a folder that holds results");
   run->add_flag("--resume", run_options.resume, "continue from the newest checkpoint (not implemented yet)");

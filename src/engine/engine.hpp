@@ -74,6 +74,8 @@ class Engine {
   const Domain& domain() const { return domain_; }
   const LawTable<Law>& laws() const { return laws_; }
   const EngineSettings& settings() const { return settings_; }
+  // The trajectory does not depend on it, so a copy may run on fewer threads.
+  void set_threads(int threads) { settings_.threads = threads > 0 ? threads : 1; }
   double time() const { return time_; }
   std::uint64_t step_count() const { return step_; }
   std::uint64_t rebuild_count() const { return rebuilds_; }

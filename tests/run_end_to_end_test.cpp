@@ -1,0 +1,58 @@
+// `intrude run` end to end on a bed of a few hundred grains: the contract's files, and the
+// same bytes whether the speeds run one after the other or side by side on fewer threads.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+int run(const std::string& args) {
+  const int status = std::system((std::string(INTRUDE_EXECUTABLE) + " run " + INTRUDE_TEST_DATA_DIR +
+                                  "/tiny_run.toml --quiet --force " + args + " >/dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(RunEndToEnd, WritesTheContractFilesIdenticallyForAnyJobCount) {
+  const fs::path a = fs::temp_directory_path() / "intrude_e2e_a", b = fs::temp_directory_path() / "intrude_e2e_b";
+  ASSERT_EQ(run("--out " + a.string() + " --jobs 1 --threads 2"), 0);
+  ASSERT_EQ(run("--out " + b.string() + " --jobs 2 --threads 1"), 0);
+
+  const auto summary = nlohmann::json::parse(slurp(a / "summary.json"));
+  EXPECT_GT(summary["n_grains"].get<int>(), 100);
+  EXPECT_GT(summary["phi0"].get<double>(), 0.5);
+  EXPECT_LT(summary["phi0"].get<double>(), 0.66);
+  ASSERT_EQ(summary["runs"].size(), 2u);
+  for (const auto& r : summary["runs"]) {
+    const fs::path csv = a / r["force_csv"].get<std::string>();
+    const std::string text = slurp(csv);
+    EXPECT_EQ(text.substr(0, text.find('\n')),
+              "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,contacts");
+    const auto run_json = nlohmann::json::parse(slurp(a / r["run_json"].get<std::string>()));
+    for (const char* key : {"v0_m_s", "diameter_m", "gravity_m_s2", "friction", "grain_density_kg_m3",
+                            "grain_diameter_m", "n_grains", "timestep_s", "steps", "wall_s"}) {
+      EXPECT_TRUE(run_json.contains(key)) << key;
+    }
+    EXPECT_EQ(run_json["v0_m_s"], r["v0_m_s"]);
+    // The rod reaches max_depth: the last row is within one sample of it.
+    const auto last_line = text.substr(text.rfind('\n', text.size() - 2) + 1);
+    const double last_depth = std::stod(last_line.substr(last_line.find(',') + 1));
+    EXPECT_NEAR(last_depth, 0.004, 2e-4);
+    EXPECT_EQ(text, slurp(b / r["force_csv"].get<std::string>()));
+  }
+  EXPECT_EQ(slurp(a / "summary.json"), slurp(b / "summary.json"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+}  // namespace
