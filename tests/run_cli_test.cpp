@@ -43,7 +43,8 @@ TEST(RunCli, BadOverridesExitTwoNamingTheKey) {
       {"--set contact.law=\\\"hertz-mindlin\\\"", "contact.young_modulus"},
       {"--set gravity", "--set"},
       {"--threads -1", "--threads"},
-      {"--resume", "--resume"},
+      {"--resume --force", "--resume"},
+      {"--jobs 0", "--jobs"},
   };
   for (const auto& [args, key] : cases) {
     SCOPED_TRACE(args);

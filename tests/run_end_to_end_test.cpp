@@ -55,4 +55,40 @@ TEST(RunEndToEnd, WritesTheContractFilesIdenticallyForAnyJobCount) {
   fs::remove_all(b);
 }
 
+// Resume: a study cut short (a speed and the summary missing) is finished from the saved bed,
+// with the same bytes as the uninterrupted run; a damaged or foreign checkpoint is refused.
+TEST(RunEndToEnd, ResumeFinishesFromTheSavedBedWithTheSameBytes) {
+  const fs::path full = fs::temp_directory_path() / "intrude_e2e_full";
+  const fs::path cut = fs::temp_directory_path() / "intrude_e2e_cut";
+  ASSERT_EQ(run("--out " + full.string()), 0);
+  fs::remove_all(cut);
+  fs::copy(full, cut, fs::copy_options::recursive);
+  fs::remove_all(cut / "v2.000");
+  fs::remove(cut / "summary.json");
+  const std::string resume = std::string(INTRUDE_EXECUTABLE) + " run " + INTRUDE_TEST_DATA_DIR +
+                             "/tiny_run.toml --quiet --resume --out ";
+  ASSERT_EQ(std::system((resume + cut.string() + " >/dev/null 2>&1").c_str()), 0);
+  for (const char* f : {"summary.json", "v1.000/force.csv", "v2.000/force.csv", "bed.checkpoint"}) {
+    EXPECT_EQ(slurp(full / f), slurp(cut / f)) << f;
+  }
+  // One byte flipped in the checkpoint: exit 2, naming the file.
+  {
+    std::fstream f(cut / "bed.checkpoint", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(4000);
+    f.put('\x7f');
+  }
+  fs::remove(cut / "summary.json");
+  const std::string err = (fs::temp_directory_path() / "intrude_e2e_err").string();
+  int status = std::system((resume + cut.string() + " 2>" + err).c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_NE(slurp(err).find("bed.checkpoint"), std::string::npos) << slurp(err);
+  EXPECT_FALSE(fs::exists(cut / "summary.json"));
+  // Another scenario's bed: refused.
+  status = std::system((resume + full.string() + " --set grains.density=2500 2>" + err).c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_NE(slurp(err).find("different scenario"), std::string::npos) << slurp(err);
+  fs::remove_all(full);
+  fs::remove_all(cut);
+}
+
 }  // namespace

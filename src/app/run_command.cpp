@@ -7,15 +7,18 @@
 #include <exception>
 #include <filesystem>
 #include <mutex>
+#include <sstream>
 #include <thread>
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/bed_checkpoint.hpp"
 #include "io/scenario.hpp"
 #include "io/vtu_writer.hpp"
 #include "io/toml_section.hpp"
 #include "protocol/intrusion.hpp"
+#include "protocol/laws.hpp"
 #include "protocol/pour.hpp"
 
 namespace intrude {
@@ -70,7 +73,7 @@ const char* shape_name(IntruderShape s) {
 }
 
 template <class Law>
-void run_with_law(const Scenario& sc, const fs::path& out, const RunOptions& o) {
+void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::path& out, const RunOptions& o) {
   ProgressLine line(o.quiet);
   const Container container = make_container(sc);
   std::vector<Body> bodies = container.walls;
@@ -78,39 +81,66 @@ void run_with_law(const Scenario& sc, const fs::path& out, const RunOptions& o) 
   // Parked far above the bed while it settles.
   bodies.push_back(make_intruder(sc.intruder, {0.0, 0.0, sc.container.height_m + 10.0 * sc.intruder.diameter_m}));
 
-  const auto t_prep = Clock::now();
-  SettledBed<Law> bed = pour_and_settle<Law>(sc, container, bodies, [&](const SettleProgress& p) {
-    line.show(fmt::format("prepare: t = {:.3f} s, kinetic energy {:.2e} m g d per grain (target {:.0e}), {:.0f} s",
-                          p.time_s, p.kinetic_energy_per_grain, sc.preparation.settled_kinetic_energy, seconds_since(t_prep)));
-  });
-  const double prep_wall = seconds_since(t_prep);
-  line.show(fmt::format("prepare: settled after {:.3f} s simulated, {:.0f} s wall", bed.engine.time(), prep_wall), true);
-  line.done();
-  const std::size_t n_grains = bed.engine.particles().size();
-  const double surface_z = bed.profile.surface_z_m;
+  using History = typename Law::History;
+  const fs::path checkpoint_path = out / "bed.checkpoint";
+  BedCheckpoint<History> checkpoint;
+  if (o.resume && fs::exists(checkpoint_path)) {
+    checkpoint = read_bed_checkpoint<History>(checkpoint_path.string());
+    if (checkpoint.fingerprint != fingerprint) {
+      throw InputError("--resume", checkpoint_path.string(),
+                       "the checkpoint was made from a different scenario; use --force to start over");
+    }
+    line.show(fmt::format("prepare: reusing the settled bed in {}", checkpoint_path.string()), true);
+    line.done();
+  } else {
+    const auto t_prep = Clock::now();
+    SettledBed<Law> bed = pour_and_settle<Law>(sc, container, bodies, [&](const SettleProgress& p) {
+      line.show(fmt::format("prepare: t = {:.3f} s, kinetic energy {:.2e} m g d per grain (target {:.0e}), {:.0f} s",
+                            p.time_s, p.kinetic_energy_per_grain, sc.preparation.settled_kinetic_energy, seconds_since(t_prep)));
+    });
+    const double prep_wall = seconds_since(t_prep);
+    line.show(fmt::format("prepare: settled after {:.3f} s simulated, {:.0f} s wall", bed.engine.time(), prep_wall), true);
+    line.done();
+    checkpoint = {fingerprint, bed.engine.particles(), bed.engine.saved_contacts(), bed.engine.step_count(),
+                  bed.profile.phi_bulk, bed.profile.surface_z_m, bed.engine.time()};
+    write_bed_checkpoint(checkpoint_path.string(), checkpoint);
+    const nlohmann::json bed_json = {
+        {"n_grains", checkpoint.particles.size()},
+        {"phi0", checkpoint.phi0},
+        {"surface_z_m", checkpoint.surface_z_m},
+        {"surface_definition", "height where the horizontally averaged packing fraction falls to phi0/2"},
+        {"phi0_region", "from 3 grain diameters above the floor to 3 below the surface, whole cross-section"},
+        {"settle_time_s", checkpoint.settle_time_s},
+        {"preparation_wall_s", prep_wall},
+        {"checkpoint", "bed.checkpoint"}};
+    write_file_atomically((out / "bed.json").string(), bed_json.dump(2) + "\n");
+  }
+  const std::size_t n_grains = checkpoint.particles.size();
+  const double surface_z = checkpoint.surface_z_m;
   if (surface_z - sc.intruder.max_depth_m < 3.0 * sc.grains.diameter_m) {
     throw RunError(fmt::format("the settled bed's surface is at {:.4g} m: intruder.max_depth = {:g} m would come within "
                                "3 grain diameters of the floor", surface_z, sc.intruder.max_depth_m));
   }
-  const nlohmann::json bed_json = {
-      {"n_grains", n_grains},
-      {"phi0", bed.profile.phi_bulk},
-      {"surface_z_m", surface_z},
-      {"surface_definition", "height where the horizontally averaged packing fraction falls to phi0/2"},
-      {"phi0_region", "from 3 grain diameters above the floor to 3 below the surface, whole cross-section"},
-      {"settle_time_s", bed.engine.time()},
-      {"preparation_wall_s", prep_wall}};
-  write_file_atomically((out / "bed.json").string(), bed_json.dump(2) + "\n");
+  // Every run starts from the bed as read back from the checkpoint, fresh or resumed alike, so
+  // a resumed study writes the same bytes as an uninterrupted one.
+  EngineSettings settings;
+  settings.timestep_s = sc.run.timestep_s;
+  settings.gravity = {0.0, 0.0, -sc.gravity_m_s2};
+  settings.skin_m = sc.run.skin_m;
+  settings.threads = sc.threads;
+  Engine<Law> settled(checkpoint.particles, container.domain, bodies, grain_laws<Law>(sc, bodies.size()), settings);
+  settled.restore(checkpoint.contacts, checkpoint.step);
 
   const std::vector<double>& speeds = sc.intruder.speeds_m_s;
   const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(speeds.size())));
-  const int threads_per_job = std::max(1, bed.engine.settings().threads / jobs);
+  const int threads_per_job = std::max(1, settled.settings().threads / jobs);
   std::mutex print;
   auto run_one = [&](std::size_t k) {
     const double v0 = speeds[k];
     const std::string dir = run_dir_name(v0);
     fs::create_directories(out / dir);
-    Engine<Law> engine = bed.engine;
+    if (o.resume && fs::exists(out / dir / "run.json") && fs::exists(out / dir / "force.csv")) return;
+    Engine<Law> engine = settled;
     engine.set_threads(threads_per_job);
     const auto t_run = Clock::now();
     const IntrusionResult r = drive_intruder<Law>(std::move(engine), intruder_index, sc, v0, surface_z, [&](const IntrusionProgress& p) {
@@ -176,7 +206,7 @@ void run_with_law(const Scenario& sc, const fs::path& out, const RunOptions& o) 
   }
   // No wall times here: summary.json is the same bytes for the same scenario and seed.
   const nlohmann::json summary = {{"n_grains", n_grains},
-                                  {"phi0", bed.profile.phi_bulk},
+                                  {"phi0", checkpoint.phi0},
                                   {"surface_z_m", surface_z},
                                   {"bed_json", "bed.json"},
                                   {"runs", runs}};
@@ -194,19 +224,31 @@ void run_study(const RunOptions& o) {
     sc.threads = *o.threads;
   }
   if (o.jobs < 1) throw InputError("--jobs", std::to_string(o.jobs), "must be >= 1");
-  if (o.resume) throw InputError("--resume", "(given)", "resuming is not implemented yet; use --force to start over");
+  if (o.resume && o.force) throw InputError("--resume", "(with --force)", "give one of --resume and --force");
   const fs::path out = o.out_dir ? fs::path(*o.out_dir) : fs::path("runs") / fs::path(o.scenario_path).stem();
-  if (fs::exists(out) && !fs::is_empty(out)) {
+  if (fs::exists(out) && !fs::is_empty(out) && !o.resume) {
     if (!o.force) {
       throw InputError("--out", out.string(), "already holds results; give --force to start over (or another --out)");
     }
     for (const auto& entry : fs::directory_iterator(out)) fs::remove_all(entry.path());
   }
+  // What shapes the bed: everything but the speeds, depths, sampling and threads. A checkpoint
+  // from the same fingerprint can serve any set of speeds.
+  toml::table bed_keys = table;
+  bed_keys.erase("threads");
+  if (auto* t = bed_keys["intruder"].as_table()) {
+    for (const char* k : {"speeds", "max_depth", "start_gap"}) t->erase(k);
+  }
+  if (auto* t = bed_keys["run"].as_table()) {
+    for (const char* k : {"sample_depth", "snapshot_depths"}) t->erase(k);
+  }
+  std::ostringstream fingerprint;
+  fingerprint << bed_keys;
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw InputError("--out", out.string(), "cannot be created: " + ec.message());
-  if (sc.contact.law == ContactLawKind::hertz_history) run_with_law<HertzHistoryLaw>(sc, out, o);
-  else run_with_law<HertzMindlinLaw>(sc, out, o);
+  if (sc.contact.law == ContactLawKind::hertz_history) run_with_law<HertzHistoryLaw>(sc, fingerprint.str(), out, o);
+  else run_with_law<HertzMindlinLaw>(sc, fingerprint.str(), out, o);
 }
 
 }  // namespace intrude

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   run->add_option("--jobs", run_options.jobs, "speeds run at once from the one bed, sharing the threads");
   run->add_option("--set", run_options.overrides, "override a scenario key: --set gravity=4.9")->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_flag("--force", run_options.force, "start over in a folder that holds results");
-  run->add_flag("--resume", run_options.resume, "continue from the newest checkpoint (not implemented yet)");
+  run->add_flag("--resume", run_options.resume, "continue in DIR: reuse its settled bed, skip finished speeds");
   run->add_flag("--quiet", run_options.quiet, "no progress line");
 
   try {

@@ -56,6 +56,10 @@ class Particles {
   void set_velocity(std::size_t i, const Vec3& v) { vx[i] = v.x; vy[i] = v.y; vz[i] = v.z; }
   void set_angular_velocity(std::size_t i, const Vec3& w) { wx[i] = w.x; wy[i] = w.y; wz[i] = w.z; }
 
+  // For a checkpoint: the next id add() hands out.
+  GrainId next_id() const { return next_id_; }
+  void set_next_id(GrainId next) { next_id_ = next; }
+
   // Index of the grain with this id, or size() if absent (linear; for tests and tools).
   std::size_t index_of(GrainId grain_id) const;
 

@@ -328,6 +328,42 @@ void Engine<Law>::run(std::uint64_t n_steps, std::span<const ProbeSchedule> prob
   }
 }
 
+template <class Law>
+SavedContacts<typename Law::History> Engine<Law>::saved_contacts() const {
+  SavedContacts<History> out;
+  if (!lists_valid_) return out;
+  const Particles& p = particles_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::uint32_t k = lists_.pair_offsets[i]; k < lists_.pair_offsets[i + 1]; ++k) {
+      if (!pair_history_[k].active()) continue;
+      const GrainId a = p.id[i], b = p.id[lists_.pair_other[k]];
+      out.pair_low.push_back(std::min(a, b));
+      out.pair_high.push_back(std::max(a, b));
+      out.pair_history.push_back(a < b ? pair_history_[k] : pair_history_[k].reversed());
+    }
+    for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
+      if (!body_history_[k].active()) continue;
+      out.body_grain.push_back(p.id[i]);
+      out.body_index.push_back(lists_.body_index[k]);
+      out.body_history.push_back(body_history_[k]);
+    }
+  }
+  return out;
+}
+
+template <class Law>
+void Engine<Law>::restore(const SavedContacts<History>& contacts, std::uint64_t step) {
+  GrainId max_id = 0;
+  for (GrainId g : particles_.id) max_id = std::max(max_id, g);
+  memory_.assign(particles_.size() == 0 ? 0 : static_cast<std::size_t>(max_id) + 1, contacts);
+  memory_pending_ = true;
+  lists_valid_ = false;
+  forces_valid_ = false;
+  drift_known_ = false;
+  step_ = step;
+  time_ = static_cast<double>(step_) * settings_.timestep_s;
+}
+
 template class Engine<HertzHistoryLaw>;
 template class Engine<HertzMindlinLaw>;
 

@@ -89,6 +89,11 @@ class Engine {
   // Computes forces for the current state without advancing (called once at start-up).
   void compute_forces();
 
+  // The active contacts by grain ids (for a checkpoint), and their restoration into an engine
+  // built from the saved grains; the step counter goes with them.
+  SavedContacts<History> saved_contacts() const;
+  void restore(const SavedContacts<History>& contacts, std::uint64_t step);
+
  private:
   void rebuild_lists();
   bool use_threads() const;

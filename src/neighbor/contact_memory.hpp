@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/particles.hpp"
+#include "core/saved_contacts.hpp"
 #include "neighbor/neighbor_lists.hpp"
 
 namespace intrude {
@@ -14,6 +15,21 @@ namespace intrude {
 template <class History>
 class ContactMemory {
  public:
+  // Takes contacts saved elsewhere (a checkpoint) as if they had been remembered.
+  void assign(std::size_t slots, const SavedContacts<History>& saved) {
+    pairs_.reset(slots);
+    bodies_.reset(slots);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (std::size_t k = 0; k < saved.pair_low.size(); ++k) {
+        pairs_.put(pass, saved.pair_low[k], saved.pair_high[k], saved.pair_history[k]);
+      }
+      for (std::size_t k = 0; k < saved.body_grain.size(); ++k) {
+        bodies_.put(pass, saved.body_grain[k], saved.body_index[k], saved.body_history[k]);
+      }
+      if (pass == 0) { pairs_.allocate(); bodies_.allocate(); }
+    }
+  }
+
   void remember(const Particles& p, const NeighborLists& lists, const std::vector<History>& pair_history,
                 const std::vector<History>& body_history) {
     const std::size_t n = p.size();
