@@ -70,3 +70,21 @@ TEST(RunCli, ExistingResultsAreNotOverwrittenWithoutForce) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RunCli, SlurmWritesAPrepareJobAndAnArrayOfSpeeds) {
+  const fs::path out = fs::temp_directory_path() / "intrude_run_slurm";
+  fs::remove_all(out);
+  ASSERT_EQ(std::system((std::string(INTRUDE_EXECUTABLE) + " run " + kScenario + " --out " + out.string() +
+                         " --slurm >/dev/null 2>&1").c_str()), 0);
+  std::ifstream prepare(out / "slurm-prepare.sh"), speeds(out / "slurm-speeds.sh");
+  const std::string p((std::istreambuf_iterator<char>(prepare)), {}), s((std::istreambuf_iterator<char>(speeds)), {});
+  EXPECT_NE(p.find("--prepare-only"), std::string::npos) << p;
+  EXPECT_NE(s.find("#SBATCH --array=0-1"), std::string::npos) << s;  // quick.toml has two speeds
+  EXPECT_NE(s.find("--speed-index \"$SLURM_ARRAY_TASK_ID\""), std::string::npos) << s;
+  EXPECT_FALSE(fs::exists(out / "bed.checkpoint"));  // nothing simulated
+  fs::remove_all(out);
+}
+
+}  // namespace

@@ -131,7 +131,15 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
   Engine<Law> settled(checkpoint.particles, container.domain, bodies, grain_laws<Law>(sc, bodies.size()), settings);
   settled.restore(checkpoint.contacts, checkpoint.step);
 
-  const std::vector<double>& speeds = sc.intruder.speeds_m_s;
+  if (o.prepare_only) return;
+  std::vector<double> speeds = sc.intruder.speeds_m_s;
+  if (o.speed_index) {
+    if (*o.speed_index < 0 || static_cast<std::size_t>(*o.speed_index) >= speeds.size()) {
+      throw InputError("--speed-index", std::to_string(*o.speed_index),
+                       fmt::format("must be in [0, {}] (one of intruder.speeds)", speeds.size() - 1));
+    }
+    speeds = {speeds[static_cast<std::size_t>(*o.speed_index)]};
+  }
   const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(speeds.size())));
   const int threads_per_job = std::max(1, settled.settings().threads / jobs);
   std::mutex print;
@@ -199,8 +207,12 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
       if (e) std::rethrow_exception(e);
     }
   }
+  // The summary appears once every speed is done (with --speed-index, by whichever task ends last).
+  for (double v0 : sc.intruder.speeds_m_s) {
+    if (!fs::exists(out / run_dir_name(v0) / "run.json")) return;
+  }
   nlohmann::json runs = nlohmann::json::array();
-  for (double v0 : speeds) {
+  for (double v0 : sc.intruder.speeds_m_s) {
     const std::string dir = run_dir_name(v0);
     runs.push_back({{"v0_m_s", v0}, {"dir", dir}, {"force_csv", dir + "/force.csv"}, {"run_json", dir + "/run.json"}});
   }
@@ -211,6 +223,29 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
                                   {"bed_json", "bed.json"},
                                   {"runs", runs}};
   write_file_atomically((out / "summary.json").string(), summary.dump(2) + "\n");
+}
+
+// Two Slurm scripts: one job prepares the bed, then an array job runs one speed per task from
+// the shared bed (each task resumes in the same folder with --speed-index).
+void write_slurm_scripts(const RunOptions& o, const Scenario& sc, const fs::path& out) {
+  const std::string exe = fs::absolute(fs::read_symlink("/proc/self/exe")).string();
+  const std::string scenario = fs::absolute(o.scenario_path).string();
+  const std::string dir = fs::absolute(out).string();
+  std::string sets;
+  for (const auto& s : o.overrides) sets += " --set '" + s + "'";
+  const std::string head = "#!/bin/bash\n#SBATCH --cpus-per-task=" + std::to_string(sc.threads > 0 ? sc.threads : 8) +
+                           "\n#SBATCH --time=24:00:00\n";
+  write_file_atomically((out / "slurm-prepare.sh").string(),
+                        head + "#SBATCH --job-name=intrude-prepare\n" + exe + " run " + scenario + " --out " + dir +
+                            " --resume --prepare-only --quiet --threads \"$SLURM_CPUS_PER_TASK\"" + sets + "\n");
+  write_file_atomically((out / "slurm-speeds.sh").string(),
+                        head + "#SBATCH --job-name=intrude-speeds\n#SBATCH --array=0-" +
+                            std::to_string(sc.intruder.speeds_m_s.size() - 1) + "\n" + exe + " run " + scenario +
+                            " --out " + dir + " --resume --quiet --speed-index \"$SLURM_ARRAY_TASK_ID\" --threads \"$SLURM_CPUS_PER_TASK\"" +
+                            sets + "\n");
+  std::printf("wrote %s/slurm-prepare.sh and slurm-speeds.sh; submit with\n"
+              "  jid=$(sbatch --parsable %s/slurm-prepare.sh) && sbatch --dependency=afterok:$jid %s/slurm-speeds.sh\n",
+              dir.c_str(), dir.c_str(), dir.c_str());
 }
 
 }  // namespace
@@ -247,6 +282,10 @@ void run_study(const RunOptions& o) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw InputError("--out", out.string(), "cannot be created: " + ec.message());
+  if (o.slurm) {
+    write_slurm_scripts(o, sc, out);
+    return;
+  }
   if (sc.contact.law == ContactLawKind::hertz_history) run_with_law<HertzHistoryLaw>(sc, fingerprint.str(), out, o);
   else run_with_law<HertzMindlinLaw>(sc, fingerprint.str(), out, o);
 }

@@ -16,6 +16,9 @@ struct RunOptions {
   bool force = false;
   bool resume = false;
   bool quiet = false;
+  bool prepare_only = false;        // stop after the bed is settled and saved
+  std::optional<int> speed_index;   // run only this entry of intruder.speeds
+  bool slurm = false;               // write Slurm scripts for the study instead of running it
 };
 
 // Throws InputError for bad input (nothing written), RunError for a failure while running.

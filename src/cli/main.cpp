@@ -28,6 +28,9 @@ int main(int argc, char** argv) {
   run->add_flag("--force", run_options.force, "start over in a folder that holds results");
   run->add_flag("--resume", run_options.resume, "continue in DIR: reuse its settled bed, skip finished speeds");
   run->add_flag("--quiet", run_options.quiet, "no progress line");
+  run->add_flag("--prepare-only", run_options.prepare_only, "stop once the bed is settled and saved");
+  run->add_option("--speed-index", run_options.speed_index, "run only this entry of intruder.speeds (0-based)");
+  run->add_flag("--slurm", run_options.slurm, "write Slurm scripts (prepare job, then an array job of speeds) to DIR");
 
   try {
     app.parse(argc, argv);
