@@ -286,10 +286,8 @@ void Engine<Law>::drift(double dt) {
   });
   for (Body& b : bodies_) b.origin += b.velocity * dt;
   drift_known_ = have_origin;
-  drift_stale_ = max2 > 0.25 * settings_.skin_m * settings_.skin_m;
-  for (std::size_t b = 0; b < bodies_.size() && have_origin; ++b) {
-    if (norm2(bodies_[b].origin - lists_.body_origin0[b]) > 0.25 * settings_.skin_m * settings_.skin_m) drift_stale_ = true;
-  }
+  drift_stale_ = max2 > 0.25 * settings_.skin_m * settings_.skin_m ||
+                 (have_origin && bodies_moved_past_half_skin(bodies_, lists_, settings_.skin_m));
 }
 
 template <class Law>

@@ -78,12 +78,8 @@ struct Body {
         return {d, axis, centre - axis * d};
       }
       case BodyShape::cylinder_inside: {
-        const Vec3 rel = centre - origin;
-        const Vec3 radial = rel - axis * dot(rel, axis);
-        const double s = norm(radial);
-        // On the axis every direction is closest; pick one that does not depend on the grain.
-        const Vec3 outward = s > 0.0 ? radial * (1.0 / s) : perpendicular_to_axis();
-        return {radius - s, -outward, centre + outward * (radius - s)};
+        const Axial a = axial(centre);
+        return {radius - a.radial, -a.outward, centre + a.outward * (radius - a.radial)};
       }
       case BodyShape::rod: return closest_on_rod(centre);
       case BodyShape::sphere: {
@@ -100,14 +96,25 @@ struct Body {
   Vec3 surface_velocity(const Vec3& point) const { return velocity + cross(angular_velocity, point - origin); }
 
  private:
+  // A point in the body's cylindrical frame: height along the axis from the origin, distance
+  // from the axis, and the unit direction away from it (on the axis every direction is as
+  // good; one that does not depend on the grain is picked).
+  struct Axial {
+    double height, radial;
+    Vec3 outward;
+  };
+  Axial axial(const Vec3& centre) const {
+    const Vec3 rel = centre - origin;
+    const double height = dot(rel, axis);
+    const Vec3 r = rel - axis * height;
+    const double s = norm(r);
+    return {height, s, s > 0.0 ? r * (1.0 / s) : perpendicular_to_axis()};
+  }
+
   // Bottom disk, rim edge or side, whichever is nearest; inside the rod, the surface the
   // centre is least deep behind.
   SurfacePoint closest_on_rod(const Vec3& centre) const {
-    const Vec3 rel = centre - origin;
-    const double height = dot(rel, axis);
-    const Vec3 radial = rel - axis * height;
-    const double s = norm(radial);
-    const Vec3 outward = s > 0.0 ? radial * (1.0 / s) : perpendicular_to_axis();
+    const auto [height, s, outward] = axial(centre);
     const Vec3 rim_foot = origin + outward * radius;  // rim point in this grain's half-plane
     if (height <= 0.0) {
       if (s <= radius) return {-height, -axis, centre - axis * height};
@@ -124,14 +131,11 @@ struct Body {
   // In the half-plane through the axis and the centre, the side is the line from the tip at
   // half_angle to the axis; beyond the tip (behind the side's normal) the tip is nearest.
   SurfacePoint closest_on_cone(const Vec3& centre) const {
-    const Vec3 rel = centre - origin;
-    const double height = dot(rel, axis);
-    const Vec3 radial = rel - axis * height;
-    const double s = norm(radial);
-    const Vec3 outward = s > 0.0 ? radial * (1.0 / s) : perpendicular_to_axis();
+    const auto [height, s, outward] = axial(centre);
     const double c = std::cos(half_angle), sn = std::sin(half_angle);
     const double along_side = s * sn + height * c;
     if (along_side <= 0.0) {
+      const Vec3 rel = centre - origin;
       const double r = norm(rel);
       return {r, r > 0.0 ? rel * (1.0 / r) : -axis, origin};
     }

@@ -114,13 +114,18 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
   return order;
 }
 
+bool bodies_moved_past_half_skin(std::span<const Body> bodies, const NeighborLists& lists, double skin) {
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    if (norm2(bodies[b].origin - lists.body_origin0[b]) > 0.25 * skin * skin) return true;
+  }
+  return false;
+}
+
 bool neighbor_lists_stale(const Particles& p, std::span<const Body> bodies, const NeighborLists& lists,
                           double skin) {
   if (lists.x0.size() != p.size() || lists.body_origin0.size() != bodies.size()) return true;
+  if (bodies_moved_past_half_skin(bodies, lists, skin)) return true;
   const double limit2 = 0.25 * skin * skin;
-  for (std::size_t b = 0; b < bodies.size(); ++b) {
-    if (norm2(bodies[b].origin - lists.body_origin0[b]) > limit2) return true;
-  }
   const std::size_t n = p.size();
   double max2 = 0.0;
 #pragma omp simd reduction(max : max2)

@@ -42,6 +42,9 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& particles, const Do
                                                   std::span<const Body> bodies,
                                                   const NeighborSettings& settings, NeighborLists& lists);
 
+// True once a body has moved more than half the skin since the last build.
+bool bodies_moved_past_half_skin(std::span<const Body> bodies, const NeighborLists& lists, double skin);
+
 // True once a grain or a body has moved more than half the skin since the last build.
 bool neighbor_lists_stale(const Particles& particles, std::span<const Body> bodies,
                           const NeighborLists& lists, double skin);
