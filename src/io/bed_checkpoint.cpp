@@ -1,5 +1,7 @@
 #include "io/bed_checkpoint.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <type_traits>
@@ -56,10 +58,11 @@ class Reader {
     const auto n = value<std::uint64_t>();
     if (n > (data_.size() - at_) / sizeof(T)) fail("an array runs past the end of the file");
     std::vector<T> v(n);
-    std::memcpy(v.data(), data_.data() + at_, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), data_.data() + at_, n * sizeof(T));
     at_ += n * sizeof(T);
     return v;
   }
+  bool at_end() const { return at_ == data_.size(); }
   [[noreturn]] void fail(const std::string& why) const { throw InputError(path_, "(checkpoint)", "is not usable: " + why); }
 
  private:
@@ -71,7 +74,48 @@ class Reader {
   std::size_t at_ = 0;
 };
 
+// Everything the engine relies on when it takes the bed: equal array lengths, finite positive
+// sizes and masses, unique ids below next_id, and contacts between grains that exist.
+template <class History>
+void check_consistency(const Reader& r, const BedCheckpoint<History>& c) {
+  const Particles& p = c.particles;
+  const std::size_t n = p.id.size();
+  for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty,
+                        &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia}) {
+    if (a->size() != n) r.fail("its grain arrays differ in length");
+    for (double v : *a) {
+      if (!std::isfinite(v)) r.fail("a grain value is not a finite number");
+    }
+  }
+  if (p.material.size() != n) r.fail("its grain arrays differ in length");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(p.radius[i] > 0.0 && p.mass[i] > 0.0 && p.inv_mass[i] > 0.0 && p.inv_inertia[i] > 0.0)) {
+      r.fail("a grain has a radius or mass that is not > 0");
+    }
+  }
+  std::vector<GrainId> ids = p.id;
+  std::sort(ids.begin(), ids.end());
+  if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) r.fail("two grains share an id");
+  if (!ids.empty() && ids.back() >= p.next_id()) r.fail("a grain id is not below the next free id");
+  const auto exists = [&ids](GrainId g) { return std::binary_search(ids.begin(), ids.end(), g); };
+  const SavedContacts<History>& s = c.contacts;
+  if (s.pair_high.size() != s.pair_low.size() || s.pair_history.size() != s.pair_low.size() ||
+      s.body_index.size() != s.body_grain.size() || s.body_history.size() != s.body_grain.size()) {
+    r.fail("its contact arrays differ in length");
+  }
+  for (std::size_t k = 0; k < s.pair_low.size(); ++k) {
+    if (!(s.pair_low[k] < s.pair_high[k] && exists(s.pair_low[k]) && exists(s.pair_high[k]))) {
+      r.fail("a contact names a grain that is not in the bed");
+    }
+  }
+  for (GrainId g : s.body_grain) {
+    if (!exists(g)) r.fail("a contact names a grain that is not in the bed");
+  }
+}
+
 }  // namespace
+
+std::uint64_t bed_checkpoint_checksum(std::string_view bytes) { return fnv1a(bytes.data(), bytes.size()); }
 
 template <class History>
 void write_bed_checkpoint(const std::string& path, const BedCheckpoint<History>& c) {
@@ -103,19 +147,16 @@ void write_bed_checkpoint(const std::string& path, const BedCheckpoint<History>&
 }
 
 template <class History>
-BedCheckpoint<History> read_bed_checkpoint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "(checkpoint)", "cannot be read");
-  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+BedCheckpoint<History> read_bed_checkpoint_from_bytes(const std::string& bytes, const std::string& name) {
   if (bytes.size() < sizeof(kMagic) + sizeof(std::uint64_t) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
-    throw InputError(path, "(checkpoint)", "is not an intrude bed checkpoint");
+    throw InputError(name, "(checkpoint)", "is not an intrude bed checkpoint");
   }
   std::uint64_t stored = 0;
   std::memcpy(&stored, bytes.data() + bytes.size() - sizeof(stored), sizeof(stored));
   if (stored != fnv1a(bytes.data(), bytes.size() - sizeof(stored))) {
-    throw InputError(path, "(checkpoint)", "is damaged: its checksum does not match");
+    throw InputError(name, "(checkpoint)", "is damaged: its checksum does not match");
   }
-  Reader r(bytes.substr(sizeof(kMagic), bytes.size() - sizeof(kMagic) - sizeof(stored)), path);
+  Reader r(bytes.substr(sizeof(kMagic), bytes.size() - sizeof(kMagic) - sizeof(stored)), name);
   if (r.value<std::uint32_t>() != kVersion) r.fail("it has another format version");
   if (r.value<std::uint32_t>() != sizeof(History)) r.fail("it was written for another contact law");
   BedCheckpoint<History> c;
@@ -133,27 +174,34 @@ BedCheckpoint<History> read_bed_checkpoint(const std::string& path) {
   p.id = r.array<GrainId>();
   p.material = r.array<std::uint8_t>();
   p.set_next_id(r.value<GrainId>());
-  const std::size_t n = p.id.size();
-  for (const auto* a : {&p.x, &p.vx, &p.wz, &p.tz, &p.inv_inertia}) {
-    if (a->size() != n) r.fail("its grain arrays differ in length");
-  }
-  if (p.material.size() != n) r.fail("its grain arrays differ in length");
   c.contacts.pair_low = r.array<GrainId>();
   c.contacts.pair_high = r.array<GrainId>();
   c.contacts.pair_history = r.array<History>();
   c.contacts.body_grain = r.array<GrainId>();
   c.contacts.body_index = r.array<std::uint16_t>();
   c.contacts.body_history = r.array<History>();
-  if (c.contacts.pair_high.size() != c.contacts.pair_low.size() || c.contacts.pair_history.size() != c.contacts.pair_low.size() ||
-      c.contacts.body_index.size() != c.contacts.body_grain.size() || c.contacts.body_history.size() != c.contacts.body_grain.size()) {
-    r.fail("its contact arrays differ in length");
+  if (!r.at_end()) r.fail("it has bytes after its last array");
+  if (!std::isfinite(c.phi0) || !std::isfinite(c.surface_z_m) || !std::isfinite(c.settle_time_s)) {
+    r.fail("its bed profile is not finite");
   }
+  check_consistency(r, c);
   return c;
+}
+
+template <class History>
+BedCheckpoint<History> read_bed_checkpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "(checkpoint)", "cannot be read");
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  if (in.bad()) throw InputError(path, "(checkpoint)", "cannot be read");
+  return read_bed_checkpoint_from_bytes<History>(bytes, path);
 }
 
 template void write_bed_checkpoint(const std::string&, const BedCheckpoint<HertzHistoryLaw::History>&);
 template void write_bed_checkpoint(const std::string&, const BedCheckpoint<HertzMindlinLaw::History>&);
 template BedCheckpoint<HertzHistoryLaw::History> read_bed_checkpoint(const std::string&);
 template BedCheckpoint<HertzMindlinLaw::History> read_bed_checkpoint(const std::string&);
+template BedCheckpoint<HertzHistoryLaw::History> read_bed_checkpoint_from_bytes(const std::string&, const std::string&);
+template BedCheckpoint<HertzMindlinLaw::History> read_bed_checkpoint_from_bytes(const std::string&, const std::string&);
 
 }  // namespace intrude

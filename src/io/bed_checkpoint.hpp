@@ -4,6 +4,7 @@
 // scenario that made it, and a checksum over the contents. Written atomically.
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "core/particles.hpp"
 #include "core/saved_contacts.hpp"
@@ -22,8 +23,16 @@ struct BedCheckpoint {
 template <class History>
 void write_bed_checkpoint(const std::string& path, const BedCheckpoint<History>& checkpoint);
 
-// Throws InputError (key = path) for a missing, truncated, altered or foreign file.
+// Throws InputError (key = path) for a missing, truncated, altered or foreign file, or one
+// whose contents are inconsistent (array lengths, ids, non-finite or non-positive values).
 template <class History>
 BedCheckpoint<History> read_bed_checkpoint(const std::string& path);
+
+// The same from the file's bytes; `name` stands for the path in messages (for tools and fuzzing).
+template <class History>
+BedCheckpoint<History> read_bed_checkpoint_from_bytes(const std::string& bytes, const std::string& name);
+
+// The checksum stored in a checkpoint's last 8 bytes, over all the bytes before them.
+std::uint64_t bed_checkpoint_checksum(std::string_view bytes);
 
 }  // namespace intrude
