@@ -42,9 +42,8 @@ def t_tilde(depth, v0):
 def force_model(depth, v0, rng):
     tt = t_tilde(np.clip(depth, 0, None), v0)
     fz = f_z(depth)
-    # transient plateau: F/F_z falls roughly linearly to 1 at t~ = 1
-    excess = 1.2 * np.clip(1 - tt, 0, None) / np.maximum(tt, 0.05)
-    smooth = fz * (1 + np.minimum(excess, 30))
+    # transient plateau ~ v0^2 that has gone by t~ = 1
+    smooth = fz + 1.2 * v0 ** 2 * np.clip(1 - tt, 0, None) ** 1.5 * (1 - np.exp(-np.clip(depth, 0, None) / 0.001))
     peak = PEAK_C * v0 ** 2 * np.exp(-0.5 * ((depth - 0.002) / 0.0007) ** 2)
     raw = smooth + peak
     raw = np.where(depth <= 0, 0.0, raw)
@@ -160,7 +159,7 @@ def main(argv=None):
                 continue
             # vortex centred beside the rod edge near the tip: stream function psi(r, depth)
             rc, zc, w = 0.7 * D, 0.6 * tip, 0.5 * tip + 0.004
-            psi = v0 * 0.3 * w * np.exp(-((R - rc) ** 2 + (Z - zc) ** 2) / (2 * w ** 2))
+            psi = -v0 * 0.3 * w * np.exp(-((R - rc) ** 2 + (Z - zc) ** 2) / (2 * w ** 2))
             # v_r = d psi / d depth, v_depth = -d psi / d r; v_z (up positive) = -v_depth
             v_r = -(Z - zc) / w ** 2 * psi
             v_depth = (R - rc) / w ** 2 * psi

@@ -9,6 +9,7 @@ import html
 import math
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -90,6 +91,18 @@ def _speed_legend(ax, **kw):
     ax.legend(**kw)
 
 
+def _plain_log_ticks(axis, lo, hi):
+    """Ticks 1, 2, 5 x 10^k with plain labels on a log axis spanning less than ~3 decades."""
+    if not (lo > 0 and hi > lo) or hi / lo > 2000:
+        return
+    k0, k1 = int(math.floor(math.log10(lo))), int(math.ceil(math.log10(hi)))
+    ticks = [m * 10.0 ** k for k in range(k0, k1 + 1) for m in (1, 2, 5) if lo <= m * 10.0 ** k <= hi]
+    if len(ticks) >= 2:
+        axis.set_ticks(ticks)
+        axis.set_ticklabels(["%g" % t for t in ticks])
+        axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+
+
 def _need_rows(table, mask, what):
     if not np.any(mask):
         raise Skip("%s has no finite values of %s" % (table.name, what))
@@ -146,6 +159,7 @@ def peak_vs_speed(an, st):
         ax.legend(loc="upper left")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    _plain_log_ticks(ax.xaxis, vs.min() / 1.4, vs.max() * 1.4)
     ax.set_xlabel(r"intrusion speed $v_0$ (m/s)")
     ax.set_ylabel(r"peak force $F_\mathrm{peak}$ (N)")
     ax.grid(True, which="both", lw=0.3, color="0.85")
@@ -172,6 +186,9 @@ def peak_morphology(an, st):
         m = _finite(z, f)
         a2.plot(z[m] * MM, f[m], color=st.color(v0), lw=0.9, label=vlabel(v0))
     a1.set_xscale("log")
+    tmax = a1.dataLim.x1
+    if np.isfinite(tmax) and tmax > 0:
+        a1.set_xlim(max(a1.dataLim.x0, 1e-3 * tmax), 1.3 * tmax)   # rows at ~0 would squash the axis
     a1.set_xlabel("time after first contact (ms)")
     a1.set_ylabel(r"force $F$ (N)")
     a2.set_xlabel(r"depth $z$ (mm)")
@@ -191,24 +208,24 @@ def peak_morphology(an, st):
 def force_over_v0sq(an, st):
     fc = an.csv("force_curves.csv")
     zmax_mm = 20.0
-    fig, ax = plt.subplots(figsize=(5.0, 3.6), constrained_layout=True)
-    top = 0.0
+    fig, ax = plt.subplots(figsize=(6.0, 3.6), constrained_layout=True)
+    top, bottom = 0.0, 0.0
     spd = fc.speeds()
     for v0 in spd:
         t = fc.for_speed(v0)
         z, y = t.col("depth_m"), t.col("force_over_v0sq_N_s2_m2")
         m = _finite(z, y) & (z * MM <= zmax_mm)
-        ax.plot(z[m] * MM, y[m], color=st.color(v0), lw=0.8, label=vlabel(v0))
+        ax.plot(z[m] * MM, y[m], color=st.color(v0), lw=0.9, label=vlabel(v0))
         if v0 == spd[-1] and np.any(m):
-            top = np.max(y[m])
+            top, bottom = float(np.max(y[m])), float(np.min(y[m]))
     if top > 0:
         # the slow speeds' quasi-static force dominates F/v0^2 at depth: scale to the fastest
-        ax.set_ylim(min(0, ax.get_ylim()[0]), 1.6 * top)
+        ax.set_ylim(min(0.0, bottom) - 0.05 * top, 1.5 * top)
     ax.set_xlim(right=zmax_mm)
     ax.axhline(0, color="0.6", lw=0.5)
     ax.set_xlabel(r"depth $z$ (mm)")
     ax.set_ylabel(r"$F / v_0^2$ (N s$^2$ m$^{-2}$)")
-    _speed_legend(ax, loc="upper right")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     cap = ("Force divided by v<sub>0</sub><sup>2</sup> over the first %g mm of travel "
            "(<code>force_curves.csv</code> <code>force_over_v0sq_N_s2_m2</code>); the peaks and the "
            "region just after them collapse if the peak scales as v<sub>0</sub><sup>2</sup>. The "
@@ -254,7 +271,7 @@ def phi_center_edge(an, st):
 
 def f_over_fz(an, st):
     fc = an.csv("force_curves.csv")
-    fig, ax = plt.subplots(figsize=(5.6, 4.0), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(6.6, 4.0), constrained_layout=True)
     top = 0.0
     drawn = False
     for v0 in fc.speeds():
@@ -277,7 +294,7 @@ def f_over_fz(an, st):
         ax.set_ylim(0, max(2.0, 1.1 * top))
     ax.set_xlabel(r"rescaled time %s = $(z/v_0)\sqrt{g/D}$" % TT)
     ax.set_ylabel(r"$F / F_z$")
-    ax.legend(loc="upper right", bbox_to_anchor=(1.0, 0.55))
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ins = ax.inset_axes([0.42, 0.6, 0.55, 0.37])
     for v0 in fc.speeds():
         t = fc.for_speed(v0)
@@ -303,12 +320,13 @@ def f_over_fz(an, st):
 
 def annulus(an, st):
     s = an.csv("statistics.csv")
-    cols = [("annulus_v_z_m_s", r"annulus mean $v_z$ (cm/s)", CM, "(a)"),
-            ("annulus_dphi", r"$\phi - \phi_0$", 1.0, "(b)"),
-            ("annulus_dphi_over_v0_vc", r"$(\phi - \phi_0)\,/\,(v_0/v_c)$", 1.0, "(c)")]
+    cols = [("annulus_v_z_m_s", r"annulus mean $v_z$ (cm/s)", CM, "(a)", "vertical velocity"),
+            ("annulus_dphi", r"$\phi - \phi_0$", 1.0, "(b)", "packing fraction change"),
+            ("annulus_dphi_over_v0_vc", r"$(\phi - \phi_0)\,/\,(v_0/v_c)$", 1.0, "(c)",
+             r"scaled by $v_0/v_c$")]
     fig, axs = plt.subplots(1, 3, figsize=(10.0, 3.3), constrained_layout=True)
     drawn = False
-    for ax, (c, lab, k, tag) in zip(axs, cols):
+    for ax, (c, lab, k, tag, title) in zip(axs, cols):
         for v0 in s.speeds():
             t = s.for_speed(v0)
             tt, y = t.col("t_tilde"), t.col(c)
@@ -320,6 +338,7 @@ def annulus(an, st):
         ax.set_xlabel(TT)
         ax.set_ylabel(lab)
         ax.set_title(tag, loc="left")
+        ax.set_title(title, loc="right", fontsize=8)
         ax.set_xlim(left=0)
     if not drawn:
         raise Skip("statistics.csv has no finite annulus values")
@@ -372,7 +391,7 @@ def flow_fields(an, st):
     if not choices:
         raise Skip("fields.csv lists no field with finite v0 and t~")
     n = len(choices)
-    fig, axs = plt.subplots(1, n, figsize=(3.2 * n + 0.6, 4.6), constrained_layout=True,
+    fig, axs = plt.subplots(1, n, figsize=(2.9 * n + 0.4, 4.6), constrained_layout=True,
                             squeeze=False)
     axs = axs[0]
     notes = []
@@ -437,7 +456,7 @@ def strip_profiles(an, st):
     if not groups:
         raise Skip("strips.csv has no finite t_tilde")
     n = len(groups)
-    fig, axs = plt.subplots(1, n, figsize=(3.3 * n + 0.4, 3.4), constrained_layout=True,
+    fig, axs = plt.subplots(1, n, figsize=(3.1 * n + 1.4, 3.4), constrained_layout=True,
                             squeeze=False)
     axs = axs[0]
     for ax, (rep, members) in zip(axs, groups):
@@ -460,7 +479,9 @@ def strip_profiles(an, st):
         ax.set_xlabel(r"depth $z$ (mm)")
         ax.set_ylabel(r"strip mean $v_z$ (cm/s)")
         ax.set_title("%s = %s" % (TT, tt_fmt(rep)))
-    axs[0].legend(loc="best")
+    handles = [Line2D([], [], color=st.color(v), lw=1.2, label=vlabel(v)) for v in s.speeds()]
+    handles.append(Line2D([], [], color="0.3", ls="--", lw=0.8, label="rod tip"))
+    axs[-1].legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     cap = ("Vertical velocity against depth averaged over the strip 0.75 &le; r/D &le; 1.25 "
            "(<code>strips.csv</code>), one panel per field time t&#771;, one line per speed; dashed "
            "vertical lines mark the rod tip depth of the same colour's speed (from "
@@ -514,7 +535,7 @@ def momentum(an, st):
     c.axvline(1, color="k", ls=":", lw=0.8)
     if ref is not None:
         lo, hi = c.get_xlim()
-        g = np.geomspace(max(lo, 1e-3), hi, 50)
+        g = np.geomspace(max(lo, 0.3), hi, 50)   # the paper's line is about t~ > 1
         c.plot(g, ref[1] / g, "k-", lw=1.2, label=r"$\propto 1/\tilde t$")
         c.set_xlim(lo, hi)
     c.set_xlabel(TT)
@@ -611,8 +632,10 @@ def bed_slice(an, st):
     vmin, vmax = v0 / 320.0, v0
     spc = np.clip(np.where(np.isfinite(sp[m]), sp[m], vmin), vmin, vmax)
     xs, zs, rs = x[m] * MM, z[m] * MM, rad[m] * MM
-    w = max(6.0, 0.8 * (xs.max() - xs.min()) / max(1e-9, zs.max() - zs.min()) * 5.0)
-    fig, ax = plt.subplots(figsize=(min(w, 9.0), 5.2), constrained_layout=True)
+    ratio = ((xs + rs).max() - (xs - rs).min() + 2) / max(1e-9, (zs + rs).max() - min(0, (zs - rs).min()) + 4)
+    h = 4.4
+    w = float(np.clip(0.8 * h * ratio + 1.5, 4.5, 10.0))
+    fig, ax = plt.subplots(figsize=(w, h), constrained_layout=True)
     coll = EllipseCollection(2 * rs, 2 * rs, np.zeros_like(rs), units="xy",
                              offsets=np.column_stack([xs, zs]), offset_transform=ax.transData,
                              cmap="inferno", norm=mcolors.LogNorm(vmin, vmax), linewidths=0)
@@ -631,7 +654,7 @@ def bed_slice(an, st):
     ax.set_xlabel(r"$x$ along the slice plane (mm)")
     ax.set_ylabel(r"depth $z$ (mm)")
     ax.set_title(r"slice through the rod axis, %s, %s = %s" % (vlabel(v0), TT, tt_fmt(tt[i])))
-    cb = fig.colorbar(coll, ax=ax, shrink=0.8, pad=0.02, extend="both")
+    cb = fig.colorbar(coll, ax=ax, shrink=0.9, pad=0.02, extend="both", aspect=25)
     cb.set_label(r"grain speed $|v|$ (m/s)")
     cap = ("Grains cut by the vertical plane through the rod axis (<code>%s</code>), drawn as their "
            "circles of section in that plane, coloured by speed on a logarithmic scale from "
