@@ -4,11 +4,43 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <string_view>
 
 #include "app/impact_command.hpp"
 #include "app/run_command.hpp"
 #include "core/error.hpp"
+
+namespace {
+
+// CLI11 reports an unknown sub-command only as a missing one; this names it instead. Empty if
+// `first` is a sub-command or a help flag.
+std::string unknown_command_message(CLI::App& app, std::string_view first) {
+  if (first == "-h" || first == "--help" || first == "--help-all") return "";
+  std::string allowed;
+  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    if (sub->get_name() == first) return "";
+    allowed += (allowed.empty() ? "\"" : ", \"") + sub->get_name() + "\"";
+  }
+  return "command = " + std::string(first) + ": must be one of " + allowed + " (see intrude --help)";
+}
+
+// Flag checks that need no scenario, made before anything is read or written.
+void check_run_flags(const intrude::RunOptions& o) {
+  namespace fs = std::filesystem;
+  if (o.out_dir) {
+    std::error_code ec;
+    if (fs::exists(*o.out_dir, ec) && !fs::is_directory(*o.out_dir, ec)) {
+      throw intrude::InputError("--out", *o.out_dir, "is a file; --out needs a folder (new or holding results)");
+    }
+  }
+  if (o.speed_index && *o.speed_index < 0) {
+    throw intrude::InputError("--speed-index", std::to_string(*o.speed_index), "must be >= 0 (an entry of intruder.speeds)");
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"intrude: discrete-element simulation of objects driven into granular beds"};
@@ -32,6 +64,12 @@ int main(int argc, char** argv) {
   run->add_option("--speed-index", run_options.speed_index, "run only this entry of intruder.speeds (0-based)");
   run->add_flag("--slurm", run_options.slurm, "write Slurm scripts (prepare job, then an array job of speeds) to DIR");
 
+  if (argc >= 2) {
+    if (const std::string unknown = unknown_command_message(app, argv[1]); !unknown.empty()) {
+      std::cerr << "intrude: " << unknown << "\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -46,6 +84,7 @@ int main(int argc, char** argv) {
     if (impact->parsed()) {
       std::cout << intrude::run_impact_file(impact_spec).dump(2) << "\n";
     } else if (run->parsed()) {
+      check_run_flags(run_options);
       intrude::run_study(run_options);
     }
   } catch (const intrude::InputError& e) {

@@ -3,7 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -195,8 +199,17 @@ std::optional<std::string> nearest_key(std::string_view word, const std::vector<
 }
 
 toml::table parse_toml_file(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) {
+    throw InputError(path, "(missing)", "cannot be read: " + (ec ? ec.message() : std::string("no such file")));
+  }
+  if (std::filesystem::is_directory(status)) throw InputError(path, "(a folder)", "must be a TOML file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "(unreadable)", std::string("cannot be read: ") + std::strerror(errno));
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
   try {
-    return toml::parse_file(path);
+    return toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     const auto& where = e.source().begin;
     throw InputError(path, fmt::format("line {}, column {}", where.line, where.column),
