@@ -161,6 +161,18 @@ void check_consistency(const Scenario& sc) {
     throw InputError("container.height", g(sc.container.height_m),
                      fmt::format("must hold the loose fill before it settles: > {:g} m", loose_height));
   }
+  // The pour holds every grain and lattice site in memory at once: refuse a count that would
+  // exhaust it rather than fail deep inside the pour.
+  const double area = sc.container.shape == ContainerShape::box ? sc.container.length_x_m * sc.container.length_y_m
+                                                                : 0.25 * M_PI * sc.container.diameter_m * sc.container.diameter_m;
+  const double grain_volume = M_PI / 6.0 * sc.grains.diameter_m * sc.grains.diameter_m * sc.grains.diameter_m;
+  const double n_grains = sc.preparation.guess_packing * area * sc.preparation.bed_height_m / grain_volume;
+  constexpr double kMaxGrains = 5e7;
+  if (!(n_grains <= kMaxGrains)) {
+    throw InputError("grains.diameter", g(sc.grains.diameter_m),
+                     fmt::format("gives about {:.2g} grains in this bed; at most {:g} (the paper's bed has 2e5)", n_grains,
+                                 kMaxGrains));
+  }
   // Time step: a tenth of the Hertz contact time of the smallest grains at the fastest impact
   // (the intruder, or a grain falling through the loose fill).
   const double r_min = 0.5 * sc.grains.diameter_m * (1.0 - 0.5 * sc.grains.polydispersity);
