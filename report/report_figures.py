@@ -368,7 +368,16 @@ def _read_field(an, listed):
         raise Skip("%s is not a regular grid (r fastest)" % f.name)
     nd = n // nr
     grid = {k: f.col(k).reshape(nd, nr) for k in ("phi", "v_r_m_s", "v_z_m_s")}
-    return r[:nr], z[::nr], grid, f.name
+    r, z = r[:nr], z[::nr]
+    if nd < 2:
+        raise Skip("%s has a single row of depth" % f.name)
+    if r[-1] < r[0]:            # streamplot needs increasing coordinates
+        r = r[::-1]
+        grid = {k: v[:, ::-1] for k, v in grid.items()}
+    if z[-1] < z[0]:
+        z = z[::-1]
+        grid = {k: v[::-1, :] for k, v in grid.items()}
+    return r, z, grid, f.name
 
 
 def _field_choices(fields):
