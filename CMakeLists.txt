@@ -20,9 +20,10 @@ set(INTRUDE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-co
 
 file(GLOB_RECURSE INTRUDE_LIB_SOURCES CONFIGURE_DEPENDS
      src/core/*.cpp src/contact/*.cpp src/geometry/*.cpp src/neighbor/*.cpp
-     src/engine/*.cpp src/io/*.cpp src/protocol/*.cpp src/app/*.cpp)
+     src/engine/*.cpp src/analysis/*.cpp src/io/*.cpp src/protocol/*.cpp src/app/*.cpp)
 add_library(intrude_lib STATIC ${INTRUDE_LIB_SOURCES})
 target_include_directories(intrude_lib PUBLIC src)
+target_compile_definitions(intrude_lib PRIVATE INTRUDE_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/report/intrude_report.py")
 target_compile_options(intrude_lib PRIVATE ${INTRUDE_WARNINGS})
 target_link_libraries(intrude_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
                       tomlplusplus::tomlplusplus CLI11::CLI11)

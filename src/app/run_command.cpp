@@ -11,12 +11,18 @@
 #include <thread>
 #include <nlohmann/json.hpp>
 
+#include "analysis/force_analysis.hpp"
+#include "app/analysis_setup.hpp"
+#include "app/analyze_command.hpp"
+#include "app/report_command.hpp"
+#include "app/run_outputs.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/bed_checkpoint.hpp"
 #include "io/scenario.hpp"
 #include "io/vtu_writer.hpp"
 #include "io/toml_section.hpp"
+#include "protocol/analysis_probes.hpp"
 #include "protocol/intrusion.hpp"
 #include "protocol/laws.hpp"
 #include "protocol/pour.hpp"
@@ -51,17 +57,6 @@ class ProgressLine {
 };
 
 std::string run_dir_name(double v0) { return fmt::format("v{:.3f}", v0); }
-
-std::string force_csv(const std::vector<ForceSample>& samples) {
-  std::string out =
-      "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,contacts\n";
-  for (const auto& s : samples) {
-    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.4g}\n", s.time_s, s.depth_m,
-                       s.tip_z_m, s.force_N.x, s.force_N.y, s.force_N.z, s.torque_N_m.x, s.torque_N_m.y, s.torque_N_m.z,
-                       s.contacts);
-  }
-  return out;
-}
 
 const char* shape_name(IntruderShape s) {
   switch (s) {
@@ -107,6 +102,7 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
     const nlohmann::json bed_json = {
         {"n_grains", checkpoint.particles.size()},
         {"phi0", checkpoint.phi0},
+        {"phi0_uncertainty", bed.profile.phi_bulk_uncertainty},
         {"surface_z_m", checkpoint.surface_z_m},
         {"surface_definition", "height where the horizontally averaged packing fraction falls to phi0/2"},
         {"phi0_region", "from 3 grain diameters above the floor to 3 below the surface, whole cross-section"},
@@ -150,6 +146,12 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
     if (o.resume && fs::exists(out / dir / "run.json") && fs::exists(out / dir / "force.csv")) return;
     Engine<Law> engine = settled;
     engine.set_threads(threads_per_job);
+    const TipDepth tip{intruder_index, &sc.intruder, surface_z};
+    const AnalysisGeometry geometry = analysis_geometry(sc, container.domain, surface_z);
+    StatisticsProbe statistics(tip, container.domain, geometry.statistics, v0, sc.gravity_m_s2, sc.analysis.sample_depth_m);
+    FieldProbe fields(tip, container.domain, geometry.statistics.axis, geometry.grid, geometry.statistics.kernel_width_m, v0,
+                      sc.gravity_m_s2, sc.intruder.diameter_m, sc.analysis.field_t_tilde);
+    Probe* const analysis_probes[] = {&statistics, &fields};
     const auto t_run = Clock::now();
     const IntrusionResult r = drive_intruder<Law>(std::move(engine), intruder_index, sc, v0, surface_z, [&](const IntrusionProgress& p) {
       if (jobs > 1) return;
@@ -159,7 +161,7 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
                             1e3 * p.depth_m, p.time_s, 100.0 * p.fraction_done, eta));
     }, [&](double depth, const Particles& grains) {
       write_file_atomically((out / dir / fmt::format("grains_depth_{:.4f}.vtu", depth)).string(), grains_vtu(grains));
-    });
+    }, analysis_probes);
     const double wall = seconds_since(t_run);
     {
       const std::lock_guard<std::mutex> lock(print);
@@ -168,6 +170,12 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
       line.done();
     }
     write_file_atomically((out / dir / "force.csv").string(), force_csv(r.samples));
+    write_file_atomically((out / dir / "statistics.csv").string(), statistics_csv(statistics.rows));
+    for (const FieldFrame& f : fields.frames) {
+      write_file_atomically((out / dir / field_file_name(f.t_tilde)).string(), field_csv(f.field, surface_z));
+      write_file_atomically((out / dir / slice_file_name(f.t_tilde)).string(), slice_csv(f.slice));
+    }
+    write_file_atomically((out / dir / "frames.csv").string(), frames_index_csv(fields.frames));
     const nlohmann::json run_json = {{"v0_m_s", v0},
                                      {"shape", shape_name(sc.intruder.shape)},
                                      {"diameter_m", sc.intruder.diameter_m},
@@ -214,15 +222,19 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
   nlohmann::json runs = nlohmann::json::array();
   for (double v0 : sc.intruder.speeds_m_s) {
     const std::string dir = run_dir_name(v0);
-    runs.push_back({{"v0_m_s", v0}, {"dir", dir}, {"force_csv", dir + "/force.csv"}, {"run_json", dir + "/run.json"}});
+    runs.push_back({{"v0_m_s", v0}, {"dir", dir}, {"force_csv", dir + "/force.csv"}, {"run_json", dir + "/run.json"},
+                    {"statistics_csv", dir + "/statistics.csv"}, {"frames_csv", dir + "/frames.csv"}});
   }
   // No wall times here: summary.json is the same bytes for the same scenario and seed.
   const nlohmann::json summary = {{"n_grains", n_grains},
                                   {"phi0", checkpoint.phi0},
                                   {"surface_z_m", surface_z},
                                   {"bed_json", "bed.json"},
+                                  {"analysis_settings", settings_json(force_analysis_settings(sc))},
                                   {"runs", runs}};
   write_file_atomically((out / "summary.json").string(), summary.dump(2) + "\n");
+  analyze_study(out.string());
+  if (sc.analysis.report) write_report(out.string(), o.quiet);
 }
 
 // Two Slurm scripts: one job prepares the bed, then an array job runs one speed per task from

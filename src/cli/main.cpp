@@ -6,9 +6,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string_view>
 
+#include "app/analyze_command.hpp"
 #include "app/impact_command.hpp"
+#include "app/report_command.hpp"
 #include "app/run_command.hpp"
 #include "core/error.hpp"
 
@@ -64,6 +67,25 @@ int main(int argc, char** argv) {
   run->add_option("--speed-index", run_options.speed_index, "run only this entry of intruder.speeds (0-based)");
   run->add_flag("--slurm", run_options.slurm, "write Slurm scripts (prepare job, then an array job of speeds) to DIR");
 
+  std::string analyze_dir;
+  intrude::TraceOptions trace;
+  std::optional<double> trace_phi0;
+  auto* analyze = app.add_subcommand("analyze", "The paper's analysis of a study folder (or of a measured force trace)");
+  analyze->add_option("DIR", analyze_dir, "result folder of intrude run (with --trace: where analysis/ goes)");
+  analyze->add_option("--trace", trace.csv_path, "a measured force trace: CSV with depth_m (or time_s) and force_N");
+  analyze->add_option("--speed", trace.v0_m_s, "with --trace: intrusion speed, m/s");
+  analyze->add_option("--diameter", trace.rod_diameter_m, "with --trace: rod diameter, m");
+  analyze->add_option("--grain-diameter", trace.grain_diameter_m, "with --trace: grain diameter, m (default 0.002)");
+  analyze->add_option("--grain-density", trace.grain_density_kg_m3, "with --trace: grain density, kg/m^3 (default 3000)");
+  analyze->add_option("--friction", trace.friction, "with --trace: grain friction coefficient (default 0.3)");
+  analyze->add_option("--gravity", trace.gravity_m_s2, "with --trace: gravity, m/s^2 (default 9.81)");
+  analyze->add_option("--phi0", trace_phi0, "with --trace: the bed's packing fraction, if known");
+  std::string report_dir;
+  bool report_quiet = false;
+  auto* report = app.add_subcommand("report", "Figures and report/index.html from DIR/analysis");
+  report->add_option("DIR", report_dir, "result folder holding analysis/")->required();
+  report->add_flag("--quiet", report_quiet, "print nothing on success");
+
   if (argc >= 2) {
     if (const std::string unknown = unknown_command_message(app, argv[1]); !unknown.empty()) {
       std::cerr << "intrude: " << unknown << "\n";
@@ -86,6 +108,19 @@ int main(int argc, char** argv) {
     } else if (run->parsed()) {
       check_run_flags(run_options);
       intrude::run_study(run_options);
+    } else if (analyze->parsed()) {
+      if (trace.csv_path.empty()) {
+        if (analyze_dir.empty()) throw intrude::InputError("DIR", "(missing)", "give the result folder of intrude run");
+        intrude::analyze_study(analyze_dir);
+      } else {
+        if (analyze->count("--speed") == 0) throw intrude::InputError("--speed", "(missing)", "--trace needs the intrusion speed, m/s");
+        if (analyze->count("--diameter") == 0) throw intrude::InputError("--diameter", "(missing)", "--trace needs the rod diameter, m");
+        trace.out_dir = analyze_dir.empty() ? std::string(".") : analyze_dir;
+        trace.phi0 = trace_phi0;
+        intrude::analyze_trace(trace);
+      }
+    } else if (report->parsed()) {
+      intrude::write_report(report_dir, report_quiet);
     }
   } catch (const intrude::InputError& e) {
     std::cerr << "intrude: " << e.what() << "\n";

@@ -129,6 +129,32 @@ RunSpec read_run(TomlSection s) {
   return r;
 }
 
+AnalysisSpec read_analysis(TomlSection s) {
+  AnalysisSpec a;
+  a.sample_depth_m = require_positive(s.path_of("sample_depth"), s.number_or("sample_depth", a.sample_depth_m), "m");
+  if (auto times = s.optional_numbers("field_t_tilde")) {
+    for (double t : *times) {
+      if (!(t > 0.0 && t < 1e3)) throw InputError(s.path_of("field_t_tilde"), g(t), "every value must be in (0, 1000)");
+    }
+    a.field_t_tilde = *times;
+    std::sort(a.field_t_tilde.begin(), a.field_t_tilde.end());
+  }
+  auto positive = [&](const char* key, const char* unit) -> std::optional<double> {
+    if (auto v = s.optional_number(key)) return require_positive(s.path_of(key), *v, unit);
+    return std::nullopt;
+  };
+  a.kernel_width_m = positive("kernel_width", "m");
+  a.cell_size_m = positive("cell_size", "m");
+  a.field_radius_m = positive("field_radius", "m");
+  a.smoothing_depth_m = positive("smoothing_depth", "m");
+  a.alpha_min_t_tilde = require_non_negative(s.path_of("alpha_min_t_tilde"), s.number_or("alpha_min_t_tilde", a.alpha_min_t_tilde), "(dimensionless)");
+  a.alpha_min_window_m = positive("alpha_min_window", "m");
+  a.peak_fit_min_speed_m_s = positive("peak_fit_min_speed", "m/s");
+  a.report = s.boolean_or("report", a.report);
+  s.finish();
+  return a;
+}
+
 template <class Reader>
 auto section(TomlSection& root, std::string_view key, Reader read) {
   auto t = root.optional_table(key);
@@ -148,6 +174,10 @@ void check_consistency(const Scenario& sc) {
   if (sc.preparation.bed_height_m >= sc.container.height_m) {
     throw InputError("preparation.bed_height", g(sc.preparation.bed_height_m),
                      fmt::format("must be below container.height ({:g} m)", sc.container.height_m));
+  }
+  if (sc.analysis.field_radius_m && *sc.analysis.field_radius_m > 0.5 * min_width) {
+    throw InputError("analysis.field_radius", g(*sc.analysis.field_radius_m),
+                     fmt::format("must be at most half the container width ({:g} m)", 0.5 * min_width));
   }
   // The tip must stay above the floor with a few grain diameters to spare.
   const double deepest = sc.preparation.bed_height_m - 3.0 * sc.grains.diameter_m;
@@ -213,6 +243,7 @@ Scenario parse_scenario(const toml::table& table) {
   sc.preparation = section(root, "preparation", read_preparation);
   sc.intruder = section(root, "intruder", read_intruder);
   sc.run = section(root, "run", read_run);
+  sc.analysis = section(root, "analysis", read_analysis);
   root.finish();
   check_consistency(sc);
   return sc;

@@ -3,6 +3,7 @@
 // validated strictly from TOML. Every key is documented in docs/scenario.md.
 #include <cstdint>
 #include <string>
+#include <optional>
 #include <vector>
 
 #include <toml++/toml.h>
@@ -66,6 +67,21 @@ struct RunSpec {
   std::vector<double> snapshot_depths_m;  // VTU snapshots of the grains when the tip passes these depths
 };
 
+// In-situ analysis and the fits of `intrude analyze`. Unset optionals take defaults scaled to
+// the grains and the intruder (see docs/scenario.md).
+struct AnalysisSpec {
+  double sample_depth_m = 5e-4;                       // statistics.csv row spacing in depth
+  std::vector<double> field_t_tilde{0.7, 1.0, 1.3};   // coarse-grained fields and bed slices
+  std::optional<double> kernel_width_m;               // Gaussian standard deviation; default d/2
+  std::optional<double> cell_size_m;                  // field grid spacing; default d/2
+  std::optional<double> field_radius_m;               // default 2.5 D, at most half the box
+  std::optional<double> smoothing_depth_m;            // force smoothing window; default d
+  double alpha_min_t_tilde = 1.2;                     // the quasi-static fit starts here
+  std::optional<double> alpha_min_window_m;           // shorter late parts give no alpha; default 5 d
+  std::optional<double> peak_fit_min_speed_m_s;       // default 2 v_c
+  bool report = true;                                 // intrude run ends with analyze + report
+};
+
 struct Scenario {
   std::uint64_t seed = 1;
   double gravity_m_s2 = 9.81;
@@ -76,6 +92,7 @@ struct Scenario {
   PreparationSpec preparation;
   IntruderSpec intruder;
   RunSpec run;
+  AnalysisSpec analysis;
 };
 
 // Applies `key=value` overrides (dotted paths, TOML values) to a parsed table; throws

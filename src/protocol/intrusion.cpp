@@ -78,7 +78,7 @@ class DepthSnapshots : public Probe {
 template <class Law>
 IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, const Scenario& s, double v0,
                                double surface_z, const std::function<void(const IntrusionProgress&)>& progress,
-                               const SnapshotSink& snapshot) {
+                               const SnapshotSink& snapshot, std::span<Probe* const> analysis) {
   const IntruderSpec& spec = s.intruder;
   // Start just above the highest grain under the intruder's footprint.
   const Particles& p = engine.particles();
@@ -98,7 +98,8 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
   LoadAverager averager(intruder_index, spec, surface_z, every);
   const std::vector<double> no_depths;
   DepthSnapshots snapshots(intruder_index, spec, surface_z, snapshot ? s.run.snapshot_depths_m : no_depths, snapshot);
-  const ProbeSchedule schedule[] = {{&averager, 1}, {&snapshots, 1}};
+  std::vector<ProbeSchedule> schedule{{&averager, 1}, {&snapshots, 1}};
+  for (Probe* probe : analysis) schedule.push_back({probe, 1});
   const std::uint64_t chunk = std::max<std::uint64_t>(every, 1000);
   const std::uint64_t start_step = engine.step_count();
   for (std::uint64_t done = 0; done < total_steps;) {
@@ -114,8 +115,10 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
 }
 
 template IntrusionResult drive_intruder(Engine<HertzHistoryLaw>, std::size_t, const Scenario&, double, double,
-                                        const std::function<void(const IntrusionProgress&)>&, const SnapshotSink&);
+                                        const std::function<void(const IntrusionProgress&)>&, const SnapshotSink&,
+                                        std::span<Probe* const>);
 template IntrusionResult drive_intruder(Engine<HertzMindlinLaw>, std::size_t, const Scenario&, double, double,
-                                        const std::function<void(const IntrusionProgress&)>&, const SnapshotSink&);
+                                        const std::function<void(const IntrusionProgress&)>&, const SnapshotSink&,
+                                        std::span<Probe* const>);
 
 }  // namespace intrude

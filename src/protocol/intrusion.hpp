@@ -4,6 +4,7 @@
 // mean load over the steps since the previous row (one row per sample_depth of travel).
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 
 #include "engine/engine.hpp"
@@ -36,11 +37,12 @@ struct IntrusionResult {
 // `engine` holds the settled bed; body `intruder_index` is the intruder (parked); it is moved
 // to the start and driven. The engine is consumed: pass a copy per speed.
 // `snapshot` is called with the grains when the tip first passes each of run.snapshot_depths.
+// `analysis` probes are called every step (they decide themselves when to act).
 using SnapshotSink = std::function<void(double depth_m, const Particles& grains)>;
 
 template <class Law>
 IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, const Scenario& scenario, double v0,
                                double surface_z, const std::function<void(const IntrusionProgress&)>& progress,
-                               const SnapshotSink& snapshot = {});
+                               const SnapshotSink& snapshot = {}, std::span<Probe* const> analysis = {});
 
 }  // namespace intrude

@@ -127,6 +127,21 @@ BedProfile measure_bed(const Particles& p, double area, double mean_diameter) {
     if (zc >= bulk_lo && zc <= bulk_hi) { sum += phi[b]; ++count; }
   }
   const double phi_bulk = count > 0 ? sum / count : 0.0;
+  // Layering near the floor makes neighbouring slices correlated: blocks of one diameter.
+  std::vector<double> blocks;
+  for (double lo = bulk_lo; lo + mean_diameter <= bulk_hi; lo += mean_diameter) {
+    double block_sum = 0.0;
+    int block_count = 0;
+    for (std::size_t b = 0; b < n_bins; ++b) {
+      const double zc = (static_cast<double>(b) + 0.5) * dz;
+      if (zc >= lo && zc < lo + mean_diameter) { block_sum += phi[b]; ++block_count; }
+    }
+    if (block_count > 0) blocks.push_back(block_sum / block_count);
+  }
+  double block_var = 0.0;
+  for (double v : blocks) block_var += (v - phi_bulk) * (v - phi_bulk);
+  const double phi_uncertainty =
+      blocks.size() > 1 ? std::sqrt(block_var / static_cast<double>(blocks.size() - 1) / static_cast<double>(blocks.size())) : 0.0;
   double surface = 0.0;
   for (std::size_t b = n_bins - 1; b > 0; --b) {
     if (phi[b] >= 0.5 * phi_bulk) {
@@ -136,7 +151,7 @@ BedProfile measure_bed(const Particles& p, double area, double mean_diameter) {
       break;
     }
   }
-  return {phi_bulk, surface};
+  return {phi_bulk, surface, phi_uncertainty};
 }
 
 template <class Law>

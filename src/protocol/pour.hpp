@@ -28,6 +28,7 @@ Particles loose_fill(const Scenario& scenario, const Container& container);
 struct BedProfile {
   double phi_bulk;     // packing fraction in the bulk (away from floor, walls and surface)
   double surface_z_m;  // height where the horizontally averaged packing falls to phi_bulk / 2
+  double phi_bulk_uncertainty;  // standard error over one-diameter blocks of the bulk
 };
 
 // Packing-fraction profile in horizontal slices (exact sphere-slab volumes) over the given

@@ -1,0 +1,175 @@
+#include "analysis/curve_fits.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace intrude {
+
+std::vector<double> moving_average(std::span<const double> y, std::size_t half_window) {
+  const std::size_t n = y.size();
+  std::vector<double> prefix(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + y[i];
+  std::vector<double> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t lo = i >= half_window ? i - half_window : 0, hi = std::min(n, i + half_window + 1);
+    out[i] = (prefix[hi] - prefix[lo]) / static_cast<double>(hi - lo);
+  }
+  return out;
+}
+
+double correlation_time(std::span<const double> r) {
+  const std::size_t n = r.size();
+  if (n < 4) return 1.0;
+  double mean = 0.0;
+  for (double v : r) mean += v;
+  mean /= static_cast<double>(n);
+  double c0 = 0.0;
+  for (double v : r) c0 += (v - mean) * (v - mean);
+  if (c0 <= 0.0) return 1.0;
+  double tau = 1.0;
+  for (std::size_t lag = 1; lag < n / 2; ++lag) {
+    double c = 0.0;
+    for (std::size_t i = 0; i + lag < n; ++i) c += (r[i] - mean) * (r[i + lag] - mean);
+    const double rho = c / c0;
+    if (rho <= 0.0) break;
+    tau += 2.0 * rho;
+  }
+  return tau;
+}
+
+Estimate fit_through_origin(std::span<const double> x, std::span<const double> y) {
+  const std::size_t n = std::min(x.size(), y.size());
+  double sxx = 0.0, sxy = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sxx += x[i] * x[i];
+    sxy += x[i] * y[i];
+  }
+  if (n < 2 || sxx <= 0.0) return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  const double k = sxy / sxx;
+  std::vector<double> residuals(n);
+  double ss = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    residuals[i] = y[i] - k * x[i];
+    ss += residuals[i] * residuals[i];
+  }
+  const double variance = ss / static_cast<double>(n - 1);
+  return {k, std::sqrt(variance * correlation_time(residuals) / sxx)};
+}
+
+double PowerLawFit::prefactor() const { return std::exp(log_prefactor); }
+
+std::optional<PowerLawFit> fit_power_law(std::span<const double> x, std::span<const double> y, std::span<const double> dy) {
+  std::vector<double> lx, ly, w;
+  bool all_weighted = true;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!(x[i] > 0.0 && y[i] > 0.0)) continue;
+    lx.push_back(std::log(x[i]));
+    ly.push_back(std::log(y[i]));
+    const double rel = i < dy.size() ? dy[i] / y[i] : 0.0;
+    all_weighted = all_weighted && rel > 0.0 && std::isfinite(rel);
+    w.push_back(rel);
+  }
+  const std::size_t n = lx.size();
+  if (n < 2) return std::nullopt;
+  for (double& wi : w) wi = all_weighted ? 1.0 / (wi * wi) : 1.0;
+  double sw = 0.0, sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sw += w[i];
+    sx += w[i] * lx[i];
+    sy += w[i] * ly[i];
+    sxx += w[i] * lx[i] * lx[i];
+    sxy += w[i] * lx[i] * ly[i];
+  }
+  const double det = sw * sxx - sx * sx;
+  if (!(det > 0.0)) return std::nullopt;
+  PowerLawFit f;
+  f.exponent = (sw * sxy - sx * sy) / det;
+  f.log_prefactor = (sy - f.exponent * sx) / sw;
+  double chi2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = ly[i] - f.log_prefactor - f.exponent * lx[i];
+    chi2 += w[i] * r * r;
+  }
+  // Without stated uncertainties the scatter sets them; with them, excess scatter inflates them.
+  double scale = 1.0;
+  if (n > 2) {
+    const double reduced = chi2 / static_cast<double>(n - 2);
+    scale = all_weighted ? std::max(1.0, reduced) : reduced;
+  } else if (!all_weighted) {
+    scale = std::numeric_limits<double>::quiet_NaN();
+  }
+  f.var_exponent = scale * sw / det;
+  f.var_log_prefactor = scale * sxx / det;
+  f.cov = -scale * sx / det;
+  return f;
+}
+
+std::optional<HingeFit> fit_hinge(std::span<const double> t, std::span<const double> y) {
+  const std::size_t n = std::min(t.size(), y.size());
+  if (n < 8) return std::nullopt;
+  const auto [t_lo_it, t_hi_it] = std::minmax_element(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(n));
+  const double t_lo = *t_lo_it, t_hi = *t_hi_it;
+  const double step = (t_hi - t_lo) / 1000.0;
+  if (!(step > 0.0)) return std::nullopt;
+  auto chi2_at = [&](double tc, double& slope) {
+    double suu = 0.0, suy = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double u = std::max(0.0, tc - t[i]);
+      suu += u * u;
+      suy += u * (y[i] - 1.0);
+    }
+    slope = suu > 0.0 ? std::max(0.0, suy / suu) : 0.0;
+    double chi2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = y[i] - 1.0 - slope * std::max(0.0, tc - t[i]);
+      chi2 += r * r;
+    }
+    return chi2;
+  };
+  std::vector<double> chi2(1001);
+  std::size_t best = 0;
+  for (std::size_t k = 0; k <= 1000; ++k) {
+    double slope = 0.0;
+    chi2[k] = chi2_at(t_lo + static_cast<double>(k) * step, slope);
+    if (chi2[k] < chi2[best]) best = k;
+  }
+  // A best crossover in the last 5% of the data means the curve has not levelled off.
+  if (best >= 950) return std::nullopt;
+  HingeFit fit;
+  fit.crossover.value = t_lo + static_cast<double>(best) * step;
+  const double chi2_min = chi2_at(fit.crossover.value, fit.slope);
+  std::vector<double> residuals(n);
+  for (std::size_t i = 0; i < n; ++i) residuals[i] = y[i] - 1.0 - fit.slope * std::max(0.0, fit.crossover.value - t[i]);
+  const double variance = chi2_min / static_cast<double>(n - 2);
+  fit.residual_rms = std::sqrt(chi2_min / static_cast<double>(n));
+  const double threshold = chi2_min + variance * correlation_time(residuals);
+  std::size_t lo = best, hi = best;
+  while (lo > 0 && chi2[lo - 1] <= threshold) --lo;
+  while (hi < 1000 && chi2[hi + 1] <= threshold) ++hi;
+  fit.crossover.uncertainty = std::max(0.5 * static_cast<double>(hi - lo) * step, step);
+  return fit;
+}
+
+Estimate weighted_mean(std::span<const Estimate> values) {
+  double sw = 0.0, swx = 0.0;
+  std::size_t n = 0;
+  for (const Estimate& e : values) {
+    if (!(std::isfinite(e.value) && e.uncertainty > 0.0 && std::isfinite(e.uncertainty))) continue;
+    const double w = 1.0 / (e.uncertainty * e.uncertainty);
+    sw += w;
+    swx += w * e.value;
+    ++n;
+  }
+  if (n == 0) return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  const double mean = swx / sw;
+  double chi2 = 0.0;
+  for (const Estimate& e : values) {
+    if (!(std::isfinite(e.value) && e.uncertainty > 0.0 && std::isfinite(e.uncertainty))) continue;
+    chi2 += (e.value - mean) * (e.value - mean) / (e.uncertainty * e.uncertainty);
+  }
+  const double scale = n > 1 ? std::max(1.0, chi2 / static_cast<double>(n - 1)) : 1.0;
+  return {mean, std::sqrt(scale / sw)};
+}
+
+}  // namespace intrude

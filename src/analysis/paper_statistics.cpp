@@ -1,0 +1,46 @@
+#include "analysis/paper_statistics.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace intrude {
+
+PaperStatistics paper_statistics(const Particles& grains, const Domain& domain, const StatisticsGeometry& g, double tip_z,
+                                 double v0) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double D = g.rod_diameter_m, d = g.grain_diameter_m, w = g.kernel_width_m;
+  PaperStatistics s{};
+  s.phi_center = coarse_grain_region(grains, domain, g.axis, {0.0, 0.25 * D, tip_z - d, tip_z}, w).packing_fraction();
+  s.phi_edge = coarse_grain_region(grains, domain, g.axis, {0.5 * (D - d), 0.5 * (D + d), tip_z - d, tip_z}, w).packing_fraction();
+  const double annulus_top = g.surface_z_m - g.annulus_top_depth_m;
+  if (tip_z < annulus_top) {
+    const RegionSums a = coarse_grain_region(grains, domain, g.axis, {D, 1.5 * D, tip_z, annulus_top}, w);
+    s.annulus_v_z_m_s = a.velocity_z();
+    s.annulus_phi = a.packing_fraction();
+  } else {
+    s.annulus_v_z_m_s = s.annulus_phi = nan;
+  }
+  const double fast = v0 / 10.0, slow_hi = v0 / 80.0, moving = v0 / 320.0;
+  double moving_momentum = 0.0, moving_count = 0.0;
+  for (std::size_t i = 0; i < grains.size(); ++i) {
+    const double speed = std::sqrt(grains.vx[i] * grains.vx[i] + grains.vy[i] * grains.vy[i] + grains.vz[i] * grains.vz[i]);
+    if (speed <= moving) continue;
+    const double m = grains.mass[i];
+    s.moving_mass_kg += m;
+    const Vec3 off = domain.displacement(grains.position(i), {g.axis.x_m, g.axis.y_m, grains.z[i]});
+    if (std::hypot(off.x, off.y) <= 0.5 * D) continue;
+    moving_momentum += m * speed;
+    moving_count += 1.0;
+    if (speed > fast) {
+      s.fast_momentum_kg_m_s += m * speed;
+      s.fast_count += 1.0;
+    } else if (speed <= slow_hi) {
+      s.slow_momentum_kg_m_s += m * speed;
+      s.slow_count += 1.0;
+    }
+  }
+  s.mean_moving_momentum_kg_m_s = moving_count > 0.0 ? moving_momentum / moving_count : nan;
+  return s;
+}
+
+}  // namespace intrude

@@ -1,0 +1,84 @@
+#include "app/analysis_setup.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace intrude {
+
+AnalysisGeometry analysis_geometry(const Scenario& sc, const Domain& domain, double surface_z) {
+  const double d = sc.grains.diameter_m, D = sc.intruder.diameter_m;
+  const AnalysisSpec& a = sc.analysis;
+  AnalysisGeometry g;
+  g.statistics = {{0.0, 0.0}, D, d, surface_z, a.kernel_width_m.value_or(0.5 * d)};
+  const Vec3 box = domain.length();
+  const double radius = a.field_radius_m.value_or(std::min({2.5 * D, 0.5 * box.x, 0.5 * box.y}));
+  const double cell = a.cell_size_m.value_or(0.5 * d);
+  const double z_hi = surface_z + 2.0 * d;
+  const double z_lo = std::max(0.0, surface_z - sc.intruder.max_depth_m - D);
+  g.grid.cell_r_m = g.grid.cell_z_m = cell;
+  g.grid.n_r = static_cast<std::size_t>(std::ceil(radius / cell));
+  g.grid.n_z = static_cast<std::size_t>(std::ceil((z_hi - z_lo) / cell));
+  g.grid.z_lo_m = z_hi - static_cast<double>(g.grid.n_z) * cell;
+  return g;
+}
+
+ForceAnalysisSettings force_analysis_settings(const Scenario& sc) {
+  const double d = sc.grains.diameter_m, D = sc.intruder.diameter_m;
+  const AnalysisSpec& a = sc.analysis;
+  ForceAnalysisSettings s;
+  s.rod_diameter_m = D;
+  s.grain_diameter_m = d;
+  s.grain_density_kg_m3 = sc.grains.density_kg_m3;
+  s.friction = sc.contact.friction;
+  s.gravity_m_s2 = sc.gravity_m_s2;
+  s.smoothing_depth_m = a.smoothing_depth_m.value_or(d);
+  s.peak_smoothing_depth_m = 0.25 * d;
+  s.peak_search_depth_m = 0.5 * D;
+  s.peak_exclusion_m = 2.0 * d;
+  s.alpha_min_t_tilde = a.alpha_min_t_tilde;
+  s.alpha_min_window_m = a.alpha_min_window_m.value_or(5.0 * d);
+  s.peak_fit_min_speed_m_s = a.peak_fit_min_speed_m_s.value_or(2.0 * std::sqrt(2.0 * sc.gravity_m_s2 * d));
+  return s;
+}
+
+nlohmann::json settings_json(const ForceAnalysisSettings& s) {
+  return {{"rod_diameter_m", s.rod_diameter_m},
+          {"grain_diameter_m", s.grain_diameter_m},
+          {"grain_density_kg_m3", s.grain_density_kg_m3},
+          {"friction", s.friction},
+          {"gravity_m_s2", s.gravity_m_s2},
+          {"smoothing_depth_m", s.smoothing_depth_m},
+          {"peak_smoothing_depth_m", s.peak_smoothing_depth_m},
+          {"peak_search_depth_m", s.peak_search_depth_m},
+          {"peak_exclusion_m", s.peak_exclusion_m},
+          {"alpha_min_t_tilde", s.alpha_min_t_tilde},
+          {"alpha_min_window_m", s.alpha_min_window_m},
+          {"peak_fit_min_speed_m_s", s.peak_fit_min_speed_m_s}};
+}
+
+ForceAnalysisSettings settings_from_json(const nlohmann::json& j, const std::string& file) {
+  ForceAnalysisSettings s;
+  auto get = [&](const char* key, double& value) {
+    if (!j.contains(key) || !j[key].is_number()) {
+      throw InputError(file, std::string("analysis_settings.") + key, "must hold a number (rerun intrude run to rewrite it)");
+    }
+    value = j[key].get<double>();
+  };
+  get("rod_diameter_m", s.rod_diameter_m);
+  get("grain_diameter_m", s.grain_diameter_m);
+  get("grain_density_kg_m3", s.grain_density_kg_m3);
+  get("friction", s.friction);
+  get("gravity_m_s2", s.gravity_m_s2);
+  get("smoothing_depth_m", s.smoothing_depth_m);
+  get("peak_smoothing_depth_m", s.peak_smoothing_depth_m);
+  get("peak_search_depth_m", s.peak_search_depth_m);
+  get("peak_exclusion_m", s.peak_exclusion_m);
+  get("alpha_min_t_tilde", s.alpha_min_t_tilde);
+  get("alpha_min_window_m", s.alpha_min_window_m);
+  get("peak_fit_min_speed_m_s", s.peak_fit_min_speed_m_s);
+  return s;
+}
+
+}  // namespace intrude

@@ -1,0 +1,28 @@
+#pragma once
+// The analysis settings of a scenario with its defaults resolved (kernel and cells scaled to
+// the grains, the field grid to the intruder and the bed), and their record in summary.json
+// so that `intrude analyze` redoes the same fits.
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/coarse_grain.hpp"
+#include "analysis/force_analysis.hpp"
+#include "analysis/paper_statistics.hpp"
+#include "io/scenario.hpp"
+
+namespace intrude {
+
+struct AnalysisGeometry {
+  StatisticsGeometry statistics;
+  MeridianGrid grid;
+};
+
+AnalysisGeometry analysis_geometry(const Scenario& scenario, const Domain& domain, double surface_z_m);
+
+ForceAnalysisSettings force_analysis_settings(const Scenario& scenario);
+nlohmann::json settings_json(const ForceAnalysisSettings& settings);
+// Throws InputError naming `file` for a missing or malformed entry.
+ForceAnalysisSettings settings_from_json(const nlohmann::json& json, const std::string& file);
+
+}  // namespace intrude

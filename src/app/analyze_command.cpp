@@ -1,0 +1,391 @@
+#include "app/analyze_command.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <nlohmann/json.hpp>
+
+#include "analysis/force_analysis.hpp"
+#include "app/analysis_setup.hpp"
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/csv_table.hpp"
+
+namespace intrude {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+json read_json(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), "(missing)", "the file must exist and be readable");
+  std::ostringstream text;
+  text << in.rdbuf();
+  try {
+    return json::parse(text.str());
+  } catch (const json::parse_error& e) {
+    throw InputError(path.string(), "(not valid JSON)", std::string("must be valid JSON: ") + e.what());
+  }
+}
+
+double json_number(const json& j, const char* key, const fs::path& file) {
+  if (!j.is_object() || !j.contains(key) || !j[key].is_number()) {
+    throw InputError(file.string(), std::string("(no number ") + key + ")", std::string("must hold a number ") + key);
+  }
+  return j[key].get<double>();
+}
+
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json estimate_json(const std::optional<Estimate>& e) {
+  if (!e) return {{"value", nullptr}, {"uncertainty", nullptr}};
+  return {{"value", number_or_null(e->value)}, {"uncertainty", number_or_null(e->uncertainty)}};
+}
+std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : "nan"; }
+
+// One line of the report's table: our number beside the paper's. It passes when the paper's
+// value lies within its stated range plus two of our standard deviations.
+json table_row(const char* quantity, const char* label, const std::optional<Estimate>& ours, double paper, double paper_unc,
+               const char* paper_text, const std::string& note) {
+  json row = {{"quantity", quantity}, {"label", label}, {"paper", paper}, {"paper_uncertainty", paper_unc},
+              {"paper_text", paper_text}, {"note", note}};
+  if (ours && std::isfinite(ours->value)) {
+    const double unc = std::isfinite(ours->uncertainty) ? ours->uncertainty : 0.0;
+    row["ours"] = ours->value;
+    row["uncertainty"] = number_or_null(ours->uncertainty);
+    row["pass"] = std::abs(ours->value - paper) <= paper_unc + 2.0 * unc;
+  } else {
+    row["ours"] = nullptr;
+    row["uncertainty"] = nullptr;
+    row["pass"] = nullptr;
+  }
+  return row;
+}
+
+ForceTrace read_force_trace(const fs::path& path, double v0) {
+  const CsvTable t = CsvTable::read(path.string());
+  ForceTrace trace;
+  trace.v0_m_s = v0;
+  trace.time_s = t.column("time_s");
+  trace.depth_m = t.column("depth_m");
+  trace.force_N = t.column("force_z_N");
+  if (t.rows() < 2) throw InputError(path.string(), "(" + std::to_string(t.rows()) + " rows)", "must hold a force curve");
+  for (std::size_t i = 1; i < trace.depth_m.size(); ++i) {
+    if (!(trace.depth_m[i] > trace.depth_m[i - 1])) {
+      throw InputError(path.string(), fmt::format("depth_m at row {}", i + 1), "must increase from row to row");
+    }
+  }
+  return trace;
+}
+
+void write_force_curves(const fs::path& out, std::span<const ForceTrace> traces, const ForceAnalysis& a) {
+  std::string curves = "v0_m_s,depth_m,time_s,t_tilde,force_z_N,force_smoothed_N,force_over_v0sq_N_s2_m2,f_over_fz,peak_excluded\n";
+  for (std::size_t k = 0; k < traces.size(); ++k) {
+    const ForceTrace& t = traces[k];
+    const SpeedAnalysis& s = a.speeds[k];
+    for (std::size_t i = 0; i < t.depth_m.size(); ++i) {
+      curves += fmt::format("{:g},{},{},{},{},{},{},{},{}\n", t.v0_m_s, csv_number(t.depth_m[i]), csv_number(t.time_s[i]),
+                            csv_number(s.t_tilde[i]), csv_number(t.force_N[i]), csv_number(s.force_smoothed_N[i]),
+                            csv_number(s.force_smoothed_N[i] / (t.v0_m_s * t.v0_m_s)), csv_number(s.f_over_fz[i]),
+                            s.peak_excluded[i] ? 1 : 0);
+    }
+  }
+  write_file_atomically((out / "force_curves.csv").string(), curves);
+}
+
+void write_peak_morphology(const fs::path& out, std::span<const ForceTrace> traces, double rod_diameter) {
+  std::string text = "v0_m_s,time_after_contact_s,depth_m,force_z_N\n";
+  for (const ForceTrace& t : traces) {
+    for (std::size_t i = 0; i < t.depth_m.size(); ++i) {
+      if (t.depth_m[i] < 0.0 || t.depth_m[i] > 0.5 * rod_diameter) continue;
+      text += fmt::format("{:g},{},{},{}\n", t.v0_m_s, csv_number(t.depth_m[i] / t.v0_m_s), csv_number(t.depth_m[i]),
+                          csv_number(t.force_N[i]));
+    }
+  }
+  write_file_atomically((out / "peak_morphology.csv").string(), text);
+}
+
+json speeds_json(const ForceAnalysis& a) {
+  json speeds = json::array();
+  for (const SpeedAnalysis& s : a.speeds) {
+    json w = nullptr;
+    if (s.alpha_window_m) w = json::array({s.alpha_window_m->first, s.alpha_window_m->second});
+    speeds.push_back({{"v0_m_s", s.v0_m_s},
+                      {"peak_force_N", number_or_null(s.peak_force_N.value)},
+                      {"peak_force_uncertainty_N", number_or_null(s.peak_force_N.uncertainty)},
+                      {"peak_depth_m", number_or_null(s.peak_depth_m)},
+                      {"alpha", s.alpha ? number_or_null(s.alpha->value) : json(nullptr)},
+                      {"alpha_uncertainty", s.alpha ? number_or_null(s.alpha->uncertainty) : json(nullptr)},
+                      {"alpha_window_m", w},
+                      {"crossover_t_tilde", s.crossover ? number_or_null(s.crossover->crossover.value) : json(nullptr)},
+                      {"crossover_t_tilde_uncertainty", s.crossover ? number_or_null(s.crossover->crossover.uncertainty) : json(nullptr)},
+                      {"first_reach_t_tilde", s.first_reach_t_tilde ? json(*s.first_reach_t_tilde) : json(nullptr)}});
+  }
+  return speeds;
+}
+
+json peak_law_json(const ForceAnalysis& a) {
+  if (!a.peak_law) return {{"prefactor", nullptr}, {"exponent", nullptr}, {"exponent_uncertainty", nullptr}};
+  return {{"prefactor", a.peak_law->prefactor()},
+          {"exponent", a.peak_law->exponent},
+          {"exponent_uncertainty", number_or_null(std::sqrt(a.peak_law->var_exponent))}};
+}
+
+std::optional<Estimate> exponent_estimate(const ForceAnalysis& a) {
+  if (!a.peak_law) return std::nullopt;
+  return Estimate{a.peak_law->exponent, std::sqrt(a.peak_law->var_exponent)};
+}
+
+// The in-situ statistics of every run, joined with the smoothed force at each sample depth.
+std::optional<Estimate> write_statistics(const fs::path& dir, const fs::path& out, const json& runs,
+                                         std::span<const ForceTrace> traces, const ForceAnalysis& a,
+                                         const ForceAnalysisSettings& s, double phi0) {
+  const double v_c = std::sqrt(2.0 * s.gravity_m_s2 * s.grain_diameter_m);
+  std::string text =
+      "v0_m_s,time_s,depth_m,t_tilde,phi_center,phi_edge,annulus_v_z_m_s,annulus_phi,annulus_dphi,annulus_dphi_over_v0_vc,"
+      "fast_momentum_kg_m_s,fast_count,slow_momentum_kg_m_s,slow_count,mean_moving_momentum_kg_m_s,moving_mass_kg,"
+      "mu_g_moving_mass_N,force_z_N\n";
+  std::vector<double> weight, force;
+  bool any = false;
+  for (std::size_t k = 0; k < traces.size(); ++k) {
+    if (!runs[k].contains("statistics_csv")) continue;
+    const CsvTable t = CsvTable::read((dir / runs[k]["statistics_csv"].get<std::string>()).string());
+    any = true;
+    const double v0 = traces[k].v0_m_s;
+    const double exclusion = a.speeds[k].peak_depth_m + s.peak_exclusion_m;
+    const auto& time = t.column("time_s");
+    const auto& depth = t.column("depth_m");
+    const auto& tt = t.column("t_tilde");
+    const auto& pc = t.column("phi_center");
+    const auto& pe = t.column("phi_edge");
+    const auto& avz = t.column("annulus_v_z_m_s");
+    const auto& aphi = t.column("annulus_phi");
+    const auto& fm = t.column("fast_momentum_kg_m_s");
+    const auto& fc = t.column("fast_count");
+    const auto& sm = t.column("slow_momentum_kg_m_s");
+    const auto& sc = t.column("slow_count");
+    const auto& mm = t.column("mean_moving_momentum_kg_m_s");
+    const auto& mass = t.column("moving_mass_kg");
+    for (std::size_t i = 0; i < t.rows(); ++i) {
+      const double dphi = aphi[i] - phi0;
+      const double mu_g_m = s.friction * s.gravity_m_s2 * mass[i];
+      const double f = smoothed_force_at(traces[k], a.speeds[k], depth[i]);
+      text += fmt::format("{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", v0, csv_number(time[i]), csv_number(depth[i]),
+                          csv_number(tt[i]), csv_number(pc[i]), csv_number(pe[i]), csv_number(avz[i]), csv_number(aphi[i]),
+                          csv_number(dphi), csv_number(dphi / (v0 / v_c)), csv_number(fm[i]), csv_number(fc[i]),
+                          csv_number(sm[i]), csv_number(sc[i]), csv_number(mm[i]), csv_number(mass[i]), csv_number(mu_g_m),
+                          csv_number(f));
+      if (depth[i] > exclusion && std::isfinite(f) && std::isfinite(mu_g_m)) {
+        weight.push_back(mu_g_m);
+        force.push_back(f);
+      }
+    }
+  }
+  if (!any) return std::nullopt;
+  write_file_atomically((out / "statistics.csv").string(), text);
+  const Estimate slope = fit_through_origin(weight, force);
+  if (!std::isfinite(slope.value)) return std::nullopt;
+  return slope;
+}
+
+// Fields and slices of every run, copied under names that carry the speed, with v_z(depth)
+// averaged (packing-weighted) over the strip r/D in [0.75, 1.25].
+void write_fields(const fs::path& dir, const fs::path& out, const json& runs, std::span<const ForceTrace> traces,
+                  double rod_diameter) {
+  std::string fields = "v0_m_s,t_tilde,tip_depth_m,file\n", slices = "v0_m_s,t_tilde,tip_depth_m,file\n";
+  std::string strips = "v0_m_s,t_tilde,depth_m,v_z_m_s\n";
+  for (std::size_t k = 0; k < traces.size(); ++k) {
+    if (!runs[k].contains("frames_csv")) continue;
+    const fs::path index = dir / runs[k]["frames_csv"].get<std::string>();
+    const CsvTable frames = CsvTable::read(index.string());
+    const double v0 = traces[k].v0_m_s;
+    const auto& tt = frames.column("t_tilde");
+    const auto& tip = frames.column("tip_depth_m");
+    for (std::size_t f = 0; f < frames.rows(); ++f) {
+      const std::string field_name = fmt::format("field_v{:.3f}_t{:.2f}.csv", v0, tt[f]);
+      const std::string slice_name = fmt::format("slice_v{:.3f}_t{:.2f}.csv", v0, tt[f]);
+      const fs::path run_dir = index.parent_path();
+      const fs::path field_src = run_dir / fmt::format("field_t{:.2f}.csv", tt[f]);
+      const fs::path slice_src = run_dir / fmt::format("slice_t{:.2f}.csv", tt[f]);
+      const CsvTable field = CsvTable::read(field_src.string());
+      (void)CsvTable::read(slice_src.string());
+      std::error_code ec;
+      fs::copy_file(field_src, out / field_name, fs::copy_options::overwrite_existing, ec);
+      if (!ec) fs::copy_file(slice_src, out / slice_name, fs::copy_options::overwrite_existing, ec);
+      if (ec) throw RunError("cannot copy into " + out.string() + ": " + ec.message());
+      fields += fmt::format("{:g},{:g},{},{}\n", v0, tt[f], csv_number(tip[f]), field_name);
+      slices += fmt::format("{:g},{:g},{},{}\n", v0, tt[f], csv_number(tip[f]), slice_name);
+      const auto& r = field.column("r_m");
+      const auto& depth = field.column("depth_m");
+      const auto& phi = field.column("phi");
+      const auto& vz = field.column("v_z_m_s");
+      // Rows come depth by depth; sum each depth's strip cells.
+      for (std::size_t i = 0; i < field.rows();) {
+        double sw = 0.0, swv = 0.0;
+        std::size_t j = i;
+        for (; j < field.rows() && depth[j] == depth[i]; ++j) {
+          const double x = r[j] / rod_diameter;
+          if (x >= 0.75 && x <= 1.25 && std::isfinite(vz[j])) {
+            const double w = phi[j] * r[j];  // packing times the annulus' circumference
+            sw += w;
+            swv += w * vz[j];
+          }
+        }
+        strips += fmt::format("{:g},{:g},{},{}\n", v0, tt[f], csv_number(depth[i]), csv_number(sw > 0.0 ? swv / sw : kNaN));
+        i = j;
+      }
+    }
+  }
+  write_file_atomically((out / "fields.csv").string(), fields);
+  write_file_atomically((out / "slices.csv").string(), slices);
+  write_file_atomically((out / "strips.csv").string(), strips);
+}
+
+json inputs_json(const ForceAnalysisSettings& s, double phi0, double phi0_unc, const char* source) {
+  return {{"diameter_m", s.rod_diameter_m},
+          {"grain_diameter_m", s.grain_diameter_m},
+          {"grain_density_kg_m3", s.grain_density_kg_m3},
+          {"friction", s.friction},
+          {"gravity_m_s2", s.gravity_m_s2},
+          {"phi0", number_or_null(phi0)},
+          {"phi0_uncertainty", number_or_null(phi0_unc)},
+          {"v_c_definition_m_s", std::sqrt(2.0 * s.gravity_m_s2 * s.grain_diameter_m)},
+          {"source", source}};
+}
+
+json analysis_summary(const ForceAnalysis& a, const ForceAnalysisSettings& s, double phi0, double phi0_unc,
+                      const std::optional<Estimate>& moving_slope, const char* source) {
+  json table = json::array();
+  table.push_back(table_row("alpha", "α in F_z = α μ ρ_g g D² z", a.alpha, 35.0, 5.0, "35 ± 5",
+                            a.alpha ? fmt::format("weighted over the speeds with t̃ ≥ {:g} for at least {:g} mm", s.alpha_min_t_tilde,
+                                                  1e3 * s.alpha_min_window_m)
+                                    : std::string("no speed reaches a long enough quasi-static part")));
+  table.push_back(table_row("peak_exponent", "exponent n of peak force ∝ v0ⁿ", exponent_estimate(a), 2.0, 0.1,
+                            "2 (read from the paper's figure: ± 0.1)",
+                            fmt::format("speeds ≥ {:.3g} m/s", s.peak_fit_min_speed_m_s)));
+  table.push_back(table_row("crossover_t_tilde", "crossover t̃ where F/F_z joins 1", a.crossover_t_tilde, 1.0, 0.1,
+                            "1 (read from the paper's figure: ± 0.1)", "hinge fit of F/F_z, weighted over the speeds"));
+  std::optional<Estimate> phi;
+  if (std::isfinite(phi0)) phi = Estimate{phi0, std::isfinite(phi0_unc) ? phi0_unc : 0.0};
+  table.push_back(table_row("phi0", "bed packing fraction φ0", phi, 0.61, 0.01, "≈ 0.61", "bulk of the settled bed"));
+  table.push_back(table_row("v_c", "v_c (m/s): speed where the peak law meets F_z at one grain depth", a.v_c_m_s, 0.20, 0.05,
+                            "≈ 20 cm/s", "paper: v_c = √(2 g d)"));
+  table.push_back(table_row("moving_mass_slope", "slope of F against μ g M_moving", moving_slope, 1.0, 0.1,
+                            "1:1 (read from the paper's figure: ± 0.1)", "all samples below the peak, every speed"));
+  return {{"inputs", inputs_json(s, phi0, phi0_unc, source)},
+          {"speeds", speeds_json(a)},
+          {"alpha", {{"value", a.alpha ? number_or_null(a.alpha->value) : json(nullptr)},
+                     {"uncertainty", a.alpha ? number_or_null(a.alpha->uncertainty) : json(nullptr)},
+                     {"n_speeds", std::count_if(a.speeds.begin(), a.speeds.end(), [](const SpeedAnalysis& x) { return x.alpha.has_value(); })}}},
+          {"peak_law", peak_law_json(a)},
+          {"crossover_t_tilde", estimate_json(a.crossover_t_tilde)},
+          {"v_c_m_s", estimate_json(a.v_c_m_s)},
+          {"moving_mass_slope", estimate_json(moving_slope)},
+          {"settings", settings_json(s)},
+          {"table", table}};
+}
+
+fs::path analysis_dir(const fs::path& dir) {
+  const fs::path out = dir / "analysis";
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError(out.string(), "(cannot be created)", ec.message());
+  return out;
+}
+
+}  // namespace
+
+void analyze_study(const std::string& dir_name) {
+  const fs::path dir(dir_name);
+  if (!fs::is_directory(dir)) throw InputError("DIR", dir_name, "must be a folder written by intrude run");
+  const fs::path summary_path = dir / "summary.json";
+  const json summary = read_json(summary_path);
+  if (!summary.contains("analysis_settings") || !summary.contains("runs") || !summary["runs"].is_array()) {
+    throw InputError(summary_path.string(), "(no analysis_settings or runs)", "must be a summary.json written by intrude run");
+  }
+  const ForceAnalysisSettings settings = settings_from_json(summary["analysis_settings"], summary_path.string());
+  const double phi0 = json_number(summary, "phi0", summary_path);
+  double phi0_unc = kNaN;
+  if (fs::exists(dir / "bed.json")) {
+    const json bed = read_json(dir / "bed.json");
+    if (bed.contains("phi0_uncertainty") && bed["phi0_uncertainty"].is_number()) phi0_unc = bed["phi0_uncertainty"].get<double>();
+  }
+  const json& runs = summary["runs"];
+  std::vector<ForceTrace> traces;
+  for (const json& run : runs) {
+    if (!run.is_object() || !run.contains("force_csv") || !run["force_csv"].is_string()) {
+      throw InputError(summary_path.string(), "(a run without force_csv)", "every run must name its force.csv");
+    }
+    traces.push_back(read_force_trace(dir / run["force_csv"].get<std::string>(), json_number(run, "v0_m_s", summary_path)));
+  }
+  const ForceAnalysis a = analyze_forces(traces, settings);
+  const fs::path out = analysis_dir(dir);
+  write_force_curves(out, traces, a);
+  write_peak_morphology(out, traces, settings.rod_diameter_m);
+  const std::optional<Estimate> moving_slope = write_statistics(dir, out, runs, traces, a, settings, phi0);
+  write_fields(dir, out, runs, traces, settings.rod_diameter_m);
+  write_file_atomically((out / "summary.json").string(),
+                        analysis_summary(a, settings, phi0, phi0_unc, moving_slope, "simulation").dump(2) + "\n");
+}
+
+void analyze_trace(const TraceOptions& o) {
+  auto positive = [](const char* flag, double v) {
+    if (!(v > 0.0 && std::isfinite(v))) throw InputError(flag, fmt::format("{:g}", v), "must be > 0");
+  };
+  positive("--speed", o.v0_m_s);
+  positive("--diameter", o.rod_diameter_m);
+  positive("--grain-diameter", o.grain_diameter_m);
+  positive("--grain-density", o.grain_density_kg_m3);
+  positive("--friction", o.friction);
+  positive("--gravity", o.gravity_m_s2);
+  const CsvTable t = CsvTable::read(o.csv_path);
+  ForceTrace trace;
+  trace.v0_m_s = o.v0_m_s;
+  if (t.has("depth_m")) {
+    trace.depth_m = t.column("depth_m");
+    trace.time_s = t.has("time_s") ? t.column("time_s") : std::vector<double>(t.rows(), kNaN);
+    if (!t.has("time_s")) {
+      for (std::size_t i = 0; i < t.rows(); ++i) trace.time_s[i] = trace.depth_m[i] / o.v0_m_s;
+    }
+  } else if (t.has("time_s")) {
+    // Time from first contact at the surface; constant speed gives the depth.
+    trace.time_s = t.column("time_s");
+    for (double time : trace.time_s) trace.depth_m.push_back(time * o.v0_m_s);
+  } else {
+    throw InputError(o.csv_path, "(no depth_m or time_s column)", "must have a column depth_m (m) or time_s (s from contact)");
+  }
+  trace.force_N = t.has("force_N") ? t.column("force_N") : t.column("force_z_N");
+  if (t.rows() < 8) throw InputError(o.csv_path, "(" + std::to_string(t.rows()) + " rows)", "must hold at least 8 rows");
+  for (std::size_t i = 1; i < trace.depth_m.size(); ++i) {
+    if (!(trace.depth_m[i] > trace.depth_m[i - 1])) {
+      throw InputError(o.csv_path, fmt::format("row {}", i + 1), "depth (or time) must increase from row to row");
+    }
+  }
+  ForceAnalysisSettings s;
+  s.rod_diameter_m = o.rod_diameter_m;
+  s.grain_diameter_m = o.grain_diameter_m;
+  s.grain_density_kg_m3 = o.grain_density_kg_m3;
+  s.friction = o.friction;
+  s.gravity_m_s2 = o.gravity_m_s2;
+  s.smoothing_depth_m = o.grain_diameter_m;
+  s.peak_smoothing_depth_m = 0.25 * o.grain_diameter_m;
+  s.peak_search_depth_m = 0.5 * o.rod_diameter_m;
+  s.peak_exclusion_m = 2.0 * o.grain_diameter_m;
+  s.alpha_min_window_m = 5.0 * o.grain_diameter_m;
+  s.peak_fit_min_speed_m_s = 0.0;
+  const ForceTrace traces[] = {trace};
+  const ForceAnalysis a = analyze_forces(traces, s);
+  const fs::path out = analysis_dir(o.out_dir);
+  write_force_curves(out, traces, a);
+  write_peak_morphology(out, traces, s.rod_diameter_m);
+  write_file_atomically((out / "summary.json").string(),
+                        analysis_summary(a, s, o.phi0.value_or(kNaN), kNaN, std::nullopt, "measured trace").dump(2) + "\n");
+}
+
+}  // namespace intrude

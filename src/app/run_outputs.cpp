@@ -1,0 +1,66 @@
+#include "app/run_outputs.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace intrude {
+
+std::string force_csv(const std::vector<ForceSample>& samples) {
+  std::string out =
+      "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,contacts\n";
+  for (const auto& s : samples) {
+    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.4g}\n", s.time_s, s.depth_m,
+                       s.tip_z_m, s.force_N.x, s.force_N.y, s.force_N.z, s.torque_N_m.x, s.torque_N_m.y, s.torque_N_m.z,
+                       s.contacts);
+  }
+  return out;
+}
+
+std::string statistics_csv(const std::vector<StatisticsRow>& rows) {
+  std::string out =
+      "time_s,depth_m,t_tilde,phi_center,phi_edge,annulus_v_z_m_s,annulus_phi,fast_momentum_kg_m_s,fast_count,"
+      "slow_momentum_kg_m_s,slow_count,mean_moving_momentum_kg_m_s,moving_mass_kg\n";
+  for (const auto& r : rows) {
+    const PaperStatistics& s = r.statistics;
+    out += fmt::format("{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:g},{:.6g},{:g},{:.6g},{:.6g}\n", r.time_s,
+                       r.depth_m, r.t_tilde, s.phi_center, s.phi_edge, s.annulus_v_z_m_s, s.annulus_phi,
+                       s.fast_momentum_kg_m_s, s.fast_count, s.slow_momentum_kg_m_s, s.slow_count,
+                       s.mean_moving_momentum_kg_m_s, s.moving_mass_kg);
+  }
+  return out;
+}
+
+std::string field_csv(const MeridianField& f, double surface_z) {
+  std::string out = "r_m,depth_m,phi,v_r_m_s,v_z_m_s,v_theta_m_s,speed_m_s\n";
+  // Depth outer, increasing: heights from the top of the grid down.
+  for (std::size_t jj = f.grid.n_z; jj-- > 0;) {
+    for (std::size_t k = 0; k < f.grid.n_r; ++k) {
+      const RegionSums& c = f.at(jj, k);
+      const double vr = c.velocity_r(), vz = c.velocity_z(), vt = c.velocity_theta();
+      out += fmt::format("{:.6g},{:.6g},{:.5g},{:.5g},{:.5g},{:.5g},{:.5g}\n", f.grid.r_center(k), surface_z - f.grid.z_center(jj),
+                         c.packing_fraction(), vr, vz, vt, std::sqrt(vr * vr + vz * vz + vt * vt));
+    }
+  }
+  return out;
+}
+
+std::string slice_csv(const std::vector<SliceGrain>& grains) {
+  std::string out = "x_m,depth_m,section_radius_m,speed_m_s\n";
+  for (const auto& g : grains) out += fmt::format("{:.6g},{:.6g},{:.5g},{:.5g}\n", g.x_m, g.depth_m, g.section_radius_m, g.speed_m_s);
+  return out;
+}
+
+std::string field_file_name(double t_tilde) { return fmt::format("field_t{:.2f}.csv", t_tilde); }
+std::string slice_file_name(double t_tilde) { return fmt::format("slice_t{:.2f}.csv", t_tilde); }
+
+std::string frames_index_csv(const std::vector<FieldFrame>& frames) {
+  std::string out = "t_tilde,time_s,tip_depth_m,field_file,slice_file\n";
+  for (const auto& f : frames) {
+    out += fmt::format("{:.4g},{:.9g},{:.6g},{},{}\n", f.t_tilde, f.time_s, f.tip_depth_m, field_file_name(f.t_tilde),
+                       slice_file_name(f.t_tilde));
+  }
+  return out;
+}
+
+}  // namespace intrude
