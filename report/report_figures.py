@@ -103,6 +103,17 @@ def _plain_log_ticks(axis, lo, hi):
         axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 
 
+def _at_least_decades(lo, hi, decades):
+    """Limits of a log axis widened about their geometric centre to span >= decades."""
+    if not (lo > 0 and hi > 0):
+        return lo, hi
+    if math.log10(hi / lo) >= decades:
+        return lo, hi
+    c = math.sqrt(lo * hi)
+    f = 10 ** (decades / 2)
+    return c / f, c * f
+
+
 def _need_rows(table, mask, what):
     if not np.any(mask):
         raise Skip("%s has no finite values of %s" % (table.name, what))
@@ -159,7 +170,13 @@ def peak_vs_speed(an, st):
         ax.legend(loc="upper left")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    _plain_log_ticks(ax.xaxis, vs.min() / 1.4, vs.max() * 1.4)
+    xlo, xhi = _at_least_decades(vs.min() / 1.4, vs.max() * 1.4, 1.0)
+    ax.set_xlim(xlo, xhi)
+    ps = np.array([r[1] for r in rows])
+    ylo, yhi = _at_least_decades(min(ps.min(), ax.dataLim.y0) / 1.5, max(ps.max(), ax.dataLim.y1) * 1.5, 1.0)
+    ax.set_ylim(ylo, yhi)
+    _plain_log_ticks(ax.xaxis, xlo, xhi)
+    _plain_log_ticks(ax.yaxis, ylo, yhi)
     ax.set_xlabel(r"intrusion speed $v_0$ (m/s)")
     ax.set_ylabel(r"peak force $F_\mathrm{peak}$ (N)")
     ax.grid(True, which="both", lw=0.3, color="0.85")
