@@ -29,6 +29,13 @@ std::string unknown_command_message(CLI::App& app, std::string_view first) {
   return "command = " + std::string(first) + ": must be one of " + allowed + " (see intrude --help)";
 }
 
+// The message as one line: a TOML value or key may hold line breaks or other control characters.
+std::string one_line(std::string_view message) {
+  std::string out;
+  for (char c : message) out += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? ' ' : c;
+  return out;
+}
+
 // Flag checks that need no scenario, made before anything is read or written.
 void check_run_flags(const intrude::RunOptions& o) {
   namespace fs = std::filesystem;
@@ -37,6 +44,9 @@ void check_run_flags(const intrude::RunOptions& o) {
     if (fs::exists(*o.out_dir, ec) && !fs::is_directory(*o.out_dir, ec)) {
       throw intrude::InputError("--out", *o.out_dir, "is a file; --out needs a folder (new or holding results)");
     }
+  }
+  if (o.threads && (*o.threads < 0 || *o.threads > 1024)) {
+    throw intrude::InputError("--threads", std::to_string(*o.threads), "must be in [0, 1024] (0 = all cores)");
   }
   if (o.speed_index && *o.speed_index < 0) {
     throw intrude::InputError("--speed-index", std::to_string(*o.speed_index), "must be >= 0 (an entry of intruder.speeds)");
@@ -123,13 +133,13 @@ int main(int argc, char** argv) {
       intrude::write_report(report_dir, report_quiet);
     }
   } catch (const intrude::InputError& e) {
-    std::cerr << "intrude: " << e.what() << "\n";
+    std::cerr << "intrude: " << one_line(e.what()) << "\n";
     return 2;
   } catch (const intrude::RunError& e) {
-    std::cerr << "intrude: " << e.what() << "\n";
+    std::cerr << "intrude: " << one_line(e.what()) << "\n";
     return 1;
   } catch (const std::exception& e) {
-    std::cerr << "intrude: internal error: " << e.what() << "\n";
+    std::cerr << "intrude: internal error: " << one_line(e.what()) << "\n";
     return 1;
   }
   return 0;

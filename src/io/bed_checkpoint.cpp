@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <type_traits>
 
@@ -190,6 +191,9 @@ BedCheckpoint<History> read_bed_checkpoint_from_bytes(const std::string& bytes, 
 
 template <class History>
 BedCheckpoint<History> read_bed_checkpoint(const std::string& path) {
+  // Not a folder, and not a device that never ends (a link to /dev/zero would be read forever).
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "(checkpoint)", "is not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "(checkpoint)", "cannot be read");
   std::string bytes((std::istreambuf_iterator<char>(in)), {});

@@ -22,7 +22,14 @@ std::string describe(const toml::node& node) {
   else if (node.is_table()) out << "(a table)";
   else if (node.is_array_of_tables()) out << "(an array of tables)";
   else node.visit([&out](const auto& value) { out << value; });
-  std::string s = out.str();
+  // toml++ prints long arrays over several lines; a message is one line.
+  std::string s;
+  for (char c : out.str()) {
+    const bool space = c == ' ' || c == '\n' || c == '\r' || c == '\t';
+    if (space && (s.empty() || s.back() == ' ' || s.back() == '[')) continue;
+    if (c == ']' && !s.empty() && s.back() == ' ') s.pop_back();
+    s += space ? ' ' : c;
+  }
   if (s.size() > 60) s = s.substr(0, 57) + "...";
   return s;
 }
