@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace intrude {
@@ -105,49 +106,113 @@ std::optional<PowerLawFit> fit_power_law(std::span<const double> x, std::span<co
   return f;
 }
 
-std::optional<HingeFit> fit_hinge(std::span<const double> t, std::span<const double> y) {
-  const std::size_t n = std::min(t.size(), y.size());
-  if (n < 8) return std::nullopt;
-  const auto [t_lo_it, t_hi_it] = std::minmax_element(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(n));
-  const double t_lo = *t_lo_it, t_hi = *t_hi_it;
-  const double step = (t_hi - t_lo) / 1000.0;
-  if (!(step > 0.0)) return std::nullopt;
-  auto chi2_at = [&](double tc, double& slope) {
-    double suu = 0.0, suy = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double u = std::max(0.0, tc - t[i]);
-      suu += u * u;
-      suy += u * (y[i] - 1.0);
-    }
-    slope = suu > 0.0 ? std::max(0.0, suy / suu) : 0.0;
-    double chi2 = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double r = y[i] - 1.0 - slope * std::max(0.0, tc - t[i]);
-      chi2 += r * r;
-    }
-    return chi2;
-  };
-  std::vector<double> chi2(1001);
-  std::size_t best = 0;
-  for (std::size_t k = 0; k <= 1000; ++k) {
-    double slope = 0.0;
-    chi2[k] = chi2_at(t_lo + static_cast<double>(k) * step, slope);
-    if (chi2[k] < chi2[best]) best = k;
+namespace {
+
+struct HingeMinimum {
+  double crossover, slope;
+};
+
+// Weighted chi^2 of the best slope at crossover tc.
+double hinge_chi2(std::span<const double> t, std::span<const double> y, std::span<const double> w, double tc, double& slope) {
+  double suu = 0.0, suy = 0.0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double u = std::max(0.0, tc - t[i]);
+    suu += w[i] * u * u;
+    suy += w[i] * u * (y[i] - 1.0);
   }
-  // A best crossover in the last 5% of the data means the curve has not levelled off.
-  if (best >= 950) return std::nullopt;
+  slope = suu > 0.0 ? std::max(0.0, suy / suu) : 0.0;
+  double chi2 = 0.0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double r = y[i] - 1.0 - slope * std::max(0.0, tc - t[i]);
+    chi2 += w[i] * r * r;
+  }
+  return chi2;
+}
+
+// The least-squares hinge: a grid of 200 crossovers spanning the data, refined 100-fold
+// around the best; nothing when the best lies in the last 5% (the curve has not levelled off).
+std::optional<HingeMinimum> best_hinge(std::span<const double> t, std::span<const double> y, std::span<const double> w,
+                                       double t_lo, double t_hi) {
+  constexpr std::size_t kCoarse = 200, kFine = 100;
+  const double step = (t_hi - t_lo) / static_cast<double>(kCoarse);
+  double best_chi2 = std::numeric_limits<double>::infinity(), slope = 0.0;
+  std::size_t best_k = 0;
+  for (std::size_t k = 0; k <= kCoarse; ++k) {
+    const double chi2 = hinge_chi2(t, y, w, t_lo + static_cast<double>(k) * step, slope);
+    if (chi2 < best_chi2) {
+      best_chi2 = chi2;
+      best_k = k;
+    }
+  }
+  if (best_k >= kCoarse - kCoarse / 20) return std::nullopt;
+  HingeMinimum best{t_lo + static_cast<double>(best_k) * step, 0.0};
+  const double lo = std::max(t_lo, best.crossover - step);
+  for (std::size_t k = 0; k <= 2 * kFine; ++k) {
+    const double tc = lo + static_cast<double>(k) * step / static_cast<double>(kFine);
+    const double chi2 = hinge_chi2(t, y, w, tc, slope);
+    if (chi2 <= best_chi2) {
+      best_chi2 = chi2;
+      best.crossover = tc;
+    }
+  }
+  hinge_chi2(t, y, w, best.crossover, best.slope);
+  return best;
+}
+
+}  // namespace
+
+std::optional<HingeFit> fit_hinge(std::span<const double> t_in, std::span<const double> y_in, std::span<const double> weights) {
+  const std::size_t n = std::min(t_in.size(), y_in.size());
+  if (n < 8) return std::nullopt;
+  const std::span<const double> t = t_in.first(n), y = y_in.first(n);
+  std::vector<double> w(n, 1.0);
+  for (std::size_t i = 0; i < n && i < weights.size(); ++i) w[i] = weights[i];
+  const auto [t_lo_it, t_hi_it] = std::minmax_element(t.begin(), t.end());
+  const double t_lo = *t_lo_it, t_hi = *t_hi_it;
+  if (!(t_hi > t_lo)) return std::nullopt;
+  const std::optional<HingeMinimum> best = best_hinge(t, y, w, t_lo, t_hi);
+  if (!best) return std::nullopt;
   HingeFit fit;
-  fit.crossover.value = t_lo + static_cast<double>(best) * step;
-  const double chi2_min = chi2_at(fit.crossover.value, fit.slope);
-  std::vector<double> residuals(n);
-  for (std::size_t i = 0; i < n; ++i) residuals[i] = y[i] - 1.0 - fit.slope * std::max(0.0, fit.crossover.value - t[i]);
-  const double variance = chi2_min / static_cast<double>(n - 2);
-  fit.residual_rms = std::sqrt(chi2_min / static_cast<double>(n));
-  const double threshold = chi2_min + variance * correlation_time(residuals);
-  std::size_t lo = best, hi = best;
-  while (lo > 0 && chi2[lo - 1] <= threshold) --lo;
-  while (hi < 1000 && chi2[hi + 1] <= threshold) ++hi;
-  fit.crossover.uncertainty = std::max(0.5 * static_cast<double>(hi - lo) * step, step);
+  fit.crossover.value = best->crossover;
+  fit.slope = best->slope;
+  // Residuals scaled to unit weight, in the order of the rows.
+  std::vector<double> model(n), scaled(n);
+  double chi2 = 0.0, sum_w = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    model[i] = 1.0 + fit.slope * std::max(0.0, fit.crossover.value - t[i]);
+    scaled[i] = std::sqrt(w[i]) * (y[i] - model[i]);
+    chi2 += scaled[i] * scaled[i];
+    sum_w += w[i];
+  }
+  fit.residual_rms = std::sqrt(chi2 / sum_w);
+  // Moving-block bootstrap of the residuals (blocks of three correlation times) keeps their
+  // correlation; the spread of the refitted crossovers is its uncertainty.
+  const auto block = static_cast<std::size_t>(std::max(1.0, std::round(3.0 * correlation_time(scaled))));
+  std::uint64_t state = 0x9e3779b97f4a7c15ull ^ n;
+  auto next = [&state]() {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return state;
+  };
+  std::vector<double> resampled(n), estimates;
+  for (int b = 0; b < 64; ++b) {
+    for (std::size_t i = 0; i < n;) {
+      const std::size_t start = n > block ? next() % (n - block + 1) : 0;
+      for (std::size_t k = 0; k < block && i < n; ++k, ++i) resampled[i] = model[i] + scaled[start + k < n ? start + k : n - 1] / std::sqrt(w[i]);
+    }
+    if (const auto refit = best_hinge(t, resampled, w, t_lo, t_hi)) estimates.push_back(refit->crossover);
+  }
+  // Resamples that never level off count as far away: an open-ended uncertainty.
+  if (estimates.size() < 48) {
+    fit.crossover.uncertainty = std::numeric_limits<double>::infinity();
+    return fit;
+  }
+  double mean = 0.0, ss = 0.0;
+  for (double e : estimates) mean += e;
+  mean /= static_cast<double>(estimates.size());
+  for (double e : estimates) ss += (e - mean) * (e - mean);
+  fit.crossover.uncertainty = std::sqrt(ss / static_cast<double>(estimates.size() - 1));
   return fit;
 }
 

@@ -17,7 +17,8 @@ struct Estimate {
 // Centred moving average over 2 * half_window + 1 rows; the window shrinks at the ends.
 std::vector<double> moving_average(std::span<const double> y, std::size_t half_window);
 
-// 1 + 2 sum of the autocorrelation up to its first negative value (>= 1), in rows.
+// Integrated autocorrelation time 1 + 2 sum rho_k (>= 1), in rows, summed over Sokal's
+// automatic window (up to the first lag M >= 5 tau).
 double correlation_time(std::span<const double> residuals);
 
 // y = k x by least squares.
@@ -36,13 +37,14 @@ std::optional<PowerLawFit> fit_power_law(std::span<const double> x, std::span<co
 
 // y = 1 + s max(0, t_c - t): a linear decline that meets 1 at t_c and stays there. Returns
 // nothing when the best t_c lies at the end of the data (the curve never levels off). The
-// uncertainty is where chi^2 rises by one effective sample variance.
+// uncertainty is the spread of refits to a moving-block bootstrap of the residuals (which
+// keeps their correlation). `weights` (optional) are inverse variances up to a common factor.
 struct HingeFit {
   Estimate crossover;
   double slope = 0.0;
   double residual_rms = 0.0;
 };
-std::optional<HingeFit> fit_hinge(std::span<const double> t, std::span<const double> y);
+std::optional<HingeFit> fit_hinge(std::span<const double> t, std::span<const double> y, std::span<const double> weights = {});
 
 // Inverse-variance weighted mean; the uncertainty is scaled by sqrt(chi^2/dof) when above 1.
 Estimate weighted_mean(std::span<const Estimate> values);

@@ -22,24 +22,41 @@ std::size_t half_window(double window_m, double spacing_m) {
   return spacing_m > 0.0 ? static_cast<std::size_t>(std::llround(0.5 * window_m / spacing_m)) : 0;
 }
 
+// Noise of one row, from the rows minus their smoothing over `window` rows, and the rows'
+// correlation time.
+void row_noise(const std::vector<double>& force, std::size_t half, double& sigma, double& tau) {
+  const std::vector<double> smooth = moving_average(force, half);
+  std::vector<double> r(force.size());
+  double ss = 0.0;
+  for (std::size_t i = 0; i < force.size(); ++i) {
+    r[i] = force[i] - smooth[i];
+    ss += r[i] * r[i];
+  }
+  sigma = force.size() > 1 ? std::sqrt(ss / static_cast<double>(force.size() - 1)) : 0.0;
+  tau = correlation_time(r);
+}
+
 void find_peak(const ForceTrace& trace, const ForceAnalysisSettings& s, double spacing, SpeedAnalysis& out) {
-  const std::vector<double> light = moving_average(trace.force_N, half_window(s.peak_smoothing_depth_m, spacing));
+  const std::size_t light_half = half_window(s.peak_smoothing_depth_m, spacing);
+  const std::vector<double> light = moving_average(trace.force_N, light_half);
   std::size_t best = 0;
-  double raw_max = -std::numeric_limits<double>::infinity();
   bool found = false;
   for (std::size_t i = 0; i < light.size(); ++i) {
     if (trace.depth_m[i] > s.peak_search_depth_m) break;
     if (!found || light[i] > light[best]) best = i;
     found = true;
-    raw_max = std::max(raw_max, trace.force_N[i]);
   }
   if (!found) {
     out.peak_force_N = {kNaN, kNaN};
     out.peak_depth_m = kNaN;
     return;
   }
-  // The lightly smoothed maximum, uncertain by how far the raw rows overshoot it.
-  out.peak_force_N = {light[best], 0.5 * (raw_max - light[best])};
+  // The lightly smoothed maximum, as uncertain as a mean of its window's rows: the row noise
+  // over the number of independent rows in the window.
+  double sigma = 0.0, tau = 1.0;
+  row_noise(trace.force_N, half_window(s.smoothing_depth_m, spacing), sigma, tau);
+  const double rows = static_cast<double>(2 * light_half + 1);
+  out.peak_force_N = {light[best], sigma * std::sqrt(std::min(1.0, tau / rows))};
   out.peak_depth_m = trace.depth_m[best];
 }
 
@@ -59,12 +76,13 @@ void fit_alpha(const ForceTrace& trace, const ForceAnalysisSettings& s, SpeedAna
   out.alpha_window_m = std::make_pair(z.front(), z.back());
 }
 
-void ratio_to_quasi_static(const ForceTrace& trace, const ForceAnalysisSettings& s, double alpha, SpeedAnalysis& out) {
+void ratio_to_quasi_static(const ForceTrace& trace, const ForceAnalysisSettings& s, double alpha,
+                           double alpha_relative_uncertainty, SpeedAnalysis& out) {
   const std::size_t n = trace.depth_m.size();
   const double exclusion = std::isfinite(out.peak_depth_m) ? out.peak_depth_m + s.peak_exclusion_m : 0.0;
   out.f_over_fz.assign(n, kNaN);
   out.peak_excluded.assign(n, false);
-  std::vector<double> t, raw_ratio;
+  std::vector<double> t, raw_ratio, weight;
   for (std::size_t i = 0; i < n; ++i) {
     const double z = trace.depth_m[i];
     out.peak_excluded[i] = z <= exclusion;
@@ -73,9 +91,16 @@ void ratio_to_quasi_static(const ForceTrace& trace, const ForceAnalysisSettings&
     out.f_over_fz[i] = out.force_smoothed_N[i] / fz;
     t.push_back(out.t_tilde[i]);
     raw_ratio.push_back(trace.force_N[i] / fz);
+    weight.push_back(fz * fz);  // the force's noise does not grow with depth; the ratio's falls
   }
-  out.crossover = fit_hinge(t, raw_ratio);
+  out.crossover = fit_hinge(t, raw_ratio, weight);
   if (!out.crossover) return;
+  // F_z itself is uncertain through alpha: a level off by d(alpha)/alpha moves the point
+  // where a decline of slope s meets it by that over s.
+  if (out.crossover->slope > 0.0 && std::isfinite(alpha_relative_uncertainty)) {
+    const double shift = alpha_relative_uncertainty / out.crossover->slope;
+    out.crossover->crossover.uncertainty = std::hypot(out.crossover->crossover.uncertainty, shift);
+  }
   // Noise of the smoothed ratio once levelled off; the first row within it after the peak.
   double ss = 0.0;
   std::size_t count = 0;
@@ -117,8 +142,9 @@ ForceAnalysis analyze_forces(std::span<const ForceTrace> traces, const ForceAnal
   }
   if (!alphas.empty()) result.alpha = weighted_mean(alphas);
   const double alpha = result.alpha ? result.alpha->value : kNaN;
+  const double alpha_rel = result.alpha ? result.alpha->uncertainty / result.alpha->value : kNaN;
   for (std::size_t k = 0; k < traces.size(); ++k) {
-    ratio_to_quasi_static(traces[k], s, alpha, result.speeds[k]);
+    ratio_to_quasi_static(traces[k], s, alpha, alpha_rel, result.speeds[k]);
     if (result.speeds[k].crossover) crossovers.push_back(result.speeds[k].crossover->crossover);
   }
   if (!crossovers.empty()) result.crossover_t_tilde = weighted_mean(crossovers);

@@ -35,7 +35,7 @@ ForceAnalysisSettings force_analysis_settings(const Scenario& sc) {
   s.gravity_m_s2 = sc.gravity_m_s2;
   s.smoothing_depth_m = a.smoothing_depth_m.value_or(d);
   s.peak_smoothing_depth_m = 0.25 * d;
-  s.peak_search_depth_m = 0.5 * D;
+  s.peak_search_depth_m = 2.5 * d;  // the top layer or two (the paper: the peak comes as the rod enters the top layer)
   s.peak_exclusion_m = 2.0 * d;
   s.alpha_min_t_tilde = a.alpha_min_t_tilde;
   s.alpha_min_window_m = a.alpha_min_window_m.value_or(5.0 * d);

@@ -375,7 +375,7 @@ void analyze_trace(const TraceOptions& o) {
   s.gravity_m_s2 = o.gravity_m_s2;
   s.smoothing_depth_m = o.grain_diameter_m;
   s.peak_smoothing_depth_m = 0.25 * o.grain_diameter_m;
-  s.peak_search_depth_m = 0.5 * o.rod_diameter_m;
+  s.peak_search_depth_m = 2.5 * o.grain_diameter_m;
   s.peak_exclusion_m = 2.0 * o.grain_diameter_m;
   s.alpha_min_window_m = 5.0 * o.grain_diameter_m;
   s.peak_fit_min_speed_m_s = 0.0;
