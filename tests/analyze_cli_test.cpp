@@ -1,0 +1,185 @@
+// `intrude analyze`: a study folder of synthetic force curves with known alpha and crossover is
+// analysed end to end; a measured force trace (CSV of depth or time and force) goes through
+// the same pipeline; missing or corrupt files exit 2 naming the file.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "app/analysis_setup.hpp"
+#include "synthetic_force.hpp"
+
+namespace intrude {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int exit_code;
+  std::string err;
+};
+
+Outcome intrude(const std::string& args) {
+  const std::string err_path = (fs::temp_directory_path() / ("intrude_analyze_err_" + std::to_string(::getpid()))).string();
+  const int status = std::system((std::string(INTRUDE_EXECUTABLE) + " " + args + " >/dev/null 2>" + err_path).c_str());
+  std::ifstream in(err_path);
+  Outcome o{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), std::string(std::istreambuf_iterator<char>(in), {})};
+  fs::remove(err_path);
+  return o;
+}
+
+void write(const fs::path& path, const std::string& text) {
+  fs::create_directories(path.parent_path());
+  std::ofstream(path) << text;
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+ForceAnalysisSettings settings() {
+  ForceAnalysisSettings s;
+  s.peak_search_depth_m = 0.005;
+  s.peak_exclusion_m = 0.004;
+  s.peak_fit_min_speed_m_s = 0.4;
+  return s;
+}
+
+std::string force_csv(const ForceTrace& t) {
+  std::string out = "time_s,depth_m,force_z_N\n";
+  for (std::size_t i = 0; i < t.depth_m.size(); ++i) out += fmt::format("{:.9g},{:.9g},{:.9g}\n", t.time_s[i], t.depth_m[i], t.force_N[i]);
+  return out;
+}
+
+// A folder laid out as intrude run writes it, holding synthetic curves.
+fs::path synthetic_study(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / name;
+  fs::remove_all(dir);
+  const test::SyntheticTruth truth;
+  nlohmann::json runs = nlohmann::json::array();
+  unsigned seed = 7;
+  for (double v0 : {0.3, 0.6, 1.0, 1.6}) {
+    const std::string run = fmt::format("v{:.3f}", v0);
+    write(dir / run / "force.csv", force_csv(test::synthetic_trace(truth, settings(), v0, seed++)));
+    runs.push_back({{"v0_m_s", v0}, {"dir", run}, {"force_csv", run + "/force.csv"}});
+  }
+  const nlohmann::json summary = {{"n_grains", 1000}, {"phi0", 0.605}, {"surface_z_m", 0.1},
+                                  {"analysis_settings", settings_json(settings())}, {"runs", runs}};
+  write(dir / "summary.json", summary.dump(2));
+  return dir;
+}
+
+TEST(AnalyzeCli, SyntheticStudyFillsTheTable) {
+  const fs::path dir = synthetic_study("intrude_analyze_study");
+  const Outcome o = intrude("analyze " + dir.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const nlohmann::json s = read_json(dir / "analysis" / "summary.json");
+  const double alpha = s["alpha"]["value"].get<double>(), alpha_unc = s["alpha"]["uncertainty"].get<double>();
+  EXPECT_NEAR(alpha, 35.0, 3.0 * alpha_unc);
+  EXPECT_NEAR(s["crossover_t_tilde"]["value"].get<double>(), 1.0, 3.0 * s["crossover_t_tilde"]["uncertainty"].get<double>());
+  EXPECT_NEAR(s["peak_law"]["exponent"].get<double>(), 2.0, 3.0 * s["peak_law"]["exponent_uncertainty"].get<double>());
+  ASSERT_EQ(s["table"].size(), 6u);
+  for (const auto& row : s["table"]) {
+    SCOPED_TRACE(row["quantity"].get<std::string>());
+    if (row["quantity"] == "moving_mass_slope" || row["quantity"] == "v_c") continue;  // no statistics here; v_c checked below
+    EXPECT_TRUE(row["ours"].is_number());
+    EXPECT_TRUE(row["pass"].is_boolean());
+  }
+  for (const char* file : {"force_curves.csv", "peak_morphology.csv"}) EXPECT_TRUE(fs::exists(dir / "analysis" / file)) << file;
+  // The synthetic peak law 10 v^2 meets 35 mu rho g D^2 d at v = 0.157 m/s.
+  EXPECT_NEAR(s["v_c_m_s"]["value"].get<double>(), 0.157, 0.015);
+}
+
+TEST(AnalyzeCli, MissingOrCorruptFilesExitTwoNamingTheFile) {
+  {
+    const fs::path dir = synthetic_study("intrude_analyze_missing");
+    fs::remove(dir / "v0.600" / "force.csv");
+    const Outcome o = intrude("analyze " + dir.string());
+    EXPECT_EQ(o.exit_code, 2);
+    EXPECT_NE(o.err.find("v0.600/force.csv"), std::string::npos) << o.err;
+  }
+  {
+    const fs::path dir = synthetic_study("intrude_analyze_bad_number");
+    std::ofstream(dir / "v1.000" / "force.csv", std::ios::app) << "0.5,0.2,abc\n";
+    const Outcome o = intrude("analyze " + dir.string());
+    EXPECT_EQ(o.exit_code, 2);
+    EXPECT_NE(o.err.find("v1.000/force.csv"), std::string::npos) << o.err;
+    EXPECT_NE(o.err.find("force_z_N"), std::string::npos) << o.err;
+  }
+  {
+    const fs::path dir = synthetic_study("intrude_analyze_bad_json");
+    write(dir / "summary.json", "{\"runs\": [");
+    const Outcome o = intrude("analyze " + dir.string());
+    EXPECT_EQ(o.exit_code, 2);
+    EXPECT_NE(o.err.find("summary.json"), std::string::npos) << o.err;
+  }
+  {
+    const fs::path dir = synthetic_study("intrude_analyze_missing_stats");
+    nlohmann::json s = read_json(dir / "summary.json");
+    s["runs"][0]["statistics_csv"] = "v0.300/statistics.csv";
+    write(dir / "summary.json", s.dump());
+    const Outcome o = intrude("analyze " + dir.string());
+    EXPECT_EQ(o.exit_code, 2);
+    EXPECT_NE(o.err.find("statistics.csv"), std::string::npos) << o.err;
+  }
+  {
+    const fs::path dir = synthetic_study("intrude_analyze_truncated");
+    write(dir / "v0.300" / "force.csv", "time_s,depth_m,force_z_N\n0.1,0.01,1.0\n0.2,0.02");
+    const Outcome o = intrude("analyze " + dir.string());
+    EXPECT_EQ(o.exit_code, 2);
+    EXPECT_NE(o.err.find("v0.300/force.csv"), std::string::npos) << o.err;
+  }
+  const Outcome none = intrude("analyze /nonexistent/folder");
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_NE(none.err.find("/nonexistent/folder"), std::string::npos) << none.err;
+  EXPECT_EQ(intrude("report /nonexistent/folder").exit_code, 2);
+}
+
+TEST(AnalyzeCli, MeasuredTraceGoesThroughTheSamePipeline) {
+  const fs::path dir = fs::temp_directory_path() / "intrude_analyze_trace";
+  fs::remove_all(dir);
+  test::SyntheticTruth truth;
+  const ForceTrace t = test::synthetic_trace(truth, settings(), 0.5, 99);
+  // A sensor's file: depth in m and force in N, with a comment line.
+  std::string by_depth = "# rod 2 cm, 0.5 m/s\ndepth_m,force_N\n", by_time = "time_s,force_N\n";
+  for (std::size_t i = 0; i < t.depth_m.size(); ++i) {
+    by_depth += fmt::format("{:.9g},{:.9g}\n", t.depth_m[i], t.force_N[i]);
+    by_time += fmt::format("{:.9g},{:.9g}\n", t.depth_m[i] / 0.5, t.force_N[i]);
+  }
+  write(dir / "by_depth.csv", by_depth);
+  write(dir / "by_time.csv", by_time);
+  for (const char* file : {"by_depth.csv", "by_time.csv"}) {
+    SCOPED_TRACE(file);
+    const fs::path out = dir / (std::string(file) + ".out");
+    const Outcome o = intrude(fmt::format("analyze {} --trace {} --speed 0.5 --diameter 0.02 --phi0 0.6", out.string(),
+                                          (dir / file).string()));
+    ASSERT_EQ(o.exit_code, 0) << o.err;
+    const nlohmann::json s = read_json(out / "analysis" / "summary.json");
+    EXPECT_EQ(s["inputs"]["source"], "measured trace");
+    EXPECT_NEAR(s["alpha"]["value"].get<double>(), truth.alpha, 3.0 * s["alpha"]["uncertainty"].get<double>());
+    EXPECT_LT(s["alpha"]["uncertainty"].get<double>(), 2.0);
+    const auto& speed = s["speeds"][0];
+    EXPECT_NEAR(speed["crossover_t_tilde"].get<double>(), truth.crossover_t_tilde,
+                3.0 * speed["crossover_t_tilde_uncertainty"].get<double>());
+    EXPECT_TRUE(fs::exists(out / "analysis" / "force_curves.csv"));
+  }
+  const Outcome no_speed = intrude(fmt::format("analyze {} --trace {} --diameter 0.02", dir.string(), (dir / "by_depth.csv").string()));
+  EXPECT_EQ(no_speed.exit_code, 2);
+  EXPECT_NE(no_speed.err.find("--speed"), std::string::npos) << no_speed.err;
+  write(dir / "bad.csv", "depth_m,force_N\n0.001,1\nx,2\n");
+  const Outcome bad = intrude(fmt::format("analyze {} --trace {} --speed 1 --diameter 0.02", dir.string(), (dir / "bad.csv").string()));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.csv"), std::string::npos) << bad.err;
+  const Outcome no_force = intrude(fmt::format("analyze {} --trace {} --speed 1 --diameter 0.02", dir.string(), (dir / "by_depth.csv").string() + ".none"));
+  EXPECT_EQ(no_force.exit_code, 2);
+}
+
+}  // namespace
+}  // namespace intrude
