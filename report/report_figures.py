@@ -55,9 +55,6 @@ class Style:
             return self.cmap(0.35)
         return self.cmap(0.88 * float(self.norm(v0)))
 
-    def add(self, speeds):
-        return Style(list(self.speeds) + list(speeds))
-
 
 def vlabel(v0):
     """Speed label in cm/s, the paper's unit."""
@@ -112,11 +109,6 @@ def _at_least_decades(lo, hi, decades):
     c = math.sqrt(lo * hi)
     f = 10 ** (decades / 2)
     return c / f, c * f
-
-
-def _need_rows(table, mask, what):
-    if not np.any(mask):
-        raise Skip("%s has no finite values of %s" % (table.name, what))
 
 
 # ------------------------------------------------------------------ 1. F(z)
