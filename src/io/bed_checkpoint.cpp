@@ -45,7 +45,8 @@ class Writer {
 
 class Reader {
  public:
-  Reader(std::string bytes, std::string path) : data_(std::move(bytes)), path_(std::move(path)) {}
+  // `bytes` must outlive the reader.
+  Reader(std::string_view bytes, std::string path) : data_(bytes), path_(std::move(path)) {}
   template <class T>
   T value() {
     T v;
@@ -70,7 +71,7 @@ class Reader {
   void need(std::size_t n) const {
     if (data_.size() - at_ < n) fail("it is truncated");
   }
-  std::string data_;
+  std::string_view data_;
   std::string path_;
   std::size_t at_ = 0;
 };
@@ -157,7 +158,7 @@ BedCheckpoint<History> read_bed_checkpoint_from_bytes(const std::string& bytes, 
   if (stored != fnv1a(bytes.data(), bytes.size() - sizeof(stored))) {
     throw InputError(name, "(checkpoint)", "is damaged: its checksum does not match");
   }
-  Reader r(bytes.substr(sizeof(kMagic), bytes.size() - sizeof(kMagic) - sizeof(stored)), name);
+  Reader r(std::string_view(bytes).substr(sizeof(kMagic), bytes.size() - sizeof(kMagic) - sizeof(stored)), name);
   if (r.value<std::uint32_t>() != kVersion) r.fail("it has another format version");
   if (r.value<std::uint32_t>() != sizeof(History)) r.fail("it was written for another contact law");
   BedCheckpoint<History> c;
