@@ -12,3 +12,5 @@ include(GoogleTest)
 # ctest runs tests side by side on 2 cores: threads that sleep instead of spinning keep the
 # multi-threaded tests from starving each other.
 gtest_discover_tests(intrude_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT OMP_WAIT_POLICY=passive)
+# The report's plotting, on a synthetic analysis folder (needs python3-matplotlib).
+add_test(NAME report_figures COMMAND sh ${PROJECT_SOURCE_DIR}/report/test_report.sh)

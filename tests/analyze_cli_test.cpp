@@ -183,3 +183,35 @@ TEST(AnalyzeCli, MeasuredTraceGoesThroughTheSamePipeline) {
 
 }  // namespace
 }  // namespace intrude
+
+namespace intrude {
+namespace {
+
+bool is_png(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[8] = {};
+  in.read(head, 8);
+  return in && std::string(head, 8) == std::string("\x89PNG\r\n\x1a\n", 8);
+}
+
+// intrude run ends with the analysis and, when analysis.report is on, the report.
+TEST(RunReport, RunWritesAnalysisAndReport) {
+  const fs::path out = fs::temp_directory_path() / "intrude_run_report";
+  fs::remove_all(out);
+  const Outcome o = intrude(std::string("run ") + INTRUDE_TEST_DATA_DIR + "/tiny_run.toml --quiet --out " + out.string() +
+                            " --set analysis.report=true --set analysis.sample_depth=2e-4");
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  for (const char* f : {"summary.json", "force_curves.csv", "statistics.csv", "peak_morphology.csv"}) {
+    EXPECT_TRUE(fs::exists(out / "analysis" / f)) << f;
+  }
+  ASSERT_TRUE(fs::exists(out / "report" / "index.html"));
+  for (const char* f : {"force_depth.png", "peak_vs_speed.png", "phi_center_edge.png", "momentum.png"}) {
+    EXPECT_TRUE(is_png(out / "report" / f)) << f;
+  }
+  const nlohmann::json s = read_json(out / "analysis" / "summary.json");
+  EXPECT_EQ(s["table"].size(), 6u);
+  EXPECT_TRUE(s["inputs"]["phi0"].is_number());
+}
+
+}  // namespace
+}  // namespace intrude

@@ -10,8 +10,11 @@ PaperStatistics paper_statistics(const Particles& grains, const Domain& domain, 
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double D = g.rod_diameter_m, d = g.grain_diameter_m, w = g.kernel_width_m;
   PaperStatistics s{};
-  s.phi_center = coarse_grain_region(grains, domain, g.axis, {0.0, 0.25 * D, tip_z - d, tip_z}, w).packing_fraction();
-  s.phi_edge = coarse_grain_region(grains, domain, g.axis, {0.5 * (D - d), 0.5 * (D + d), tip_z - d, tip_z}, w).packing_fraction();
+  // One grain diameter thick, centred one diameter below the rod's bottom: clear of the layer
+  // that any flat face orders, which would read low whatever the flow does.
+  const double layer_lo = tip_z - 1.5 * d, layer_hi = tip_z - 0.5 * d;
+  s.phi_center = coarse_grain_region(grains, domain, g.axis, {0.0, 0.25 * D, layer_lo, layer_hi}, w).packing_fraction();
+  s.phi_edge = coarse_grain_region(grains, domain, g.axis, {0.5 * (D - d), 0.5 * (D + d), layer_lo, layer_hi}, w).packing_fraction();
   const double annulus_top = g.surface_z_m - g.annulus_top_depth_m;
   if (tip_z < annulus_top) {
     const RegionSums a = coarse_grain_region(grains, domain, g.axis, {D, 1.5 * D, tip_z, annulus_top}, w);

@@ -18,7 +18,7 @@ struct StatisticsGeometry {
 };
 
 struct PaperStatistics {
-  double phi_center, phi_edge;          // one grain diameter below the rod bottom
+  double phi_center, phi_edge;          // a layer d thick centred d below the rod bottom
   double annulus_v_z_m_s, annulus_phi;  // r in [D, 3D/2], depth from annulus_top_depth to the tip (nan above it)
   double fast_momentum_kg_m_s, slow_momentum_kg_m_s;  // grains at r > D/2: sum of m |v|
   double fast_count, slow_count;

@@ -11,6 +11,7 @@
 
 #include "analysis/force_analysis.hpp"
 #include "app/analysis_setup.hpp"
+#include "app/run_outputs.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_table.hpp"
@@ -211,8 +212,8 @@ void write_fields(const fs::path& dir, const fs::path& out, const json& runs, st
       const std::string field_name = fmt::format("field_v{:.3f}_t{:.2f}.csv", v0, tt[f]);
       const std::string slice_name = fmt::format("slice_v{:.3f}_t{:.2f}.csv", v0, tt[f]);
       const fs::path run_dir = index.parent_path();
-      const fs::path field_src = run_dir / fmt::format("field_t{:.2f}.csv", tt[f]);
-      const fs::path slice_src = run_dir / fmt::format("slice_t{:.2f}.csv", tt[f]);
+      const fs::path field_src = run_dir / field_file_name(tt[f]);
+      const fs::path slice_src = run_dir / slice_file_name(tt[f]);
       const CsvTable field = CsvTable::read(field_src.string());
       (void)CsvTable::read(slice_src.string());
       std::error_code ec;

@@ -283,6 +283,7 @@ void run_study(const RunOptions& o) {
   // from the same fingerprint can serve any set of speeds.
   toml::table bed_keys = table;
   bed_keys.erase("threads");
+  bed_keys.erase("analysis");
   if (auto* t = bed_keys["intruder"].as_table()) {
     for (const char* k : {"speeds", "max_depth", "start_gap"}) t->erase(k);
   }

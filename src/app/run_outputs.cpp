@@ -55,11 +55,8 @@ std::string field_file_name(double t_tilde) { return fmt::format("field_t{:.2f}.
 std::string slice_file_name(double t_tilde) { return fmt::format("slice_t{:.2f}.csv", t_tilde); }
 
 std::string frames_index_csv(const std::vector<FieldFrame>& frames) {
-  std::string out = "t_tilde,time_s,tip_depth_m,field_file,slice_file\n";
-  for (const auto& f : frames) {
-    out += fmt::format("{:.4g},{:.9g},{:.6g},{},{}\n", f.t_tilde, f.time_s, f.tip_depth_m, field_file_name(f.t_tilde),
-                       slice_file_name(f.t_tilde));
-  }
+  std::string out = "t_tilde,time_s,tip_depth_m\n";
+  for (const auto& f : frames) out += fmt::format("{:.4g},{:.9g},{:.6g}\n", f.t_tilde, f.time_s, f.tip_depth_m);
   return out;
 }
 

@@ -16,7 +16,8 @@ std::string field_csv(const MeridianField& field, double surface_z_m);
 std::string slice_csv(const std::vector<SliceGrain>& grains);
 std::string field_file_name(double t_tilde);
 std::string slice_file_name(double t_tilde);
-// One row per frame: t_tilde,time_s,tip_depth_m,field_file,slice_file.
+// One row per frame: t_tilde,time_s,tip_depth_m; its files are field_file_name(t_tilde) and
+// slice_file_name(t_tilde).
 std::string frames_index_csv(const std::vector<FieldFrame>& frames);
 
 }  // namespace intrude
