@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <cstdio>
 #include <string>
 
 #include <fmt/format.h>
@@ -199,7 +200,7 @@ TEST(RunReport, RunWritesAnalysisAndReport) {
   const fs::path out = fs::temp_directory_path() / "intrude_run_report";
   fs::remove_all(out);
   const Outcome o = intrude(std::string("run ") + INTRUDE_TEST_DATA_DIR + "/tiny_run.toml --quiet --out " + out.string() +
-                            " --set analysis.report=true --set analysis.sample_depth=2e-4");
+                            " --set analysis.report=true --set analysis.sample_depth=2e-4 --set run.snapshot_depths=[0.002]");
   ASSERT_EQ(o.exit_code, 0) << o.err;
   for (const char* f : {"summary.json", "force_curves.csv", "statistics.csv", "peak_morphology.csv"}) {
     EXPECT_TRUE(fs::exists(out / "analysis" / f)) << f;
@@ -211,6 +212,29 @@ TEST(RunReport, RunWritesAnalysisAndReport) {
   const nlohmann::json s = read_json(out / "analysis" / "summary.json");
   EXPECT_EQ(s["table"].size(), 6u);
   EXPECT_TRUE(s["inputs"]["phi0"].is_number());
+  // The saved snapshot is coarse-grained after the fact on the in-situ grid: inside the bed,
+  // away from the rod, the packing is the bed's.
+  const fs::path field = out / "analysis" / "field_v1.000_depth0.0020.csv";
+  ASSERT_TRUE(fs::exists(field));
+  std::ifstream in(field);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "r_m,depth_m,phi,v_r_m_s,v_z_m_s,v_theta_m_s,speed_m_s");
+  double phi_sum = 0.0;
+  int cells = 0;
+  while (std::getline(in, line)) {
+    double r = 0, depth = 0, phi = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf", &r, &depth, &phi), 3) << line;
+    if (r > 0.006 && r < 0.009 && depth > 0.004 && depth < 0.008) {
+      phi_sum += phi;
+      ++cells;
+    }
+  }
+  ASSERT_GT(cells, 0);
+  EXPECT_NEAR(phi_sum / cells, s["inputs"]["phi0"].get<double>(), 0.06);
+  std::ifstream index(out / "analysis" / "fields.csv");
+  const std::string fields((std::istreambuf_iterator<char>(index)), {});
+  EXPECT_NE(fields.find("field_v1.000_depth0.0020.csv"), std::string::npos) << fields;
 }
 
 }  // namespace

@@ -24,6 +24,44 @@ AnalysisGeometry analysis_geometry(const Scenario& sc, const Domain& domain, dou
   return g;
 }
 
+nlohmann::json geometry_json(const AnalysisGeometry& g, const Domain& d) {
+  return {{"axis_m", {g.statistics.axis.x_m, g.statistics.axis.y_m}},
+          {"kernel_width_m", g.statistics.kernel_width_m},
+          {"surface_z_m", g.statistics.surface_z_m},
+          {"cell_size_m", g.grid.cell_r_m},
+          {"n_r", g.grid.n_r},
+          {"n_z", g.grid.n_z},
+          {"z_lo_m", g.grid.z_lo_m},
+          {"domain_lo_m", {d.lo.x, d.lo.y, d.lo.z}},
+          {"domain_hi_m", {d.hi.x, d.hi.y, d.hi.z}},
+          {"periodic", {d.periodic[0], d.periodic[1], d.periodic[2]}}};
+}
+
+SnapshotGeometry geometry_from_json(const nlohmann::json& j, const std::string& file) {
+  try {
+    SnapshotGeometry g;
+    g.axis = {j.at("axis_m").at(0).get<double>(), j.at("axis_m").at(1).get<double>()};
+    g.kernel_width_m = j.at("kernel_width_m").get<double>();
+    g.surface_z_m = j.at("surface_z_m").get<double>();
+    g.grid.cell_r_m = g.grid.cell_z_m = j.at("cell_size_m").get<double>();
+    g.grid.n_r = j.at("n_r").get<std::size_t>();
+    g.grid.n_z = j.at("n_z").get<std::size_t>();
+    g.grid.z_lo_m = j.at("z_lo_m").get<double>();
+    auto vec3 = [&](const char* key) {
+      return Vec3{j.at(key).at(0).get<double>(), j.at(key).at(1).get<double>(), j.at(key).at(2).get<double>()};
+    };
+    g.domain.lo = vec3("domain_lo_m");
+    g.domain.hi = vec3("domain_hi_m");
+    for (std::size_t k = 0; k < 3; ++k) g.domain.periodic[k] = j.at("periodic").at(k).get<bool>();
+    if (!(g.kernel_width_m > 0.0 && g.grid.cell_r_m > 0.0 && g.grid.n_r > 0 && g.grid.n_z > 0 && g.grid.n_r * g.grid.n_z < 100000000)) {
+      throw InputError(file, "analysis_geometry", "must describe a non-empty grid with a positive kernel width");
+    }
+    return g;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file, "analysis_geometry", std::string("must hold the field grid: ") + e.what());
+  }
+}
+
 ForceAnalysisSettings force_analysis_settings(const Scenario& sc) {
   const double d = sc.grains.diameter_m, D = sc.intruder.diameter_m;
   const AnalysisSpec& a = sc.analysis;

@@ -20,6 +20,17 @@ struct AnalysisGeometry {
 
 AnalysisGeometry analysis_geometry(const Scenario& scenario, const Domain& domain, double surface_z_m);
 
+// The grid and box of the in-situ fields, so that `intrude analyze` can coarse-grain saved
+// snapshots the same way.
+struct SnapshotGeometry {
+  Domain domain;
+  Axis axis;
+  MeridianGrid grid;
+  double kernel_width_m = 0.0, surface_z_m = 0.0;
+};
+nlohmann::json geometry_json(const AnalysisGeometry& geometry, const Domain& domain);
+SnapshotGeometry geometry_from_json(const nlohmann::json& json, const std::string& file);
+
 ForceAnalysisSettings force_analysis_settings(const Scenario& scenario);
 nlohmann::json settings_json(const ForceAnalysisSettings& settings);
 // Throws InputError naming `file` for a missing or malformed entry.

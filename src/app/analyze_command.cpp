@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,12 +10,14 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
+#include "analysis/bed_slice.hpp"
 #include "analysis/force_analysis.hpp"
 #include "app/analysis_setup.hpp"
 #include "app/run_outputs.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_table.hpp"
+#include "io/vtu_reader.hpp"
 
 namespace intrude {
 
@@ -197,8 +200,66 @@ std::optional<Estimate> write_statistics(const fs::path& dir, const fs::path& ou
 
 // Fields and slices of every run, copied under names that carry the speed, with v_z(depth)
 // averaged (packing-weighted) over the strip r/D in [0.75, 1.25].
+// v_z(depth) over the strip r/D in [0.75, 1.25], packing-weighted, from a field file.
+std::string strip_rows(const CsvTable& field, double v0, double t_tilde, double rod_diameter) {
+  std::string rows;
+  const auto& r = field.column("r_m");
+  const auto& depth = field.column("depth_m");
+  const auto& phi = field.column("phi");
+  const auto& vz = field.column("v_z_m_s");
+  // Rows come depth by depth; sum each depth's strip cells.
+  for (std::size_t i = 0; i < field.rows();) {
+    double sw = 0.0, swv = 0.0;
+    std::size_t j = i;
+    for (; j < field.rows() && depth[j] == depth[i]; ++j) {
+      const double x = r[j] / rod_diameter;
+      if (x >= 0.75 && x <= 1.25 && std::isfinite(vz[j])) {
+        const double w = phi[j] * r[j];  // packing times the annulus' circumference
+        sw += w;
+        swv += w * vz[j];
+      }
+    }
+    rows += fmt::format("{:g},{:g},{},{}\n", v0, t_tilde, csv_number(depth[i]), csv_number(sw > 0.0 ? swv / sw : kNaN));
+    i = j;
+  }
+  return rows;
+}
+
+// Saved VTU snapshots of a run, coarse-grained on the in-situ grid: field and slice files
+// named by the snapshot's depth.
+void snapshot_fields(const fs::path& run_dir, const fs::path& out, double v0, const SnapshotGeometry& geometry,
+                     const ForceAnalysisSettings& s, std::string& fields, std::string& slices, std::string& strips) {
+  std::vector<fs::path> snapshots;
+  for (const auto& entry : fs::directory_iterator(run_dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("grains_depth_", 0) == 0 && entry.path().extension() == ".vtu") snapshots.push_back(entry.path());
+  }
+  std::sort(snapshots.begin(), snapshots.end());
+  for (const fs::path& snapshot : snapshots) {
+    const std::string stem = snapshot.stem().string();
+    double depth = 0.0;
+    try {
+      depth = std::stod(stem.substr(std::string("grains_depth_").size()));
+    } catch (const std::exception&) {
+      throw InputError(snapshot.string(), "(name)", "snapshots are named grains_depth_<depth in m>.vtu");
+    }
+    const Particles grains = read_grains_vtu(snapshot.string(), s.grain_density_kg_m3);
+    const MeridianField field = coarse_grain_field(grains, geometry.domain, geometry.axis, geometry.grid, geometry.kernel_width_m);
+    const std::string field_name = fmt::format("field_v{:.3f}_depth{:.4f}.csv", v0, depth);
+    const std::string slice_name = fmt::format("slice_v{:.3f}_depth{:.4f}.csv", v0, depth);
+    const std::string field_text = field_csv(field, geometry.surface_z_m);
+    write_file_atomically((out / field_name).string(), field_text);
+    write_file_atomically((out / slice_name).string(), slice_csv(bed_slice(grains, geometry.domain, geometry.axis, geometry.surface_z_m)));
+    const double t_tilde = s.t_tilde(depth, v0);
+    fields += fmt::format("{:g},{:g},{},{}\n", v0, t_tilde, csv_number(depth), field_name);
+    slices += fmt::format("{:g},{:g},{},{}\n", v0, t_tilde, csv_number(depth), slice_name);
+    strips += strip_rows(CsvTable::parse(field_text, (out / field_name).string()), v0, t_tilde, s.rod_diameter_m);
+  }
+}
+
 void write_fields(const fs::path& dir, const fs::path& out, const json& runs, std::span<const ForceTrace> traces,
-                  double rod_diameter) {
+                  const ForceAnalysisSettings& settings, const std::optional<SnapshotGeometry>& geometry) {
+  const double rod_diameter = settings.rod_diameter_m;
   std::string fields = "v0_m_s,t_tilde,tip_depth_m,file\n", slices = "v0_m_s,t_tilde,tip_depth_m,file\n";
   std::string strips = "v0_m_s,t_tilde,depth_m,v_z_m_s\n";
   for (std::size_t k = 0; k < traces.size(); ++k) {
@@ -222,26 +283,9 @@ void write_fields(const fs::path& dir, const fs::path& out, const json& runs, st
       if (ec) throw RunError("cannot copy into " + out.string() + ": " + ec.message());
       fields += fmt::format("{:g},{:g},{},{}\n", v0, tt[f], csv_number(tip[f]), field_name);
       slices += fmt::format("{:g},{:g},{},{}\n", v0, tt[f], csv_number(tip[f]), slice_name);
-      const auto& r = field.column("r_m");
-      const auto& depth = field.column("depth_m");
-      const auto& phi = field.column("phi");
-      const auto& vz = field.column("v_z_m_s");
-      // Rows come depth by depth; sum each depth's strip cells.
-      for (std::size_t i = 0; i < field.rows();) {
-        double sw = 0.0, swv = 0.0;
-        std::size_t j = i;
-        for (; j < field.rows() && depth[j] == depth[i]; ++j) {
-          const double x = r[j] / rod_diameter;
-          if (x >= 0.75 && x <= 1.25 && std::isfinite(vz[j])) {
-            const double w = phi[j] * r[j];  // packing times the annulus' circumference
-            sw += w;
-            swv += w * vz[j];
-          }
-        }
-        strips += fmt::format("{:g},{:g},{},{}\n", v0, tt[f], csv_number(depth[i]), csv_number(sw > 0.0 ? swv / sw : kNaN));
-        i = j;
-      }
+      strips += strip_rows(field, v0, tt[f], rod_diameter);
     }
+    if (geometry) snapshot_fields(index.parent_path(), out, v0, *geometry, settings, fields, slices, strips);
   }
   write_file_atomically((out / "fields.csv").string(), fields);
   write_file_atomically((out / "slices.csv").string(), slices);
@@ -330,7 +374,9 @@ void analyze_study(const std::string& dir_name) {
   write_force_curves(out, traces, a);
   write_peak_morphology(out, traces, settings.rod_diameter_m);
   const std::optional<Estimate> moving_slope = write_statistics(dir, out, runs, traces, a, settings, phi0);
-  write_fields(dir, out, runs, traces, settings.rod_diameter_m);
+  std::optional<SnapshotGeometry> geometry;
+  if (summary.contains("analysis_geometry")) geometry = geometry_from_json(summary["analysis_geometry"], summary_path.string());
+  write_fields(dir, out, runs, traces, settings, geometry);
   write_file_atomically((out / "summary.json").string(),
                         analysis_summary(a, settings, phi0, phi0_unc, moving_slope, "simulation").dump(2) + "\n");
 }

@@ -231,6 +231,7 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
                                   {"surface_z_m", surface_z},
                                   {"bed_json", "bed.json"},
                                   {"analysis_settings", settings_json(force_analysis_settings(sc))},
+                                  {"analysis_geometry", geometry_json(analysis_geometry(sc, container.domain, surface_z), container.domain)},
                                   {"runs", runs}};
   write_file_atomically((out / "summary.json").string(), summary.dump(2) + "\n");
   analyze_study(out.string());

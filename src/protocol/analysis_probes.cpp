@@ -32,13 +32,7 @@ void FieldProbe::sample(const StateView& s) {
   const double depth = tip_(s);
   if (depth * t_tilde_per_m_ < t_tilde_[next_]) return;
   FieldFrame frame{t_tilde_[next_], s.time_s, depth, coarse_grain_field(s.particles, domain_, axis_, grid_, kernel_width_), {}};
-  const Particles& g = s.particles;
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    const Vec3 off = domain_.displacement(g.position(i), {axis_.x_m, axis_.y_m, g.z[i]});
-    if (std::abs(off.y) >= g.radius[i]) continue;
-    const double section = std::sqrt(g.radius[i] * g.radius[i] - off.y * off.y);
-    frame.slice.push_back({off.x, tip_.surface_z_m - g.z[i], section, std::sqrt(g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i] + g.vz[i] * g.vz[i])});
-  }
+  frame.slice = bed_slice(s.particles, domain_, axis_, tip_.surface_z_m);
   frames.push_back(std::move(frame));
   while (next_ < t_tilde_.size() && depth * t_tilde_per_m_ >= t_tilde_[next_]) ++next_;
 }

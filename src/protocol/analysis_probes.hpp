@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "analysis/bed_slice.hpp"
 #include "analysis/coarse_grain.hpp"
 #include "analysis/paper_statistics.hpp"
 #include "engine/probe.hpp"
@@ -33,6 +34,9 @@ class StatisticsProbe : public Probe {
                   double sample_depth_m);
   void sample(const StateView& s) override;
   std::vector<StatisticsRow> rows;
+  // For checkpoints: the next depth index to act at, and its restoration with the rows.
+  std::size_t next_index() const { return next_; }
+  void resume_at(std::size_t next) { next_ = next; }
 
  private:
   TipDepth tip_;
@@ -40,10 +44,6 @@ class StatisticsProbe : public Probe {
   StatisticsGeometry geometry_;
   double v0_, t_tilde_per_m_, sample_depth_;
   std::size_t next_ = 0;
-};
-
-struct SliceGrain {
-  double x_m, depth_m, section_radius_m, speed_m_s;
 };
 
 struct FieldFrame {
@@ -58,6 +58,9 @@ class FieldProbe : public Probe {
              double gravity_m_s2, double rod_diameter_m, std::vector<double> t_tilde);
   void sample(const StateView& s) override;
   std::vector<FieldFrame> frames;
+  // For checkpoints: the next t~ index to act at, and its restoration with the frames.
+  std::size_t next_index() const { return next_; }
+  void resume_at(std::size_t next) { next_ = next; }
 
  private:
   TipDepth tip_;

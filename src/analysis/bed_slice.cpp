@@ -1,0 +1,18 @@
+#include "analysis/bed_slice.hpp"
+
+#include <cmath>
+
+namespace intrude {
+
+std::vector<SliceGrain> bed_slice(const Particles& g, const Domain& domain, const Axis& axis, double surface_z) {
+  std::vector<SliceGrain> slice;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    const Vec3 off = domain.displacement(g.position(i), {axis.x_m, axis.y_m, g.z[i]});
+    if (std::abs(off.y) >= g.radius[i]) continue;
+    slice.push_back({off.x, surface_z - g.z[i], std::sqrt(g.radius[i] * g.radius[i] - off.y * off.y),
+                     std::sqrt(g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i] + g.vz[i] * g.vz[i])});
+  }
+  return slice;
+}
+
+}  // namespace intrude
