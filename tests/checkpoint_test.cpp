@@ -1,5 +1,7 @@
-// A bed written to a checkpoint and read back continues the trajectory it came from: the
-// grains, their contact histories (pairs and walls) and the step counter all survive.
+// A bed written to a checkpoint and read back continues the trajectory it came from bit for bit:
+// the grains with their forces, their contact histories (pairs and walls) and the step counter
+// all survive, and the restored engine's list rebuild is the one the original makes at the same
+// boundary (Engine::renew_lists).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -52,25 +54,32 @@ timestep = 2e-6
                                    grain_laws<HertzHistoryLaw>(sc, container.walls.size()), original.settings());
   restored.restore(back.contacts, back.step);
   // Without its histories the restored bed would relax differently at once (every tangential
-  // spring let go); with them the two runs differ only by rounding.
+  // spring let go).
   Engine<HertzHistoryLaw> forgetful(back.particles, container.domain, container.walls,
                                     grain_laws<HertzHistoryLaw>(sc, container.walls.size()), original.settings());
+  original.renew_lists();  // what every protocol loop does at a checkpoint boundary
   original.run(500);
   restored.run(500);
   forgetful.run(500);
   EXPECT_EQ(restored.step_count(), original.step_count());
-  double worst_restored = 0.0, worst_forgetful = 0.0;
+  double worst_forgetful = 0.0;
   const Particles& a = original.particles();
+  const Particles& b = restored.particles();
+  ASSERT_EQ(a.id, b.id);  // the same sort
+  for (auto member : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
+                      &Particles::wx, &Particles::wy, &Particles::wz, &Particles::fx, &Particles::fy, &Particles::fz}) {
+    EXPECT_EQ(a.*member, b.*member);  // bit for bit
+  }
+  const auto sa = original.saved_contacts(), sb = restored.saved_contacts();
+  ASSERT_EQ(sa.pair_history.size(), sb.pair_history.size());
+  for (std::size_t k = 0; k < sa.pair_history.size(); ++k) {
+    ASSERT_EQ(norm(sa.pair_history[k].spring - sb.pair_history[k].spring), 0.0);
+  }
   for (std::size_t i = 0; i < a.size(); ++i) {
-    const std::size_t j = restored.particles().index_of(a.id[i]);
     const std::size_t k = forgetful.particles().index_of(a.id[i]);
-    worst_restored = std::max(worst_restored, norm(a.position(i) - restored.particles().position(j)));
     worst_forgetful = std::max(worst_forgetful, norm(a.position(i) - forgetful.particles().position(k)));
   }
-  // The restart differs by rounding (re-sorted sums), one extra spring increment and the first
-  // forces taken at full-step velocities: far below the ~1e-7 m contact overlaps.
-  EXPECT_LT(worst_restored, 1e-8);
-  EXPECT_GT(worst_forgetful, 100.0 * worst_restored) << worst_forgetful << " vs " << worst_restored;
+  EXPECT_GT(worst_forgetful, 1e-12);
   std::filesystem::remove(path);
 }
 

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
+#include <optional>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -19,6 +21,8 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/bed_checkpoint.hpp"
+#include "io/byte_codec.hpp"
+#include "io/run_checkpoint.hpp"
 #include "io/scenario.hpp"
 #include "io/vtu_writer.hpp"
 #include "io/toml_section.hpp"
@@ -67,8 +71,118 @@ const char* shape_name(IntruderShape s) {
   return "rod";
 }
 
+// What a checkpoint must match: `bed` for the preparation and the settled bed, `run` for a
+// speed's intrusion. Neither holds the keys that cannot change a trajectory (threads, the
+// checkpoint intervals, the guards, the fault injection, the report).
+struct Fingerprints {
+  std::string bed, run;
+};
+
+// When the next checkpoint is due: at the first chunk boundary past each multiple of
+// run.checkpoint_interval of simulated time, or run.checkpoint_wall_interval of wall time after
+// the last one (or the start of this process).
+class CheckpointClock {
+ public:
+  explicit CheckpointClock(const RunSpec& r, double sim_now)
+      : every_(r.checkpoint_interval_s), wall_every_(r.checkpoint_wall_interval_s) {
+    set_next(sim_now);
+  }
+  bool due(double sim_time) const {
+    return (every_ > 0.0 && sim_time >= next_sim_) || (wall_every_ > 0.0 && seconds_since(last_) >= wall_every_);
+  }
+  void taken(double sim_time) {
+    set_next(sim_time);
+    last_ = Clock::now();
+  }
+
+ private:
+  void set_next(double t) { next_sim_ = every_ > 0.0 ? (std::floor(t / every_) + 1.0) * every_ : INFINITY; }
+  double every_, wall_every_, next_sim_ = INFINITY;
+  Clock::time_point last_ = Clock::now();
+};
+
+std::string encode_settle_state(const SettleState& st, double wall_s) {
+  ByteWriter w;
+  w.value(st.fall_time_s);
+  w.value(st.energy.min_energy_J);
+  w.value(st.energy.peak_kinetic_J);
+  w.value(wall_s);
+  return w.out;
+}
+
+SettleState decode_settle_state(const std::string& payload, const std::string& name, double& wall_s) {
+  ByteReader r(payload, name);
+  SettleState st;
+  st.fall_time_s = r.value<double>();
+  st.energy.min_energy_J = r.value<double>();
+  st.energy.peak_kinetic_J = r.value<double>();
+  wall_s = r.value<double>();
+  if (!r.at_end()) r.fail("its preparation state has trailing bytes");
+  return st;
+}
+
+std::string encode_intrusion_state(const IntrusionState& st, const StatisticsProbe& statistics, const FieldProbe& fields,
+                                   double wall_s) {
+  ByteWriter w;
+  w.value(st.start_tip_z_m);
+  w.value(st.start_step);
+  w.value(st.total_steps);
+  w.value(st.done);
+  w.value(st.sums);
+  w.array(st.samples);
+  w.value(st.snapshots_next);
+  w.array(statistics.rows);
+  w.value<std::uint64_t>(statistics.next_index());
+  w.value<std::uint64_t>(fields.frames.size());
+  for (const FieldFrame& f : fields.frames) {
+    w.value(f.t_tilde);
+    w.value(f.time_s);
+    w.value(f.tip_depth_m);
+    w.value(f.field.grid);
+    w.array(f.field.cells);
+    w.array(f.slice);
+  }
+  w.value<std::uint64_t>(fields.next_index());
+  w.value(wall_s);
+  return w.out;
+}
+
+IntrusionState decode_intrusion_state(const std::string& payload, const std::string& name, StatisticsProbe& statistics,
+                                      FieldProbe& fields, double& wall_s) {
+  ByteReader r(payload, name);
+  IntrusionState st;
+  st.start_tip_z_m = r.value<double>();
+  st.start_step = r.value<std::uint64_t>();
+  st.total_steps = r.value<std::uint64_t>();
+  st.done = r.value<std::uint64_t>();
+  st.sums = r.value<LoadSums>();
+  st.samples = r.array<ForceSample>();
+  st.snapshots_next = r.value<std::uint64_t>();
+  statistics.rows = r.array<StatisticsRow>();
+  statistics.resume_at(static_cast<std::size_t>(r.value<std::uint64_t>()));
+  const auto n_frames = r.value<std::uint64_t>();
+  if (n_frames > 100000) r.fail("it holds an implausible number of field frames");
+  fields.frames.clear();
+  for (std::uint64_t k = 0; k < n_frames; ++k) {
+    FieldFrame f{};
+    f.t_tilde = r.value<double>();
+    f.time_s = r.value<double>();
+    f.tip_depth_m = r.value<double>();
+    f.field.grid = r.value<MeridianGrid>();
+    f.field.cells = r.array<RegionSums>();
+    f.slice = r.array<SliceGrain>();
+    if (f.field.cells.size() != f.field.grid.n_r * f.field.grid.n_z) r.fail("a field frame does not fill its grid");
+    fields.frames.push_back(std::move(f));
+  }
+  fields.resume_at(static_cast<std::size_t>(r.value<std::uint64_t>()));
+  wall_s = r.value<double>();
+  if (!r.at_end()) r.fail("its intrusion state has trailing bytes");
+  if (st.done > st.total_steps || st.done == 0) r.fail("its step counters are inconsistent");
+  return st;
+}
+
 template <class Law>
-void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::path& out, const RunOptions& o) {
+void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& out, const RunOptions& o) {
   ProgressLine line(o.quiet);
   const Container container = make_container(sc);
   std::vector<Body> bodies = container.walls;
@@ -77,28 +191,105 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
   bodies.push_back(make_intruder(sc.intruder, {0.0, 0.0, sc.container.height_m + 10.0 * sc.intruder.diameter_m}));
 
   using History = typename Law::History;
+  const EngineSettings settings = engine_settings(sc, container);
+  // An engine restored from a checkpoint continues its trajectory bit for bit (Engine::restore).
+  auto restored_engine = [&](const Particles& grains, const std::vector<Body>& with_bodies,
+                             const SavedContacts<History>& contacts, std::uint64_t step) {
+    Engine<Law> e(grains, container.domain, with_bodies, grain_laws<Law>(sc, with_bodies.size()), settings);
+    e.restore(contacts, step);
+    return e;
+  };
+  auto belongs = [](const std::string& fingerprint, RunStage stage, double v0) {
+    return [fingerprint, stage, v0](const RunCheckpoint<History>& c) {
+      if (c.stage != stage || c.fingerprint != fingerprint || c.v0_m_s != v0) {
+        throw InputError("--resume", "(checkpoint)", "the checkpoint was made from a different scenario; use --force to start over");
+      }
+    };
+  };
+  auto note = [&](const std::string& text) {
+    if (!text.empty()) std::fprintf(stderr, "warning: %s\n", text.c_str());
+  };
+
+  std::vector<double> speeds = sc.intruder.speeds_m_s;
+  if (o.speed_index && !o.prepare_only) {
+    if (*o.speed_index < 0 || static_cast<std::size_t>(*o.speed_index) >= speeds.size()) {
+      throw InputError("--speed-index", std::to_string(*o.speed_index),
+                       fmt::format("must be in [0, {}] (one of intruder.speeds)", speeds.size() - 1));
+    }
+    speeds = {speeds[static_cast<std::size_t>(*o.speed_index)]};
+  }
+
+  // Everything a resume reads is read and checked before anything is run or written.
   const fs::path checkpoint_path = out / "bed.checkpoint";
+  const fs::path prepare_path = out / "prepare.checkpoint";
   BedCheckpoint<History> checkpoint;
-  if (o.resume && fs::exists(checkpoint_path)) {
+  const bool have_bed = o.resume && fs::exists(checkpoint_path);
+  if (have_bed) {
     checkpoint = read_bed_checkpoint<History>(checkpoint_path.string());
-    if (checkpoint.fingerprint != fingerprint) {
+    if (checkpoint.fingerprint != fp.bed) {
       throw InputError("--resume", checkpoint_path.string(),
                        "the checkpoint was made from a different scenario; use --force to start over");
     }
+  }
+  auto finished = [&](const std::string& dir) { return fs::exists(out / dir / "run.json") && fs::exists(out / dir / "force.csv"); };
+  std::vector<std::optional<RunCheckpoint<History>>> speed_resume(speeds.size());
+  std::vector<std::string> speed_notes(speeds.size());
+  if (o.resume && have_bed && !o.prepare_only) {
+    for (std::size_t k = 0; k < speeds.size(); ++k) {
+      const std::string dir = run_dir_name(speeds[k]);
+      if (finished(dir)) continue;
+      speed_resume[k] = read_newest_run_checkpoint<History>((out / dir / "run.checkpoint").string(),
+                                                            belongs(fp.run, RunStage::intrusion, speeds[k]), &speed_notes[k]);
+    }
+  }
+  std::optional<RunCheckpoint<History>> prepare_resume;
+  std::string prepare_note;
+  if (o.resume && !have_bed) {
+    prepare_resume = read_newest_run_checkpoint<History>(prepare_path.string(), belongs(fp.bed, RunStage::prepare, 0.0),
+                                                         &prepare_note);
+  }
+  for (const auto& n : speed_notes) note(n);
+  note(prepare_note);
+
+  if (have_bed) {
+    remove_run_checkpoints(prepare_path.string());  // left by a kill between the bed and their removal
     line.show(fmt::format("prepare: reusing the settled bed in {}", checkpoint_path.string()), true);
     line.done();
   } else {
     const auto t_prep = Clock::now();
-    SettledBed<Law> bed = pour_and_settle<Law>(sc, container, bodies, [&](const SettleProgress& p) {
+    double wall_before = 0.0;
+    std::optional<Engine<Law>> engine;
+    SettleState state;
+    if (prepare_resume) {
+      state = decode_settle_state(prepare_resume->payload, prepare_path.string(), wall_before);
+      engine.emplace(restored_engine(prepare_resume->particles, prepare_resume->bodies, prepare_resume->contacts,
+                                     prepare_resume->step));
+      prepare_resume.reset();
+      line.show(fmt::format("prepare: resuming at t = {:.3f} s from {}", engine->time(), prepare_path.string()), true);
+      line.done();
+    } else {
+      engine.emplace(make_pour_engine<Law>(sc, container, bodies));
+      state = initial_settle_state(sc, *engine);
+    }
+    CheckpointClock clock(sc.run, engine->time());
+    const SettleBoundary<Law> at_boundary = [&](const Engine<Law>& e, const SettleState& st) {
+      if (!clock.due(e.time())) return;
+      const std::vector<Body> now(e.bodies().begin(), e.bodies().end());
+      write_run_checkpoint<History>(prepare_path.string(),
+                                    {RunStage::prepare, fp.bed, 0.0, e.step_count(), e.particles(), e.saved_contacts(), now,
+                                     encode_settle_state(st, wall_before + seconds_since(t_prep))});
+      clock.taken(e.time());
+    };
+    SettledBed<Law> bed = settle(std::move(*engine), state, sc, [&](const SettleProgress& p) {
       line.show(fmt::format("prepare: t = {:.3f} s, kinetic energy {:.2e} m g d per grain (target {:.0e}), {:.0f} s",
                             p.time_s, p.kinetic_energy_per_grain, sc.preparation.settled_kinetic_energy, seconds_since(t_prep)));
-    });
-    const double prep_wall = seconds_since(t_prep);
+    }, at_boundary);
+    engine.reset();
+    const double prep_wall = wall_before + seconds_since(t_prep);
     line.show(fmt::format("prepare: settled after {:.3f} s simulated, {:.0f} s wall", bed.engine.time(), prep_wall), true);
     line.done();
-    checkpoint = {fingerprint, bed.engine.particles(), bed.engine.saved_contacts(), bed.engine.step_count(),
+    checkpoint = {fp.bed, bed.engine.particles(), bed.engine.saved_contacts(), bed.engine.step_count(),
                   bed.profile.phi_bulk, bed.profile.surface_z_m, bed.engine.time()};
-    write_bed_checkpoint(checkpoint_path.string(), checkpoint);
     const nlohmann::json bed_json = {
         {"n_grains", checkpoint.particles.size()},
         {"phi0", checkpoint.phi0},
@@ -109,7 +300,11 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
         {"settle_time_s", checkpoint.settle_time_s},
         {"preparation_wall_s", prep_wall},
         {"checkpoint", "bed.checkpoint"}};
+    // bed.json first: a kill before the bed checkpoint is complete resumes the preparation and
+    // writes both again.
     write_file_atomically((out / "bed.json").string(), bed_json.dump(2) + "\n");
+    write_bed_checkpoint(checkpoint_path.string(), checkpoint);
+    remove_run_checkpoints(prepare_path.string());
   }
   const std::size_t n_grains = checkpoint.particles.size();
   const double surface_z = checkpoint.surface_z_m;
@@ -119,23 +314,9 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
   }
   // Every run starts from the bed as read back from the checkpoint, fresh or resumed alike, so
   // a resumed study writes the same bytes as an uninterrupted one.
-  EngineSettings settings;
-  settings.timestep_s = sc.run.timestep_s;
-  settings.gravity = {0.0, 0.0, -sc.gravity_m_s2};
-  settings.skin_m = sc.run.skin_m;
-  settings.threads = sc.threads;
-  Engine<Law> settled(checkpoint.particles, container.domain, bodies, grain_laws<Law>(sc, bodies.size()), settings);
-  settled.restore(checkpoint.contacts, checkpoint.step);
+  const Engine<Law> settled = restored_engine(checkpoint.particles, bodies, checkpoint.contacts, checkpoint.step);
 
   if (o.prepare_only) return;
-  std::vector<double> speeds = sc.intruder.speeds_m_s;
-  if (o.speed_index) {
-    if (*o.speed_index < 0 || static_cast<std::size_t>(*o.speed_index) >= speeds.size()) {
-      throw InputError("--speed-index", std::to_string(*o.speed_index),
-                       fmt::format("must be in [0, {}] (one of intruder.speeds)", speeds.size() - 1));
-    }
-    speeds = {speeds[static_cast<std::size_t>(*o.speed_index)]};
-  }
   const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(speeds.size())));
   const int threads_per_job = std::max(1, settled.settings().threads / jobs);
   std::mutex print;
@@ -143,16 +324,36 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
     const double v0 = speeds[k];
     const std::string dir = run_dir_name(v0);
     fs::create_directories(out / dir);
-    if (o.resume && fs::exists(out / dir / "run.json") && fs::exists(out / dir / "force.csv")) return;
-    Engine<Law> engine = settled;
-    engine.set_threads(threads_per_job);
+    if (o.resume && finished(dir)) return;
     const TipDepth tip{intruder_index, &sc.intruder, surface_z};
     const AnalysisGeometry geometry = analysis_geometry(sc, container.domain, surface_z);
     StatisticsProbe statistics(tip, container.domain, geometry.statistics, v0, sc.gravity_m_s2, sc.analysis.sample_depth_m);
     FieldProbe fields(tip, container.domain, geometry.statistics.axis, geometry.grid, geometry.statistics.kernel_width_m, v0,
                       sc.gravity_m_s2, sc.intruder.diameter_m, sc.analysis.field_t_tilde);
     Probe* const analysis_probes[] = {&statistics, &fields};
+    const fs::path run_checkpoint = out / dir / "run.checkpoint";
+    double wall_before = 0.0;
+    std::optional<IntrusionState> resume_state;
+    std::optional<Engine<Law>> restored;
+    if (speed_resume[k]) {
+      RunCheckpoint<History>& c = *speed_resume[k];
+      resume_state = decode_intrusion_state(c.payload, run_checkpoint.string(), statistics, fields, wall_before);
+      restored.emplace(restored_engine(c.particles, c.bodies, c.contacts, c.step));
+      speed_resume[k].reset();
+    }
+    Engine<Law> engine = restored ? std::move(*restored) : settled;
+    restored.reset();
+    engine.set_threads(threads_per_job);
     const auto t_run = Clock::now();
+    CheckpointClock clock(sc.run, engine.time());
+    const IntrusionBoundary<Law> at_boundary = [&](const Engine<Law>& e, const IntrusionState& st) {
+      if (!clock.due(e.time())) return;
+      const std::vector<Body> now(e.bodies().begin(), e.bodies().end());
+      write_run_checkpoint<History>(run_checkpoint.string(),
+                                    {RunStage::intrusion, fp.run, v0, e.step_count(), e.particles(), e.saved_contacts(), now,
+                                     encode_intrusion_state(st, statistics, fields, wall_before + seconds_since(t_run))});
+      clock.taken(e.time());
+    };
     const IntrusionResult r = drive_intruder<Law>(std::move(engine), intruder_index, sc, v0, surface_z, [&](const IntrusionProgress& p) {
       if (jobs > 1) return;
       const double wall = seconds_since(t_run);
@@ -161,12 +362,12 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
                             1e3 * p.depth_m, p.time_s, 100.0 * p.fraction_done, eta));
     }, [&](double depth, const Particles& grains) {
       write_file_atomically((out / dir / fmt::format("grains_depth_{:.4f}.vtu", depth)).string(), grains_vtu(grains));
-    }, analysis_probes);
-    const double wall = seconds_since(t_run);
+    }, analysis_probes, resume_state ? &*resume_state : nullptr, at_boundary);
+    const double wall = wall_before + seconds_since(t_run);
     {
       const std::lock_guard<std::mutex> lock(print);
       line.show(fmt::format("intrude v0 = {:g} m/s: done in {:.0f} s ({:.3g} grain-steps/s)", v0, wall,
-                            static_cast<double>(n_grains * r.steps) / wall), true);
+                            static_cast<double>(n_grains * r.steps) / std::max(wall, 1e-9)), true);
       line.done();
     }
     write_file_atomically((out / dir / "force.csv").string(), force_csv(r.samples));
@@ -191,6 +392,7 @@ void run_with_law(const Scenario& sc, const std::string& fingerprint, const fs::
                                      {"start_tip_z_m", r.start_tip_z_m},
                                      {"max_depth_m", sc.intruder.max_depth_m}};
     write_file_atomically((out / dir / "run.json").string(), run_json.dump(2) + "\n");
+    remove_run_checkpoints(run_checkpoint.string());
   };
   // Speeds in waves of `jobs`; each run is independent of the others and of its thread count.
   for (std::size_t first = 0; first < speeds.size(); first += static_cast<std::size_t>(jobs)) {
@@ -280,19 +482,29 @@ void run_study(const RunOptions& o) {
     }
     for (const auto& entry : fs::directory_iterator(out)) fs::remove_all(entry.path());
   }
-  // What shapes the bed: everything but the speeds, depths, sampling and threads. A checkpoint
-  // from the same fingerprint can serve any set of speeds.
-  toml::table bed_keys = table;
-  bed_keys.erase("threads");
-  bed_keys.erase("analysis");
+  // What shapes a trajectory: everything but the threads, the checkpoint intervals, the guards
+  // (they stop a run, they do not steer it), the fault injection and the report. The bed does
+  // not depend on the speeds, depths and sampling either: a bed checkpoint serves any of them.
+  toml::table run_keys = table;
+  run_keys.erase("threads");
+  if (auto* t = run_keys["run"].as_table()) {
+    for (const char* k : {"checkpoint_interval", "checkpoint_wall_interval", "max_overlap", "allow_unsafe_timestep",
+                          "inject_nan_at_step"}) {
+      t->erase(k);
+    }
+  }
+  if (auto* t = run_keys["analysis"].as_table()) t->erase("report");
+  toml::table bed_keys = run_keys;
   if (auto* t = bed_keys["intruder"].as_table()) {
     for (const char* k : {"speeds", "max_depth", "start_gap"}) t->erase(k);
   }
   if (auto* t = bed_keys["run"].as_table()) {
     for (const char* k : {"sample_depth", "snapshot_depths"}) t->erase(k);
   }
-  std::ostringstream fingerprint;
-  fingerprint << bed_keys;
+  std::ostringstream bed_print, run_print;
+  bed_print << bed_keys;
+  run_print << run_keys;
+  const Fingerprints fingerprints{bed_print.str(), run_print.str()};
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw InputError("--out", out.string(), "cannot be created: " + ec.message());
@@ -300,8 +512,8 @@ void run_study(const RunOptions& o) {
     write_slurm_scripts(o, sc, out);
     return;
   }
-  if (sc.contact.law == ContactLawKind::hertz_history) run_with_law<HertzHistoryLaw>(sc, fingerprint.str(), out, o);
-  else run_with_law<HertzMindlinLaw>(sc, fingerprint.str(), out, o);
+  if (sc.contact.law == ContactLawKind::hertz_history) run_with_law<HertzHistoryLaw>(sc, fingerprints, out, o);
+  else run_with_law<HertzMindlinLaw>(sc, fingerprints, out, o);
 }
 
 }  // namespace intrude

@@ -52,6 +52,7 @@ void Engine<Law>::rebuild_lists() {
   pair_touching_.resize(pair_history_.size());
   for (std::size_t k = 0; k < pair_history_.size(); ++k) pair_touching_[k] = pair_history_[k].active() ? 1 : 0;
   slab_loads_.assign(lists_.n_slabs, std::vector<BodyLoad>(bodies_.size()));
+  slab_deep_.assign(lists_.n_slabs, 0);
   lists_valid_ = true;
   ++rebuilds_;
 }
@@ -81,7 +82,7 @@ ContactKinematics Engine<Law>::body_kinematics(std::uint32_t i, const Body& b, c
 }
 
 template <class Law>
-void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
+void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep) {
   // Raw restrict pointers: the arrays never alias, and saying so keeps them in registers.
   Particles& p = particles_;
   const double* __restrict x = p.x.data();
@@ -118,6 +119,12 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
   const double lx = domain_.periodic[0] ? l.x : 0.0, inv_lx = domain_.periodic[0] ? 1.0 / l.x : 0.0;
   const double ly = domain_.periodic[1] ? l.y : 0.0, inv_ly = domain_.periodic[1] ? 1.0 / l.y : 0.0;
   const double lz = domain_.periodic[2] ? l.z : 0.0, inv_lz = domain_.periodic[2] ? 1.0 / l.z : 0.0;
+  // Overlap guard: a pair is too deep when r < (1 - f) (r_i + r_j), a grain on a body when
+  // its distance < (1 - 2 f) r_i; with the guard off neither can hold.
+  const double f_deep = settings_.max_overlap_fraction;
+  const double deep_pair = f_deep > 0.0 ? (1.0 - f_deep) * (1.0 - f_deep) : 0.0;
+  const double deep_body = f_deep > 0.0 ? 1.0 - 2.0 * f_deep : -INFINITY;
+  unsigned too_deep = 0;
 
   for (auto& load : slab_loads) load = BodyLoad{};
   const std::uint32_t begin = lists_.slab_begin[slab], end = lists_.slab_begin[slab + 1];
@@ -135,7 +142,8 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
       const double rsq = dx * dx + dy * dy + dz * dz;
       const double rj = radius[j];
       const double radius_sum = ri + rj;
-      if (rsq >= radius_sum * radius_sum) {
+      const double radius_sum2 = radius_sum * radius_sum;
+      if (rsq >= radius_sum2) {
         if (touching[k]) {
           history[k] = History{};
           touching[k] = 0;
@@ -143,6 +151,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
         continue;
       }
       touching[k] = 1;
+      too_deep |= static_cast<unsigned>(rsq < deep_pair * radius_sum2);
       const double r = std::sqrt(rsq);
       const double inv_r = 1.0 / r;
       const double mj = mass[j];
@@ -169,6 +178,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
         if (body_history[k].active()) body_history[k] = History{};
         continue;
       }
+      too_deep |= static_cast<unsigned>(s.distance < deep_body * ri);
       const ContactForce f = laws_.with_body(material[i], b).evaluate(body_kinematics(i, body, s), dt, body_history[k]);
       force_i += f.on_i;
       torque_i -= cross(s.normal, f.tangential) * ri;
@@ -180,6 +190,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads) {
     fx[i] += force_i.x; fy[i] += force_i.y; fz[i] += force_i.z;
     tx[i] += torque_i.x; ty[i] += torque_i.y; tz[i] += torque_i.z;
   }
+  deep = too_deep != 0 ? 1 : 0;
 }
 
 template <class Law>
@@ -203,7 +214,7 @@ void Engine<Law>::accumulate_forces() {
   }
   for (int colour = 0; colour < 2; ++colour) {
 #pragma omp for schedule(dynamic, 1)
-    for (int s = colour; s < n_slabs; s += 2) force_slab(s, slab_loads_[s]);
+    for (int s = colour; s < n_slabs; s += 2) force_slab(s, slab_loads_[s], slab_deep_[static_cast<std::size_t>(s)]);
   }
 }
 
@@ -227,10 +238,13 @@ void Engine<Law>::compute_forces() {
     }
   }
   forces_valid_ = true;
+  for (std::uint8_t deep : slab_deep_) {
+    if (deep) report_deep_overlap();
+  }
 }
 
 template <class Law>
-void Engine<Law>::kick(double half_dt) {
+bool Engine<Law>::kick(double half_dt, bool check) {
   Particles& p = particles_;
   double* __restrict vx = p.vx.data();
   double* __restrict vy = p.vy.data();
@@ -246,20 +260,24 @@ void Engine<Law>::kick(double half_dt) {
   const double* __restrict tz = p.tz.data();
   const double* __restrict inv_mass = p.inv_mass.data();
   const double* __restrict inv_inertia = p.inv_inertia.data();
-  for_ranges(p.size(), [=](std::size_t begin, std::size_t end) {
-#pragma omp simd
+  // A NaN or Inf anywhere makes the sum of squares non-finite.
+  const double bad = for_ranges(p.size(), [=](std::size_t begin, std::size_t end) {
+    double sum = 0.0;
+#pragma omp simd reduction(+ : sum)
     for (std::size_t i = begin; i < end; ++i) {
       const double a = half_dt * inv_mass[i];
       vx[i] += a * fx[i]; vy[i] += a * fy[i]; vz[i] += a * fz[i];
       const double b = half_dt * inv_inertia[i];
       wx[i] += b * tx[i]; wy[i] += b * ty[i]; wz[i] += b * tz[i];
+      sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
     }
-    return 0.0;
+    return std::isfinite(sum) ? 0.0 : INFINITY;
   });
+  return !check || bad == 0.0;
 }
 
 template <class Law>
-void Engine<Law>::drift(double dt) {
+bool Engine<Law>::drift(double dt) {
   Particles& p = particles_;
   double* __restrict x = p.x.data();
   double* __restrict y = p.y.data();
@@ -272,22 +290,35 @@ void Engine<Law>::drift(double dt) {
   const double* __restrict x0 = lists_.x0.data();
   const double* __restrict y0 = lists_.y0.data();
   const double* __restrict z0 = lists_.z0.data();
+  // So do the instability guards: finite positions (0 x is 0 only for a finite x) and the
+  // container; a grain failing either makes the result infinite.
+  const auto& c = settings_.containment;
+  const double lox = c.bounded[0] ? c.lo.x : -INFINITY, hix = c.bounded[0] ? c.hi.x : INFINITY;
+  const double loy = c.bounded[1] ? c.lo.y : -INFINITY, hiy = c.bounded[1] ? c.hi.y : INFINITY;
+  const double loz = c.bounded[2] ? c.lo.z : -INFINITY, hiz = c.bounded[2] ? c.hi.z : INFINITY;
+  const double r2 = c.radius > 0.0 ? c.radius * c.radius : INFINITY, cx = c.axis_x, cy = c.axis_y;
   const double max2 = for_ranges(p.size(), [=](std::size_t begin, std::size_t end) {
-    double local = 0.0;
-#pragma omp simd reduction(max : local)
+    double local = 0.0, finite = 0.0;
+    unsigned outside = 0;
+#pragma omp simd reduction(max : local) reduction(+ : finite) reduction(| : outside)
     for (std::size_t i = begin; i < end; ++i) {
       x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
       if (have_origin) {
         const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
         local = std::max(local, dx * dx + dy * dy + dz * dz);
       }
+      finite += 0.0 * (x[i] + y[i] + z[i]);
+      const double ax = x[i] - cx, ay = y[i] - cy;
+      outside |= static_cast<unsigned>((x[i] < lox) | (x[i] > hix) | (y[i] < loy) | (y[i] > hiy) | (z[i] < loz) |
+                                       (z[i] > hiz) | (ax * ax + ay * ay > r2));
     }
-    return local;
+    return std::isfinite(finite) && outside == 0 ? local : INFINITY;
   });
   for (Body& b : bodies_) b.origin += b.velocity * dt;
   drift_known_ = have_origin;
   drift_stale_ = max2 > 0.25 * settings_.skin_m * settings_.skin_m ||
                  (have_origin && bodies_moved_past_half_skin(bodies_, lists_, settings_.skin_m));
+  return max2 != INFINITY;
 }
 
 template <class Law>
@@ -308,12 +339,90 @@ template <class Law>
 void Engine<Law>::step() {
   const double dt = settings_.timestep_s;
   if (!forces_valid_) compute_forces();
-  kick(0.5 * dt);
-  drift(dt);
+  kick(0.5 * dt, false);
+  const bool placed = drift(dt);
   ++step_;
   time_ = static_cast<double>(step_) * dt;
+  if (!placed) report_bad_grain("position");
   compute_forces();
-  kick(0.5 * dt);
+  if (!kick(0.5 * dt, true)) report_bad_grain("velocity");
+}
+
+template <class Law>
+void Engine<Law>::fail(const std::string& what) const {
+  const std::string hint = settings_.instability_hint.empty() ? "reduce the time step or raise the contact stiffness"
+                                                              : settings_.instability_hint;
+  throw RunError(fmt::format("unstable at step {} (t = {:.9g} s): {}; hint: {}", step_, time_, what, hint));
+}
+
+template <class Law>
+void Engine<Law>::report_bad_grain(const char* where) const {
+  const Particles& p = particles_;
+  const auto& c = settings_.containment;
+  // The lowest id among the offending grains, so the message does not depend on the sort.
+  std::size_t worst = p.size();
+  bool non_finite = false;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const bool nf = !(std::isfinite(p.x[i]) && std::isfinite(p.y[i]) && std::isfinite(p.z[i]) && std::isfinite(p.vx[i]) &&
+                      std::isfinite(p.vy[i]) && std::isfinite(p.vz[i]) && std::isfinite(p.wx[i]) &&
+                      std::isfinite(p.wy[i]) && std::isfinite(p.wz[i]));
+    const double ax = p.x[i] - c.axis_x, ay = p.y[i] - c.axis_y;
+    const bool out = (c.bounded[0] && (p.x[i] < c.lo.x || p.x[i] > c.hi.x)) ||
+                     (c.bounded[1] && (p.y[i] < c.lo.y || p.y[i] > c.hi.y)) ||
+                     (c.bounded[2] && (p.z[i] < c.lo.z || p.z[i] > c.hi.z)) ||
+                     (c.radius > 0.0 && ax * ax + ay * ay > c.radius * c.radius);
+    if (!nf && !out) continue;
+    // A non-finite grain outranks one that merely left (it is the cause more often).
+    if (worst == p.size() || (nf && !non_finite) || (nf == non_finite && p.id[i] < p.id[worst])) {
+      worst = i;
+      non_finite = nf;
+    }
+  }
+  if (worst == p.size()) fail(fmt::format("a grain's {} check failed but no grain is at fault", where));
+  const std::size_t i = worst;
+  if (non_finite) {
+    fail(fmt::format("grain {} has a non-finite position or velocity (x = ({:g}, {:g}, {:g}) m, v = ({:g}, {:g}, {:g}) m/s, "
+                     "w = ({:g}, {:g}, {:g}) rad/s)",
+                     p.id[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i]));
+  }
+  fail(fmt::format("grain {} left the container (centre at ({:.6g}, {:.6g}, {:.6g}) m, speed {:.3g} m/s)", p.id[i], p.x[i],
+                   p.y[i], p.z[i], norm(p.velocity(i))));
+}
+
+template <class Law>
+void Engine<Law>::report_deep_overlap() const {
+  const Particles& p = particles_;
+  double worst = -1.0;
+  GrainId a = 0;
+  std::int64_t b = 0;  // grain id, or -1 - body index
+  for (std::uint32_t i = 0; i < p.size(); ++i) {
+    for (std::uint32_t k = lists_.pair_offsets[i]; k < lists_.pair_offsets[i + 1]; ++k) {
+      const std::uint32_t j = lists_.pair_other[k];
+      const double r = norm(domain_.displacement(p.position(i), p.position(j)));
+      const double sum = p.radius[i] + p.radius[j];
+      const double f = (sum - r) / sum;
+      const GrainId lo = std::min(p.id[i], p.id[j]), hi = std::max(p.id[i], p.id[j]);
+      if (f > worst || (f == worst && b >= 0 && (lo < a || (lo == a && hi < b)))) {
+        worst = f;
+        a = lo;
+        b = hi;
+      }
+    }
+    for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
+      const SurfacePoint s = bodies_[lists_.body_index[k]].closest(p.position(i));
+      const double f = (p.radius[i] - s.distance) / (2.0 * p.radius[i]);
+      if (f > worst) {
+        worst = f;
+        a = p.id[i];
+        b = -1 - static_cast<std::int64_t>(lists_.body_index[k]);
+      }
+    }
+  }
+  const double limit = 100.0 * settings_.max_overlap_fraction;
+  if (b >= 0) {
+    fail(fmt::format("grains {} and {} overlap by {:.3g}% of their mean diameter (limit {:g}%)", a, b, 100.0 * worst, limit));
+  }
+  fail(fmt::format("grain {} overlaps body {} by {:.3g}% of its diameter (limit {:g}%)", a, -1 - b, 100.0 * worst, limit));
 }
 
 template <class Law>
@@ -356,10 +465,12 @@ void Engine<Law>::restore(const SavedContacts<History>& contacts, std::uint64_t 
   memory_.assign(particles_.size() == 0 ? 0 : static_cast<std::size_t>(max_id) + 1, contacts);
   memory_pending_ = true;
   lists_valid_ = false;
-  forces_valid_ = false;
   drift_known_ = false;
   step_ = step;
   time_ = static_cast<double>(step_) * settings_.timestep_s;
+  // The saved forces are those of the saved state (see engine.hpp): kept, not re-evaluated.
+  rebuild_lists();
+  forces_valid_ = true;
 }
 
 template class Engine<HertzHistoryLaw>;

@@ -8,6 +8,7 @@
 // trajectory does not depend on the thread count.
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "contact/hertz_history.hpp"
@@ -31,6 +32,21 @@ struct EngineSettings {
   // The largest relative speed a contact is expected to see; with it the engine refuses a
   // time step above t_c/10 (InputError on "timestep"). 0 skips the check.
   double max_impact_speed_m_s = 0.0;
+
+  // Instability guards, checked every step (see docs/checkpoints.md). A grain-grain overlap
+  // above max_overlap_fraction of the pair's mean diameter, or a grain-body overlap above that
+  // fraction of the grain's diameter, stops the run; 0 turns the check off.
+  double max_overlap_fraction = 0.0;
+  // Grain centres must stay within [lo, hi] along each bounded axis and, if radius > 0,
+  // within `radius` of the vertical line through axis_xy. Unbounded axes (periodic) are free.
+  struct Containment {
+    bool bounded[3] = {false, false, false};
+    Vec3 lo, hi;
+    double radius = 0.0;
+    double axis_x = 0.0, axis_y = 0.0;
+  } containment;
+  // Appended to every instability message (what to change, in the caller's terms).
+  std::string instability_hint;
 };
 
 // One active contact as seen by observers (after the last force evaluation).
@@ -91,8 +107,20 @@ class Engine {
 
   // The active contacts by grain ids (for a checkpoint), and their restoration into an engine
   // built from the saved grains; the step counter goes with them.
+  //
+  // Exact continuation. A checkpoint is taken between steps, where the grains' forces belong
+  // to their current positions and the histories have already been advanced by that force
+  // evaluation. restore() therefore keeps the saved forces (Particles::fx..tz) instead of
+  // evaluating them again (a second evaluation would advance every tangential spring twice),
+  // and rebuilds the neighbour lists at once, which re-sorts the grains and so changes the
+  // order of the force sums. To make that re-sort harmless, the protocol loops call
+  // renew_lists() at every checkpoint boundary whether or not they write a checkpoint there,
+  // and write the checkpoint just before: an uninterrupted run and one restored from any
+  // boundary then rebuild from the same grains in the same order and continue bit for bit.
   SavedContacts<History> saved_contacts() const;
   void restore(const SavedContacts<History>& contacts, std::uint64_t step);
+  // Rebuilds the neighbour lists now (histories kept): what restore() does to a fresh engine.
+  void renew_lists() { rebuild_lists(); }
 
  private:
   void rebuild_lists();
@@ -101,9 +129,14 @@ class Engine {
   // Runs f(begin, end) over [0, n), split among the threads if any; returns the largest result.
   template <class RangeFunction>
   double for_ranges(std::size_t n, RangeFunction&& f);
-  void kick(double half_dt);
-  void drift(double dt);
-  void force_slab(int slab, std::vector<BodyLoad>& slab_loads);
+  // The second half kick also checks that velocities stay finite; drift checks positions and
+  // the container. The checks are folded into the loops and cost one reduction each.
+  bool kick(double half_dt, bool check);
+  bool drift(double dt);
+  [[noreturn]] void report_bad_grain(const char* where) const;
+  [[noreturn]] void report_deep_overlap() const;
+  [[noreturn]] void fail(const std::string& what) const;
+  void force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep);
   ContactKinematics pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec3& d, double r) const;
   ContactKinematics body_kinematics(std::uint32_t i, const Body& b, const SurfacePoint& s) const;
 
@@ -124,6 +157,7 @@ class Engine {
 
   std::vector<BodyLoad> body_loads_;
   std::vector<std::vector<BodyLoad>> slab_loads_;
+  std::vector<std::uint8_t> slab_deep_;  // a slab found an overlap above max_overlap_fraction
   double time_ = 0.0;
   std::uint64_t step_ = 0;
   std::uint64_t rebuilds_ = 0;

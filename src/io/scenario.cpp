@@ -125,6 +125,18 @@ RunSpec read_run(TomlSection s) {
     r.snapshot_depths_m = *depths;
     std::sort(r.snapshot_depths_m.begin(), r.snapshot_depths_m.end());
   }
+  r.checkpoint_interval_s = require_non_negative(s.path_of("checkpoint_interval"),
+                                                 s.number_or("checkpoint_interval", r.checkpoint_interval_s), "s (0 = off)");
+  r.checkpoint_wall_interval_s = require_non_negative(
+      s.path_of("checkpoint_wall_interval"), s.number_or("checkpoint_wall_interval", r.checkpoint_wall_interval_s), "s (0 = off)");
+  r.max_overlap = require_in_range(s.path_of("max_overlap"), s.number_or("max_overlap", r.max_overlap), 1e-6, 0.5,
+                                   "a fraction of a grain diameter");
+  r.allow_unsafe_timestep = s.boolean_or("allow_unsafe_timestep", r.allow_unsafe_timestep);
+  const double nan_step = s.number_or("inject_nan_at_step", 0.0);
+  if (!(nan_step >= 0.0 && nan_step <= 1e15 && nan_step == std::floor(nan_step))) {
+    throw InputError(s.path_of("inject_nan_at_step"), g(nan_step), "must be a whole number of steps >= 0 (0 = off)");
+  }
+  r.inject_nan_at_step = static_cast<std::uint64_t>(nan_step);
   s.finish();
   return r;
 }
@@ -160,6 +172,13 @@ auto section(TomlSection& root, std::string_view key, Reader read) {
   auto t = root.optional_table(key);
   static const toml::table empty;
   return read(t ? *t : TomlSection(empty, std::string(key)));
+}
+
+double fastest_impact_m_s(const Scenario& sc) {
+  const double loose_height = sc.preparation.bed_height_m * sc.preparation.guess_packing / sc.preparation.insertion_packing;
+  double v_max = std::sqrt(2.0 * sc.gravity_m_s2 * loose_height);
+  for (double v : sc.intruder.speeds_m_s) v_max = std::max(v_max, v);
+  return v_max;
 }
 
 // Checks that need several sections at once.
@@ -205,23 +224,25 @@ void check_consistency(const Scenario& sc) {
   }
   // Time step: a tenth of the Hertz contact time of the smallest grains at the fastest impact
   // (the intruder, or a grain falling through the loose fill).
+  const double safe = max_safe_timestep_s(sc);
+  if (sc.run.timestep_s > safe && !sc.run.allow_unsafe_timestep) {
+    throw InputError("run.timestep", g(sc.run.timestep_s),
+                     fmt::format("must be <= t_c/10 = {:g} s (Hertz contact time of the smallest grains at {:g} m/s)",
+                                 safe, fastest_impact_m_s(sc)));
+  }
+}
+
+}  // namespace
+
+double max_safe_timestep_s(const Scenario& sc) {
   const double r_min = 0.5 * sc.grains.diameter_m * (1.0 - 0.5 * sc.grains.polydispersity);
   const double m_min = 4.0 / 3.0 * M_PI * r_min * r_min * r_min * sc.grains.density_kg_m3;
   const double kn = sc.contact.law == ContactLawKind::hertz_history
                         ? sc.contact.kn_pa
                         : 4.0 / 3.0 * effective_young_modulus({sc.contact.young_modulus_pa, sc.contact.poisson_ratio},
                                                               Material{sc.contact.young_modulus_pa, sc.contact.poisson_ratio});
-  double v_max = std::sqrt(2.0 * sc.gravity_m_s2 * loose_height);
-  for (double v : sc.intruder.speeds_m_s) v_max = std::max(v_max, v);
-  const double t_c = hertz_contact_time(kn, 0.5 * r_min, 0.5 * m_min, v_max);
-  if (sc.run.timestep_s > t_c / 10.0) {
-    throw InputError("run.timestep", g(sc.run.timestep_s),
-                     fmt::format("must be <= t_c/10 = {:g} s (Hertz contact time of the smallest grains at {:g} m/s)",
-                                 t_c / 10.0, v_max));
-  }
+  return hertz_contact_time(kn, 0.5 * r_min, 0.5 * m_min, fastest_impact_m_s(sc)) / 10.0;
 }
-
-}  // namespace
 
 Scenario parse_scenario(const toml::table& table) {
   TomlSection root(table, "");

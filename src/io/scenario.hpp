@@ -65,7 +65,22 @@ struct RunSpec {
   double skin_m = 4e-4;
   double sample_depth_m = 1e-4;  // force.csv row spacing in depth
   std::vector<double> snapshot_depths_m;  // VTU snapshots of the grains when the tip passes these depths
+  // Checkpoints (docs/checkpoints.md): every this much simulated time (0 = off) and every this
+  // much wall time (0 = off), at the next chunk boundary; always at the end of each stage.
+  double checkpoint_interval_s = 0.0;
+  double checkpoint_wall_interval_s = 600.0;
+  // Instability guards: the largest overlap, as a fraction of a diameter, before a run stops.
+  double max_overlap = 0.05;
+  // Skip the parser's dt <= t_c/10 check (for studies of the integrator and for tests); the run
+  // is then guarded only by the instability checks.
+  bool allow_unsafe_timestep = false;
+  // Fault injection for tests: after this engine step the velocity of grain 0 becomes NaN (0 = off).
+  std::uint64_t inject_nan_at_step = 0;
 };
+
+// The largest time step the parser accepts: t_c/10 of the smallest grains at the fastest impact.
+struct Scenario;
+double max_safe_timestep_s(const Scenario& scenario);
 
 // In-situ analysis and the fits of `intrude analyze`. Unset optionals take defaults scaled to
 // the grains and the intruder (see docs/scenario.md).

@@ -1,5 +1,7 @@
 #include "protocol/intrusion.hpp"
 
+#include "protocol/pour.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -29,27 +31,25 @@ class LoadAverager : public Probe {
 
   void sample(const StateView& s) override {
     const BodyLoad& load = s.body_loads[body_];
-    force_ += load.force;
-    torque_ += load.torque;
-    contacts_ += load.contacts;
-    if (++count_ < every_) return;
-    const double inv = 1.0 / static_cast<double>(count_);
+    sums_.force += load.force;
+    sums_.torque += load.torque;
+    sums_.contacts += load.contacts;
+    if (++sums_.count < every_) return;
+    const double inv = 1.0 / static_cast<double>(sums_.count);
     const double tip = intruder_tip_z(spec_, s.bodies[body_]);
-    samples.push_back({s.time_s, surface_z_ - tip, tip, force_ * inv, torque_ * inv, static_cast<double>(contacts_) * inv});
-    force_ = torque_ = Vec3{};
-    contacts_ = 0;
-    count_ = 0;
+    samples.push_back({s.time_s, surface_z_ - tip, tip, sums_.force * inv, sums_.torque * inv,
+                       static_cast<double>(sums_.contacts) * inv});
+    sums_ = LoadSums{};
   }
 
   std::vector<ForceSample> samples;
+  LoadSums sums_;
 
  private:
   std::size_t body_;
   const IntruderSpec& spec_;
   double surface_z_;
   std::uint64_t every_;
-  std::uint64_t count_ = 0, contacts_ = 0;
-  Vec3 force_, torque_;
 };
 
 }  // namespace
@@ -72,53 +72,78 @@ class DepthSnapshots : public Probe {
   double surface_z_;
   const std::vector<double>& depths_;
   const SnapshotSink& sink_;
+
+ public:
   std::size_t next_ = 0;
 };
 
 template <class Law>
 IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, const Scenario& s, double v0,
                                double surface_z, const std::function<void(const IntrusionProgress&)>& progress,
-                               const SnapshotSink& snapshot, std::span<Probe* const> analysis) {
+                               const SnapshotSink& snapshot, std::span<Probe* const> analysis, const IntrusionState* resume,
+                               const IntrusionBoundary<Law>& at_boundary) {
   const IntruderSpec& spec = s.intruder;
-  // Start just above the highest grain under the intruder's footprint.
-  const Particles& p = engine.particles();
-  const double reach = 0.5 * spec.diameter_m + s.grains.diameter_m;
-  double top = surface_z;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (std::hypot(p.x[i], p.y[i]) < reach) top = std::max(top, p.z[i] + p.radius[i]);
-  }
-  const double start_tip = top + spec.start_gap_m;
-  Body& intruder = engine.mutable_bodies()[intruder_index];
-  intruder = make_intruder(spec, {0.0, 0.0, start_tip});
-  intruder.velocity = {0.0, 0.0, -v0};
-
   const double dt = engine.settings().timestep_s;
-  const auto total_steps = static_cast<std::uint64_t>(std::ceil((start_tip - surface_z + spec.max_depth_m) / (v0 * dt)));
+  IntrusionState state;
+  if (resume) {
+    state = *resume;
+  } else {
+    // Start just above the highest grain under the intruder's footprint.
+    const Particles& p = engine.particles();
+    const double reach = 0.5 * spec.diameter_m + s.grains.diameter_m;
+    double top = surface_z;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (std::hypot(p.x[i], p.y[i]) < reach) top = std::max(top, p.z[i] + p.radius[i]);
+    }
+    state.start_tip_z_m = top + spec.start_gap_m;
+    Body& intruder = engine.mutable_bodies()[intruder_index];
+    intruder = make_intruder(spec, {0.0, 0.0, state.start_tip_z_m});
+    intruder.velocity = {0.0, 0.0, -v0};
+    state.total_steps =
+        static_cast<std::uint64_t>(std::ceil((state.start_tip_z_m - surface_z + spec.max_depth_m) / (v0 * dt)));
+    state.start_step = engine.step_count();
+  }
   const auto every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(s.run.sample_depth_m / (v0 * dt))));
   LoadAverager averager(intruder_index, spec, surface_z, every);
+  averager.samples = std::move(state.samples);
+  averager.sums_ = state.sums;
   const std::vector<double> no_depths;
   DepthSnapshots snapshots(intruder_index, spec, surface_z, snapshot ? s.run.snapshot_depths_m : no_depths, snapshot);
+  snapshots.next_ = static_cast<std::size_t>(state.snapshots_next);
   std::vector<ProbeSchedule> schedule{{&averager, 1}, {&snapshots, 1}};
   for (Probe* probe : analysis) schedule.push_back({probe, 1});
+  // Chunk boundaries are where checkpoints may be taken; they are fixed by the scenario alone.
   const std::uint64_t chunk = std::max<std::uint64_t>(every, 1000);
-  const std::uint64_t start_step = engine.step_count();
-  for (std::uint64_t done = 0; done < total_steps;) {
+  const std::uint64_t total_steps = state.total_steps;
+  for (std::uint64_t done = state.done; done < total_steps;) {
     const std::uint64_t n = std::min(chunk, total_steps - done);
-    engine.run(n, schedule);
+    run_steps(engine, n, schedule, s.run.inject_nan_at_step);
     done += n;
     if (progress) {
       const double tip = intruder_tip_z(spec, engine.bodies()[intruder_index]);
       progress({engine.time(), surface_z - tip, static_cast<double>(done) / static_cast<double>(total_steps)});
     }
+    if (done < total_steps) {
+      if (at_boundary) {
+        state.done = done;
+        state.sums = averager.sums_;
+        state.samples = averager.samples;
+        state.snapshots_next = snapshots.next_;
+        at_boundary(engine, state);
+      }
+      engine.renew_lists();
+    }
   }
-  return {std::move(averager.samples), start_tip, engine.step_count() - start_step};
+  return {std::move(averager.samples), state.start_tip_z_m, engine.step_count() - state.start_step};
 }
 
 template IntrusionResult drive_intruder(Engine<HertzHistoryLaw>, std::size_t, const Scenario&, double, double,
                                         const std::function<void(const IntrusionProgress&)>&, const SnapshotSink&,
-                                        std::span<Probe* const>);
+                                        std::span<Probe* const>, const IntrusionState*,
+                                        const IntrusionBoundary<HertzHistoryLaw>&);
 template IntrusionResult drive_intruder(Engine<HertzMindlinLaw>, std::size_t, const Scenario&, double, double,
                                         const std::function<void(const IntrusionProgress&)>&, const SnapshotSink&,
-                                        std::span<Probe* const>);
+                                        std::span<Probe* const>, const IntrusionState*,
+                                        const IntrusionBoundary<HertzMindlinLaw>&);
 
 }  // namespace intrude

@@ -34,15 +34,38 @@ struct IntrusionResult {
   std::uint64_t steps;
 };
 
+// The loop's own state at a chunk boundary: everything a checkpoint needs besides the engine
+// and the analysis probes (which the caller owns).
+struct LoadSums {
+  std::uint64_t count = 0, contacts = 0;  // steps summed since the last row; contacts summed
+  Vec3 force, torque;
+};
+
+struct IntrusionState {
+  double start_tip_z_m = 0.0;
+  std::uint64_t start_step = 0, total_steps = 0, done = 0;
+  LoadSums sums;                    // the row being averaged
+  std::vector<ForceSample> samples;  // rows so far
+  std::uint64_t snapshots_next = 0;  // snapshot depths already written
+};
+
+// Called at every chunk boundary before the last, before the engine renews its lists there
+// (see Engine::restore): the place for a checkpoint.
+template <class Law>
+using IntrusionBoundary = std::function<void(const Engine<Law>& engine, const IntrusionState& state)>;
+
 // `engine` holds the settled bed; body `intruder_index` is the intruder (parked); it is moved
 // to the start and driven. The engine is consumed: pass a copy per speed.
 // `snapshot` is called with the grains when the tip first passes each of run.snapshot_depths.
 // `analysis` probes are called every step (they decide themselves when to act).
 using SnapshotSink = std::function<void(double depth_m, const Particles& grains)>;
 
+// With `resume`, the engine is the one restored from a checkpoint (intruder already placed and
+// moving) and the loop continues from that state.
 template <class Law>
 IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, const Scenario& scenario, double v0,
                                double surface_z, const std::function<void(const IntrusionProgress&)>& progress,
-                               const SnapshotSink& snapshot = {}, std::span<Probe* const> analysis = {});
+                               const SnapshotSink& snapshot = {}, std::span<Probe* const> analysis = {},
+                               const IntrusionState* resume = nullptr, const IntrusionBoundary<Law>& at_boundary = {});
 
 }  // namespace intrude

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
@@ -154,46 +156,137 @@ BedProfile measure_bed(const Particles& p, double area, double mean_diameter) {
   return {phi_bulk, surface, phi_uncertainty};
 }
 
-template <class Law>
-SettledBed<Law> pour_and_settle(const Scenario& s, const Container& container, std::vector<Body> bodies,
-                                const std::function<void(const SettleProgress&)>& progress) {
+EngineSettings engine_settings(const Scenario& s, const Container& container) {
   EngineSettings settings;
   settings.timestep_s = s.run.timestep_s;
   settings.gravity = {0.0, 0.0, -s.gravity_m_s2};
   settings.skin_m = s.run.skin_m;
   settings.threads = s.threads;
+  settings.max_overlap_fraction = s.run.max_overlap;
+  auto& c = settings.containment;
+  c.lo = container.domain.lo;
+  c.hi = container.domain.hi;
+  for (int d = 0; d < 3; ++d) c.bounded[d] = !container.domain.periodic[static_cast<std::size_t>(d)];
+  if (s.container.shape == ContainerShape::cylinder) c.radius = 0.5 * s.container.diameter_m;
+  const bool hertz = s.contact.law == ContactLawKind::hertz_history;
+  settings.instability_hint =
+      fmt::format("reduce run.timestep (now {:g} s; t_c/10 = {:g} s) or raise {} (now {:g} Pa)", s.run.timestep_s,
+                  max_safe_timestep_s(s), hertz ? "contact.kn" : "contact.young_modulus",
+                  hertz ? s.contact.kn_pa : s.contact.young_modulus_pa);
+  return settings;
+}
+
+template <class Law>
+void run_steps(Engine<Law>& engine, std::uint64_t n, std::span<const ProbeSchedule> probes, std::uint64_t inject) {
+  const std::uint64_t now = engine.step_count();
+  if (inject > now && inject <= now + n) {
+    engine.run(inject - now, probes);
+    Particles& p = engine.mutable_particles();
+    const std::size_t i = p.index_of(0);
+    if (i < p.size()) p.vx[i] = std::numeric_limits<double>::quiet_NaN();
+    engine.run(now + n - inject, probes);
+    return;
+  }
+  engine.run(n, probes);
+}
+
+template <class Law>
+Engine<Law> make_pour_engine(const Scenario& s, const Container& container, std::vector<Body> bodies) {
   const std::size_t n_bodies = bodies.size();
-  Engine<Law> engine(loose_fill(s, container), container.domain, std::move(bodies), grain_laws<Law>(s, n_bodies), settings);
-  const double mean_mass = 4.0 / 3.0 * M_PI * mean_cubed_radius(s.grains) * s.grains.density_kg_m3;
-  const double energy_unit = mean_mass * s.gravity_m_s2 * s.grains.diameter_m;
+  return Engine<Law>(loose_fill(s, container), container.domain, std::move(bodies), grain_laws<Law>(s, n_bodies),
+                     engine_settings(s, container));
+}
+
+template <class Law>
+SettleState initial_settle_state(const Scenario& s, const Engine<Law>& engine) {
   double loose_top = 0.0;
   for (double z : engine.particles().z) loose_top = std::max(loose_top, z);
-  const double fall_time = std::sqrt(2.0 * loose_top / s.gravity_m_s2);
-  const std::uint64_t check_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / settings.timestep_s));
+  SettleState state;
+  state.fall_time_s = std::sqrt(2.0 * loose_top / s.gravity_m_s2);
+  return state;
+}
+
+namespace {
+
+// Kinetic, gravitational and elastic energy of the grains, J.
+template <class Law>
+std::pair<double, double> kinetic_and_total_energy(const Engine<Law>& engine) {
+  const Particles& p = engine.particles();
+  const Vec3 g = engine.settings().gravity;
+  double kinetic = 0.0, potential = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    kinetic += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]) +
+               0.5 / p.inv_inertia[i] * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]);
+    potential -= p.mass[i] * dot(g, p.position(i));
+  }
+  double elastic = 0.0;
+  const LawTable<Law>& laws = engine.laws();
+  engine.for_each_contact([&](const ContactRecord<Law>& c) {
+    const Law& law = c.other >= 0 ? laws.between(p.material[c.i], p.material[static_cast<std::size_t>(c.other)])
+                                  : laws.with_body(p.material[c.i], static_cast<std::size_t>(-1 - c.other));
+    elastic += law.stored_energy(c.kinematics, *c.history);
+  });
+  return {kinetic, kinetic + potential + elastic};
+}
+
+}  // namespace
+
+template <class Law>
+SettledBed<Law> settle(Engine<Law> engine, SettleState state, const Scenario& s,
+                       const std::function<void(const SettleProgress&)>& progress, const SettleBoundary<Law>& at_boundary) {
+  const double mean_mass = 4.0 / 3.0 * M_PI * mean_cubed_radius(s.grains) * s.grains.density_kg_m3;
+  const double energy_unit = mean_mass * s.gravity_m_s2 * s.grains.diameter_m;
+  const std::uint64_t check_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / s.run.timestep_s));
   for (;;) {
-    engine.run(check_every);
-    const Particles& p = engine.particles();
-    double kinetic = 0.0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      kinetic += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]) +
-                 0.5 / p.inv_inertia[i] * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]);
+    run_steps(engine, check_every, {}, s.run.inject_nan_at_step);
+    const auto [kinetic, energy] = kinetic_and_total_energy(engine);
+    const double n = static_cast<double>(engine.particles().size());
+    EnergyWatch& w = state.energy;
+    w.peak_kinetic_J = std::max(w.peak_kinetic_J, kinetic);
+    const double tolerance = EnergyWatch::kRelative * w.peak_kinetic_J + EnergyWatch::kPerGrain * n * energy_unit;
+    if (energy > w.min_energy_J + tolerance) {
+      throw RunError(fmt::format("unstable at step {} (t = {:.9g} s): the energy grew by {:.3g} J ({:.3g} m g d per grain) "
+                                 "since its lowest value with nothing driving the grains (tolerance {:.3g} J); hint: {}",
+                                 engine.step_count(), engine.time(), energy - w.min_energy_J,
+                                 (energy - w.min_energy_J) / (n * energy_unit), tolerance, engine.settings().instability_hint));
     }
-    const double per_grain = kinetic / static_cast<double>(p.size()) / energy_unit;
+    w.min_energy_J = std::min(w.min_energy_J, energy);
+    const double per_grain = kinetic / n / energy_unit;
     if (progress) progress({engine.time(), per_grain});
-    if (engine.time() > fall_time && per_grain < s.preparation.settled_kinetic_energy) break;
+    if (engine.time() > state.fall_time_s && per_grain < s.preparation.settled_kinetic_energy) break;
     if (engine.time() > s.preparation.max_time_s) {
       throw RunError(fmt::format("the bed did not settle within preparation.max_time = {:g} s (kinetic energy per "
                                  "grain {:.3g} m g d, threshold {:g})", s.preparation.max_time_s, per_grain,
                                  s.preparation.settled_kinetic_energy));
     }
+    if (at_boundary) at_boundary(engine, state);
+    engine.renew_lists();
   }
   const BedProfile profile = measure_bed(engine.particles(), cross_section_m2(s.container), s.grains.diameter_m);
   return {std::move(engine), profile};
 }
 
+template <class Law>
+SettledBed<Law> pour_and_settle(const Scenario& s, const Container& container, std::vector<Body> bodies,
+                                const std::function<void(const SettleProgress&)>& progress) {
+  Engine<Law> engine = make_pour_engine<Law>(s, container, std::move(bodies));
+  const SettleState state = initial_settle_state(s, engine);
+  return settle(std::move(engine), state, s, progress, SettleBoundary<Law>{});
+}
+
 double cross_section_m2(const ContainerSpec& c) {
   return c.shape == ContainerShape::box ? c.length_x_m * c.length_y_m : M_PI * 0.25 * c.diameter_m * c.diameter_m;
 }
+
+#define INTRUDE_POUR(L)                                                                                        \
+  template void run_steps(Engine<L>&, std::uint64_t, std::span<const ProbeSchedule>, std::uint64_t);            \
+  template Engine<L> make_pour_engine(const Scenario&, const Container&, std::vector<Body>);                     \
+  template SettleState initial_settle_state(const Scenario&, const Engine<L>&);                                 \
+  template SettledBed<L> settle(Engine<L>, SettleState, const Scenario&, const std::function<void(const SettleProgress&)>&, \
+                                const SettleBoundary<L>&);
+INTRUDE_POUR(HertzHistoryLaw)
+INTRUDE_POUR(HertzMindlinLaw)
+#undef INTRUDE_POUR
 
 template SettledBed<HertzHistoryLaw> pour_and_settle(const Scenario&, const Container&, std::vector<Body>,
                                                      const std::function<void(const SettleProgress&)>&);

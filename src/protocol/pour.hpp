@@ -2,8 +2,10 @@
 // Bed preparation: fill the container at once with a loose, non-overlapping random packing of
 // polydisperse grains above the floor, let it fall and settle under gravity with the real
 // contact law, and stop when the mean kinetic energy per grain falls below the threshold.
+#include <cmath>
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -41,6 +43,44 @@ struct SettleProgress {
   double kinetic_energy_per_grain;  // in units of m g d
 };
 
+// The engine settings of a scenario: time step, gravity, skin, threads, and the instability
+// guards (overlap limit, the container the grains must stay in, the hint for messages).
+EngineSettings engine_settings(const Scenario& scenario, const Container& container);
+
+// Runs n steps; with run.inject_nan_at_step inside them, grain 0's velocity becomes NaN after
+// that step (a fault injected for tests of the instability guards).
+template <class Law>
+void run_steps(Engine<Law>& engine, std::uint64_t n, std::span<const ProbeSchedule> probes, std::uint64_t inject_nan_at_step);
+
+// Kinetic energy growing without a driver. With the walls still and the intruder parked, the
+// mechanical energy E = kinetic + gravitational + elastic (stored in the contacts) can only
+// fall: every contact law here dissipates. E rising above its lowest value so far by more than
+// a tolerance means the integrator is making energy. Tolerance: 5% of the largest kinetic
+// energy seen (the velocity Verlet error oscillates with the contacts' energy, about
+// (omega dt)^2/8 < 1.3% of it at dt = t_c/10) plus 1e-3 m g d per grain.
+struct EnergyWatch {
+  double min_energy_J = INFINITY;
+  double peak_kinetic_J = 0.0;
+  static constexpr double kRelative = 0.05;
+  static constexpr double kPerGrain = 1e-3;  // m g d
+};
+
+struct SettleState {
+  double fall_time_s = 0.0;  // the loose fill's free-fall time: the bed is not settled before it
+  EnergyWatch energy;
+};
+
+// The engine a pour starts from (the loose fill, all at rest) and the settle loop's state.
+template <class Law>
+Engine<Law> make_pour_engine(const Scenario& scenario, const Container& container, std::vector<Body> bodies);
+template <class Law>
+SettleState initial_settle_state(const Scenario& scenario, const Engine<Law>& engine);
+
+// Called at every boundary between settle chunks (1 ms of simulated time), before the engine
+// renews its lists there (see Engine::restore): the place for a checkpoint.
+template <class Law>
+using SettleBoundary = std::function<void(const Engine<Law>& engine, const SettleState& state)>;
+
 // The settled bed is the whole engine, contact histories included, so that every run starts
 // from the same state.
 template <class Law>
@@ -55,6 +95,12 @@ struct SettledBed {
 template <class Law>
 SettledBed<Law> pour_and_settle(const Scenario& scenario, const Container& container, std::vector<Body> bodies,
                                 const std::function<void(const SettleProgress&)>& progress);
+
+// Settles `engine` from `state` (a fresh pour, or one restored from a checkpoint). Throws
+// RunError if the bed has not settled by preparation.max_time or if the energy grows.
+template <class Law>
+SettledBed<Law> settle(Engine<Law> engine, SettleState state, const Scenario& scenario,
+                       const std::function<void(const SettleProgress&)>& progress, const SettleBoundary<Law>& at_boundary);
 
 double cross_section_m2(const ContainerSpec& container);
 
