@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "app/analyze_command.hpp"
+#include "app/export_lammps_command.hpp"
 #include "app/impact_command.hpp"
 #include "app/report_command.hpp"
 #include "app/run_command.hpp"
@@ -96,6 +97,15 @@ int main(int argc, char** argv) {
   report->add_option("DIR", report_dir, "result folder holding analysis/")->required();
   report->add_flag("--quiet", report_quiet, "print nothing on success");
 
+  intrude::ExportLammpsOptions export_options;
+  auto* export_lammps = app.add_subcommand("export-lammps", "A study's settled bed as a LAMMPS data file and input script");
+  export_lammps->add_option("SCENARIO", export_options.scenario_path, "the scenario that made the bed")->required();
+  export_lammps->add_option("DIR", export_options.study_dir, "the study folder holding bed.checkpoint")->required();
+  export_lammps->add_option("--out", export_options.out_dir, "where bed.data and in.intrude go (default DIR/lammps)");
+  export_lammps->add_option("--speed", export_options.v0_m_s, "rod speed in the script, m/s (default 1)");
+  export_lammps->add_option("--set", export_options.overrides, "the same overrides as given to intrude run")
+      ->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+
   if (argc >= 2) {
     if (const std::string unknown = unknown_command_message(app, argv[1]); !unknown.empty()) {
       std::cerr << "intrude: " << unknown << "\n";
@@ -131,6 +141,8 @@ int main(int argc, char** argv) {
       }
     } else if (report->parsed()) {
       intrude::write_report(report_dir, report_quiet);
+    } else if (export_lammps->parsed()) {
+      intrude::export_lammps(export_options);
     }
   } catch (const intrude::InputError& e) {
     std::cerr << "intrude: " << one_line(e.what()) << "\n";

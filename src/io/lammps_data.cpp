@@ -1,5 +1,7 @@
 #include "io/lammps_data.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -267,6 +269,27 @@ LammpsBed replicate(const LammpsBed& bed, int nx, int ny) {
         out.image.push_back(image);
       }
     }
+  }
+  return out;
+}
+
+std::string lammps_data_text(const Particles& g, const Domain& d) {
+  std::vector<std::size_t> order(g.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return g.id[a] < g.id[b]; });
+  std::string out = fmt::format("LAMMPS data file written by intrude export-lammps\n\n{} atoms\n1 atom types\n\n", g.size());
+  out += fmt::format("{:.17g} {:.17g} xlo xhi\n{:.17g} {:.17g} ylo yhi\n{:.17g} {:.17g} zlo zhi\n\nAtoms # sphere\n\n", d.lo.x, d.hi.x,
+                     d.lo.y, d.hi.y, d.lo.z, d.hi.z);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::size_t i = order[k];
+    const double volume = 4.0 / 3.0 * M_PI * g.radius[i] * g.radius[i] * g.radius[i];
+    out += fmt::format("{} 1 {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 0 0 0\n", k + 1, 2.0 * g.radius[i], g.mass[i] / volume, g.x[i],
+                       g.y[i], g.z[i]);
+  }
+  out += "\nVelocities\n\n";
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::size_t i = order[k];
+    out += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", k + 1, g.vx[i], g.vy[i], g.vz[i], g.wx[i], g.wy[i], g.wz[i]);
   }
   return out;
 }

@@ -24,6 +24,11 @@ struct LammpsBed {
 // Throws InputError (key = path) for an unreadable file or malformed content.
 LammpsBed read_lammps_data(const std::string& path);
 
+// A data file LAMMPS reads with `read_data` (atom_style sphere, one atom type): the box,
+// "Atoms # sphere" (id type diameter density x y z 0 0 0, ids from 1 in the grains' id order)
+// and "Velocities" (id vx vy vz wx wy wz). Round-trips through read_lammps_data.
+std::string lammps_data_text(const Particles& grains, const Domain& domain);
+
 // nx x ny copies side by side, each shifted by whole box lengths; the box grows to match.
 // Matches LAMMPS `replicate` grain for grain: copies ordered with x fastest, then y, each in
 // the original order; each copy shifts the unwrapped position and wraps it into the new box.
