@@ -245,10 +245,19 @@ SettledBed<Law> settle(Engine<Law> engine, SettleState state, const Scenario& s,
     w.peak_kinetic_J = std::max(w.peak_kinetic_J, kinetic);
     const double tolerance = EnergyWatch::kRelative * w.peak_kinetic_J + EnergyWatch::kPerGrain * n * energy_unit;
     if (energy > w.min_energy_J + tolerance) {
+      // The fastest grain (lowest id among equals) is where to look first.
+      const Particles& p = engine.particles();
+      std::size_t fastest = 0;
+      for (std::size_t i = 1; i < p.size(); ++i) {
+        const double a = norm2(p.velocity(i)), b = norm2(p.velocity(fastest));
+        if (a > b || (a == b && p.id[i] < p.id[fastest])) fastest = i;
+      }
       throw RunError(fmt::format("unstable at step {} (t = {:.9g} s): the energy grew by {:.3g} J ({:.3g} m g d per grain) "
-                                 "since its lowest value with nothing driving the grains (tolerance {:.3g} J); hint: {}",
+                                 "above its lowest value with nothing driving the grains (tolerance {:.3g} J); fastest "
+                                 "grain {} at {:.3g} m/s; hint: {}",
                                  engine.step_count(), engine.time(), energy - w.min_energy_J,
-                                 (energy - w.min_energy_J) / (n * energy_unit), tolerance, engine.settings().instability_hint));
+                                 (energy - w.min_energy_J) / (n * energy_unit), tolerance, p.id[fastest],
+                                 norm(p.velocity(fastest)), engine.settings().instability_hint));
     }
     w.min_energy_J = std::min(w.min_energy_J, energy);
     const double per_grain = kinetic / n / energy_unit;
