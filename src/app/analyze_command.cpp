@@ -103,13 +103,17 @@ void write_force_curves(const fs::path& out, std::span<const ForceTrace> traces,
   write_file_atomically((out / "force_curves.csv").string(), curves);
 }
 
+// The rows from first contact (the first non-zero force: the rod meets grains standing above
+// the mean surface before depth 0) down to depth D/2.
 void write_peak_morphology(const fs::path& out, std::span<const ForceTrace> traces, double rod_diameter) {
   std::string text = "v0_m_s,time_after_contact_s,depth_m,force_z_N\n";
   for (const ForceTrace& t : traces) {
-    for (std::size_t i = 0; i < t.depth_m.size(); ++i) {
-      if (t.depth_m[i] < 0.0 || t.depth_m[i] > 0.5 * rod_diameter) continue;
-      text += fmt::format("{:g},{},{},{}\n", t.v0_m_s, csv_number(t.depth_m[i] / t.v0_m_s), csv_number(t.depth_m[i]),
-                          csv_number(t.force_N[i]));
+    std::size_t first = 0;
+    while (first < t.force_N.size() && t.force_N[first] == 0.0) ++first;
+    for (std::size_t i = first; i < t.depth_m.size() && t.depth_m[i] <= 0.5 * rod_diameter; ++i) {
+      const double since = std::isfinite(t.time_s[i]) && std::isfinite(t.time_s[first]) ? t.time_s[i] - t.time_s[first]
+                                                                                        : (t.depth_m[i] - t.depth_m[first]) / t.v0_m_s;
+      text += fmt::format("{:g},{},{},{}\n", t.v0_m_s, csv_number(since), csv_number(t.depth_m[i]), csv_number(t.force_N[i]));
     }
   }
   write_file_atomically((out / "peak_morphology.csv").string(), text);
