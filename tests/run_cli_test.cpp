@@ -81,7 +81,7 @@ TEST(RunCli, SlurmWritesAPrepareJobAndAnArrayOfSpeeds) {
   std::ifstream prepare(out / "slurm-prepare.sh"), speeds(out / "slurm-speeds.sh");
   const std::string p((std::istreambuf_iterator<char>(prepare)), {}), s((std::istreambuf_iterator<char>(speeds)), {});
   EXPECT_NE(p.find("--prepare-only"), std::string::npos) << p;
-  EXPECT_NE(s.find("#SBATCH --array=0-1"), std::string::npos) << s;  // quick.toml has two speeds
+  EXPECT_NE(s.find("#SBATCH --array=0-3"), std::string::npos) << s;  // quick.toml has four speeds
   EXPECT_NE(s.find("--speed-index \"$SLURM_ARRAY_TASK_ID\""), std::string::npos) << s;
   EXPECT_FALSE(fs::exists(out / "bed.checkpoint"));  // nothing simulated
   fs::remove_all(out);
