@@ -195,7 +195,15 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
   // An engine restored from a checkpoint continues its trajectory bit for bit (Engine::restore).
   auto restored_engine = [&](const Particles& grains, const std::vector<Body>& with_bodies,
                              const SavedContacts<History>& contacts, std::uint64_t step) {
-    Engine<Law> e(grains, container.domain, with_bodies, grain_laws<Law>(sc, with_bodies.size()), settings);
+    LawTable<Law> laws = grain_laws<Law>(sc, with_bodies.size());
+    // A checkpoint's reader cannot know how many materials the scenario has; the law table can.
+    for (std::size_t i = 0; i < grains.size(); ++i) {
+      if (grains.material[i] >= laws.n_materials) {
+        throw InputError("--resume", fmt::format("(a checkpoint in {}: material {} of grain {})", out.string(), grains.material[i], grains.id[i]),
+                         fmt::format("every grain's material must be below {} (the scenario's materials)", laws.n_materials));
+      }
+    }
+    Engine<Law> e(grains, container.domain, with_bodies, std::move(laws), settings);
     e.restore(contacts, step);
     return e;
   };
