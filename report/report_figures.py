@@ -269,7 +269,7 @@ def phi_center_edge(an, st):
     ax.legend(handles=handles, loc="best", ncol=2)
     ax.set_xlabel(r"depth $z$ (mm)")
     ax.set_ylabel(r"packing fraction $\phi$ below the rod")
-    cap = ("Packing fraction in a layer one grain diameter thick just below the rod bottom, below "
+    cap = ("Packing fraction in a layer one grain diameter thick centred one diameter below the rod bottom, below "
            "its centre (r &lt; D/4, solid) and below its edge (|r &minus; D/2| &lt; d/2, dashed), "
            "against depth (<code>statistics.csv</code>); dotted: the bed's initial packing "
            "fraction &phi;<sub>0</sub>. Paper Fig. 2(d).")
@@ -359,9 +359,10 @@ def annulus(an, st):
            "<code>annulus_v_z_m_s</code>; (b) change of packing fraction &phi; &minus; &phi;<sub>0</sub>; "
            "(c) the same divided by v<sub>0</sub>/v<sub>c</sub>, which collapses the curves for "
            "t&#771; &lt; 1 in the paper. Dotted: t&#771; = 1. Paper Fig. 3(c&ndash;e).")
-    if vc is not None or vcd is not None:
-        cap += " v<sub>c</sub> as used by the analysis: %s." % (
-            ("%.3g m/s (fitted)" % vc) if vc is not None else ("%.3g m/s (&radic;(2 g d))" % vcd))
+    if vcd is not None:
+        cap += " In (c) v<sub>c</sub> = &radic;(2 g d) = %.3g m/s, the paper's definition." % vcd
+    if vc is not None:
+        cap += " (The analysis also measures v<sub>c</sub> from the peak law: %.3g m/s.)" % vc
     return fig, cap
 
 
