@@ -51,6 +51,21 @@ TEST(RunEndToEnd, WritesTheContractFilesIdenticallyForAnyJobCount) {
     EXPECT_EQ(text, slurp(b / r["force_csv"].get<std::string>()));
   }
   EXPECT_EQ(slurp(a / "summary.json"), slurp(b / "summary.json"));
+  // Every other output too (in-situ statistics, the analysis), but the files holding wall times.
+  int compared = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(a)) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path rel = fs::relative(entry.path(), a);
+    const std::string name = rel.filename().string();
+    if (name == "run.json" || name == "bed.json") continue;
+    SCOPED_TRACE(rel.string());
+    ASSERT_TRUE(fs::exists(b / rel));
+    EXPECT_EQ(slurp(entry.path()), slurp(b / rel));
+    ++compared;
+  }
+  EXPECT_GE(compared, 10);
+  EXPECT_TRUE(fs::exists(a / "analysis" / "summary.json"));
+  EXPECT_TRUE(fs::exists(a / "v1.000" / "statistics.csv"));
   fs::remove_all(a);
   fs::remove_all(b);
 }
