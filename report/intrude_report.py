@@ -8,7 +8,6 @@ path of index.html.  Exit code 2 with one line on stderr if DIR/analysis/summary
 or not valid JSON.  A figure whose input is missing or empty is skipped with a line in the HTML.
 Only matplotlib (Agg) and numpy; no physics: every number drawn comes from the analysis files.
 """
-import datetime
 import html
 import json
 import math
@@ -241,7 +240,8 @@ def main(argv):
             plt.close("all")
             continue
         fig.savefig(os.path.join(outdir, name + ".png"), dpi=150)
-        fig.savefig(os.path.join(outdir, name + ".pdf"))
+        # No creation date: the same analysis gives the same bytes.
+        fig.savefig(os.path.join(outdir, name + ".pdf"), metadata={"CreationDate": None})
         plt.close(fig)
         blocks.append('<figure id="%s">%s<img src="%s.png" alt="%s"><figcaption>%s '
                       '<a href="%s.pdf">PDF</a>.</figcaption></figure>'
@@ -253,7 +253,7 @@ def main(argv):
 <title>intrude report: %(dir)s</title>
 <style>%(css)s</style></head><body>
 <h1>intrude report</h1>
-<p class=meta>Study <code>%(dir)s</code>%(src)s. Generated %(when)s from the files in
+<p class=meta>Study <code>%(dir)s</code>%(src)s. Drawn from the files in
 <code>analysis/</code> (see docs/analysis-files.md). Reference: Roth, Han &amp; Jaeger,
 Phys. Rev. Lett. (2021), &ldquo;Intrusion into granular media beyond the quasi-static regime&rdquo;.</p>
 <h2>Inputs</h2>
@@ -267,7 +267,6 @@ Phys. Rev. Lett. (2021), &ldquo;Intrusion into granular media beyond the quasi-s
 </body></html>
 """ % {"dir": E(os.path.basename(os.path.abspath(root))), "css": CSS,
        "src": (", source: " + E(str(src))) if src else "",
-       "when": datetime.datetime.now().strftime("%Y-%m-%d %H:%M"),
        "inputs": inputs_html(summary), "table": results_html(summary),
        "speeds": ("<h3>Per speed</h3>" + speeds_html(summary)) if speeds_html(summary) else "",
        "figs": "\n".join(blocks)}
