@@ -36,6 +36,8 @@ std::string input_script(const Scenario& sc, double surface_z, double v0, bool p
   s += fmt::format("variable R equal {:.17g}\nvariable dt equal {:.17g}\n", 0.5 * sc.intruder.diameter_m, dt);
   s += "units si\natom_style sphere\natom_modify map array\n";
   s += periodic ? "boundary p p f\n" : "boundary f f f\n";
+  // Ranks split the bed sideways only: split in z, most of them would hold empty space.
+  s += "processors * * 1\n";
   s += "newton off\ncomm_modify vel yes\nread_data bed.data\n";
   s += fmt::format("pair_style gran/hertz/history {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 1\npair_coeff * *\n", c.kn_pa, c.kt_pa,
                    c.gamma_n, c.gamma_t, c.friction);
