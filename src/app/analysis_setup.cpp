@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "core/error.hpp"
 
@@ -62,60 +63,70 @@ SnapshotGeometry geometry_from_json(const nlohmann::json& j, const std::string& 
   }
 }
 
-ForceAnalysisSettings force_analysis_settings(const Scenario& sc) {
-  const double d = sc.grains.diameter_m, D = sc.intruder.diameter_m;
-  const AnalysisSpec& a = sc.analysis;
+ForceAnalysisSettings grain_scaled_settings(double rod_diameter_m, double grain_diameter_m, double grain_density_kg_m3,
+                                            double friction, double gravity_m_s2) {
+  const double d = grain_diameter_m;
   ForceAnalysisSettings s;
-  s.rod_diameter_m = D;
+  s.rod_diameter_m = rod_diameter_m;
   s.grain_diameter_m = d;
-  s.grain_density_kg_m3 = sc.grains.density_kg_m3;
-  s.friction = sc.contact.friction;
-  s.gravity_m_s2 = sc.gravity_m_s2;
-  s.smoothing_depth_m = a.smoothing_depth_m.value_or(d);
+  s.grain_density_kg_m3 = grain_density_kg_m3;
+  s.friction = friction;
+  s.gravity_m_s2 = gravity_m_s2;
+  s.smoothing_depth_m = d;
   s.peak_smoothing_depth_m = 0.25 * d;
   s.peak_search_depth_m = 2.5 * d;  // the top layer or two (the paper: the peak comes as the rod enters the top layer)
   s.peak_exclusion_m = 2.0 * d;
-  s.alpha_min_t_tilde = a.alpha_min_t_tilde;
-  s.alpha_min_window_m = a.alpha_min_window_m.value_or(5.0 * d);
-  s.peak_fit_min_speed_m_s = a.peak_fit_min_speed_m_s.value_or(2.0 * std::sqrt(2.0 * sc.gravity_m_s2 * d));
+  s.alpha_min_window_m = 5.0 * d;
+  s.peak_fit_min_speed_m_s = 2.0 * std::sqrt(2.0 * gravity_m_s2 * d);
   return s;
 }
 
+ForceAnalysisSettings force_analysis_settings(const Scenario& sc) {
+  const AnalysisSpec& a = sc.analysis;
+  ForceAnalysisSettings s = grain_scaled_settings(sc.intruder.diameter_m, sc.grains.diameter_m, sc.grains.density_kg_m3,
+                                                  sc.contact.friction, sc.gravity_m_s2);
+  s.smoothing_depth_m = a.smoothing_depth_m.value_or(s.smoothing_depth_m);
+  s.alpha_min_t_tilde = a.alpha_min_t_tilde;
+  s.alpha_min_window_m = a.alpha_min_window_m.value_or(s.alpha_min_window_m);
+  s.peak_fit_min_speed_m_s = a.peak_fit_min_speed_m_s.value_or(s.peak_fit_min_speed_m_s);
+  return s;
+}
+
+namespace {
+
+// Every setting under its summary.json name: one list for writing and reading.
+using SettingMember = double ForceAnalysisSettings::*;
+constexpr std::pair<const char*, SettingMember> kSettingKeys[] = {
+    {"rod_diameter_m", &ForceAnalysisSettings::rod_diameter_m},
+    {"grain_diameter_m", &ForceAnalysisSettings::grain_diameter_m},
+    {"grain_density_kg_m3", &ForceAnalysisSettings::grain_density_kg_m3},
+    {"friction", &ForceAnalysisSettings::friction},
+    {"gravity_m_s2", &ForceAnalysisSettings::gravity_m_s2},
+    {"smoothing_depth_m", &ForceAnalysisSettings::smoothing_depth_m},
+    {"peak_smoothing_depth_m", &ForceAnalysisSettings::peak_smoothing_depth_m},
+    {"peak_search_depth_m", &ForceAnalysisSettings::peak_search_depth_m},
+    {"peak_exclusion_m", &ForceAnalysisSettings::peak_exclusion_m},
+    {"alpha_min_t_tilde", &ForceAnalysisSettings::alpha_min_t_tilde},
+    {"alpha_min_window_m", &ForceAnalysisSettings::alpha_min_window_m},
+    {"peak_fit_min_speed_m_s", &ForceAnalysisSettings::peak_fit_min_speed_m_s},
+};
+
+}  // namespace
+
 nlohmann::json settings_json(const ForceAnalysisSettings& s) {
-  return {{"rod_diameter_m", s.rod_diameter_m},
-          {"grain_diameter_m", s.grain_diameter_m},
-          {"grain_density_kg_m3", s.grain_density_kg_m3},
-          {"friction", s.friction},
-          {"gravity_m_s2", s.gravity_m_s2},
-          {"smoothing_depth_m", s.smoothing_depth_m},
-          {"peak_smoothing_depth_m", s.peak_smoothing_depth_m},
-          {"peak_search_depth_m", s.peak_search_depth_m},
-          {"peak_exclusion_m", s.peak_exclusion_m},
-          {"alpha_min_t_tilde", s.alpha_min_t_tilde},
-          {"alpha_min_window_m", s.alpha_min_window_m},
-          {"peak_fit_min_speed_m_s", s.peak_fit_min_speed_m_s}};
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [key, member] : kSettingKeys) j[key] = s.*member;
+  return j;
 }
 
 ForceAnalysisSettings settings_from_json(const nlohmann::json& j, const std::string& file) {
   ForceAnalysisSettings s;
-  auto get = [&](const char* key, double& value) {
+  for (const auto& [key, member] : kSettingKeys) {
     if (!j.contains(key) || !j[key].is_number()) {
       throw InputError(file, std::string("analysis_settings.") + key, "must hold a number (rerun intrude run to rewrite it)");
     }
-    value = j[key].get<double>();
-  };
-  get("rod_diameter_m", s.rod_diameter_m);
-  get("grain_diameter_m", s.grain_diameter_m);
-  get("grain_density_kg_m3", s.grain_density_kg_m3);
-  get("friction", s.friction);
-  get("gravity_m_s2", s.gravity_m_s2);
-  get("smoothing_depth_m", s.smoothing_depth_m);
-  get("peak_smoothing_depth_m", s.peak_smoothing_depth_m);
-  get("peak_search_depth_m", s.peak_search_depth_m);
-  get("peak_exclusion_m", s.peak_exclusion_m);
-  get("alpha_min_t_tilde", s.alpha_min_t_tilde);
-  get("alpha_min_window_m", s.alpha_min_window_m);
-  get("peak_fit_min_speed_m_s", s.peak_fit_min_speed_m_s);
+    s.*member = j[key].get<double>();
+  }
   return s;
 }
 

@@ -31,6 +31,11 @@ struct SnapshotGeometry {
 nlohmann::json geometry_json(const AnalysisGeometry& geometry, const Domain& domain);
 SnapshotGeometry geometry_from_json(const nlohmann::json& json, const std::string& file);
 
+// Smoothing, peak and fit windows scaled to the grain diameter (docs/analysis.md), for a rod
+// and grains given directly (a measured trace) ...
+ForceAnalysisSettings grain_scaled_settings(double rod_diameter_m, double grain_diameter_m, double grain_density_kg_m3,
+                                            double friction, double gravity_m_s2);
+// ... or by a scenario, whose [analysis] keys override them.
 ForceAnalysisSettings force_analysis_settings(const Scenario& scenario);
 nlohmann::json settings_json(const ForceAnalysisSettings& settings);
 // Throws InputError naming `file` for a missing or malformed entry.

@@ -418,18 +418,9 @@ void analyze_trace(const TraceOptions& o) {
       throw InputError(o.csv_path, fmt::format("row {}", i + 1), "depth (or time) must increase from row to row");
     }
   }
-  ForceAnalysisSettings s;
-  s.rod_diameter_m = o.rod_diameter_m;
-  s.grain_diameter_m = o.grain_diameter_m;
-  s.grain_density_kg_m3 = o.grain_density_kg_m3;
-  s.friction = o.friction;
-  s.gravity_m_s2 = o.gravity_m_s2;
-  s.smoothing_depth_m = o.grain_diameter_m;
-  s.peak_smoothing_depth_m = 0.25 * o.grain_diameter_m;
-  s.peak_search_depth_m = 2.5 * o.grain_diameter_m;
-  s.peak_exclusion_m = 2.0 * o.grain_diameter_m;
-  s.alpha_min_window_m = 5.0 * o.grain_diameter_m;
-  s.peak_fit_min_speed_m_s = 0.0;
+  ForceAnalysisSettings s =
+      grain_scaled_settings(o.rod_diameter_m, o.grain_diameter_m, o.grain_density_kg_m3, o.friction, o.gravity_m_s2);
+  s.peak_fit_min_speed_m_s = 0.0;  // one speed: no power law to restrict
   const ForceTrace traces[] = {trace};
   const ForceAnalysis a = analyze_forces(traces, s);
   const fs::path out = analysis_dir(o.out_dir);
