@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/analysis_setup.hpp"
+#include "run_executable.hpp"
 #include "synthetic_force.hpp"
 
 namespace intrude {
@@ -21,19 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int exit_code;
-  std::string err;
-};
-
-Outcome intrude(const std::string& args) {
-  const std::string err_path = (fs::temp_directory_path() / ("intrude_analyze_err_" + std::to_string(::getpid()))).string();
-  const int status = std::system((std::string(INTRUDE_EXECUTABLE) + " " + args + " >/dev/null 2>" + err_path).c_str());
-  std::ifstream in(err_path);
-  Outcome o{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), std::string(std::istreambuf_iterator<char>(in), {})};
-  fs::remove(err_path);
-  return o;
-}
+using intrude::test::Outcome;
+Outcome intrude(const std::string& args) { return intrude::test::run_intrude(args); }
 
 void write(const fs::path& path, const std::string& text) {
   fs::create_directories(path.parent_path());

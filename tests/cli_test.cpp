@@ -13,28 +13,12 @@
 
 #include "test_support.hpp"
 
+#include "run_executable.hpp"
+
 namespace {
 
-struct Outcome {
-  int exit_code;
-  std::string out, err;
-};
-
-Outcome run_intrude(const std::string& args) {
-  const auto dir = std::filesystem::temp_directory_path();
-  const std::string out_path = (dir / ("intrude_cli_out_" + std::to_string(::getpid()))).string();
-  const std::string err_path = out_path + ".err";
-  const std::string cmd = std::string(INTRUDE_EXECUTABLE) + " " + args + " >" + out_path + " 2>" + err_path;
-  const int status = std::system(cmd.c_str());
-  auto slurp = [](const std::string& p) {
-    std::ifstream in(p);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  };
-  Outcome o{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(out_path), slurp(err_path)};
-  std::filesystem::remove(out_path);
-  std::filesystem::remove(err_path);
-  return o;
-}
+using intrude::test::Outcome;
+using intrude::test::run_intrude;
 
 std::string write_spec(const std::string& name, const std::string& text) {
   const auto path = std::filesystem::temp_directory_path() / ("intrude_spec_" + name + ".toml");

@@ -7,23 +7,14 @@
 #include <fstream>
 #include <string>
 
+#include "run_executable.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int exit_code;
-  std::string err;
-};
-
-Outcome intrude(const std::string& args) {
-  const std::string err_path = (fs::temp_directory_path() / ("intrude_run_err_" + std::to_string(::getpid()))).string();
-  const int status = std::system((std::string(INTRUDE_EXECUTABLE) + " " + args + " >/dev/null 2>" + err_path).c_str());
-  std::ifstream in(err_path);
-  Outcome o{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), std::string(std::istreambuf_iterator<char>(in), {})};
-  fs::remove(err_path);
-  return o;
-}
+using intrude::test::Outcome;
+Outcome intrude(const std::string& args) { return intrude::test::run_intrude(args); }
 
 const std::string kScenario = std::string(INTRUDE_EXAMPLES_DIR) + "/quick.toml";
 
