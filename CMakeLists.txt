@@ -26,6 +26,8 @@ add_library(intrude_lib STATIC ${INTRUDE_LIB_SOURCES})
 target_include_directories(intrude_lib PUBLIC src)
 target_compile_definitions(intrude_lib PRIVATE INTRUDE_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/report/intrude_report.py")
 target_compile_options(intrude_lib PRIVATE ${INTRUDE_WARNINGS})
+# No errno from sqrt: lets the compiler use the instruction alone and vectorise the contact law.
+target_compile_options(intrude_lib PUBLIC -fno-math-errno)
 target_link_libraries(intrude_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
                       tomlplusplus::tomlplusplus CLI11::CLI11)
 if(INTRUDE_NATIVE)

@@ -141,7 +141,7 @@ void check_lists(Particles p, const Domain& domain, const std::vector<Body>& bod
   EXPECT_EQ(duplicated, 0u) << "pairs listed more than once";
   EXPECT_EQ(extra, 0u);
 
-  // Body lists: exactly the bodies whose surface is closer than r + skin.
+  // Body lists: exactly the bodies whose surface is closer than r + 1.5 skin (neighbor_lists.hpp).
   ASSERT_EQ(lists.body_offsets.size(), n + 1);
   for (std::uint32_t i = 0; i < n; ++i) {
     std::vector<std::uint16_t> listed(lists.body_index.begin() + lists.body_offsets[i],
@@ -149,7 +149,9 @@ void check_lists(Particles p, const Domain& domain, const std::vector<Body>& bod
     std::sort(listed.begin(), listed.end());
     std::vector<std::uint16_t> want;
     for (std::size_t b = 0; b < bodies.size(); ++b) {
-      if (bodies[b].closest(p.position(i)).distance < p.radius[i] + skin) want.push_back(static_cast<std::uint16_t>(b));
+      if (bodies[b].closest(p.position(i)).distance < p.radius[i] + 1.5 * skin) {
+        want.push_back(static_cast<std::uint16_t>(b));
+      }
     }
     EXPECT_EQ(listed, want) << "grain id " << p.id[i];
   }
@@ -329,7 +331,7 @@ TEST(EngineRebuild, RebuildsExactlyWhenAGrainMovesHalfTheSkin) {
   EXPECT_GE(expected_rebuilds, 10u);  // 3 mm travelled, a rebuild every 0.2 mm
 }
 
-TEST(EngineRebuild, RebuildsWhenABodyMovesHalfTheSkin) {
+TEST(EngineRebuild, RenewsTheBodyListsAloneWhenABodyMovesHalfTheSkin) {
   Particles p;
   p.add({{0.0, 0.0, 3e-3}, {}, {}, 1e-3, 2500.0, 0});
   const Domain d{{-5e-3, -5e-3, -5e-3}, {5e-3, 5e-3, 5e-3}, {false, false, false}};
@@ -343,15 +345,18 @@ TEST(EngineRebuild, RebuildsWhenABodyMovesHalfTheSkin) {
   Engine<HertzHistoryLaw> engine(std::move(p), d, bodies, LawTable<HertzHistoryLaw>::uniform(law, 1), settings);
   engine.compute_forces();
   Vec3 at_build = engine.bodies()[0].origin;
-  std::uint64_t expected_rebuilds = engine.rebuild_count();
-  for (int s = 0; s < 2000; ++s) {
+  const std::uint64_t full_rebuilds = engine.rebuild_count();
+  std::uint64_t expected_rebuilds = engine.body_rebuild_count();
+  for (int s = 0; s < 2500; ++s) {
     engine.step();
     const Vec3 o = engine.bodies()[0].origin;
     if (norm(o - at_build) > skin / 2) {
       ++expected_rebuilds;
       at_build = o;
     }
-    ASSERT_EQ(engine.rebuild_count(), expected_rebuilds) << "step " << s + 1;
+    ASSERT_EQ(engine.body_rebuild_count(), expected_rebuilds) << "step " << s + 1;
+    // The grain is at rest: its pair lists never go stale.
+    ASSERT_EQ(engine.rebuild_count(), full_rebuilds) << "step " << s + 1;
   }
   EXPECT_GE(expected_rebuilds, 5u);
 }

@@ -26,33 +26,60 @@ struct HertzHistoryLaw {
   bool no_attraction = false;  // clip F_n at 0 (LAMMPS limit_damping)
 
   ContactForce evaluate(const ContactKinematics& c, double dt, History& h) const {
-    const Vec3& n = c.normal;
-    const double v_normal = dot(c.v_rel, n);
-    const double hertz_factor = std::sqrt(c.overlap * c.r_eff);
-    double normal = hertz_factor * (kn * c.overlap - c.m_eff * gamma_n * v_normal);
+    ContactForce f;
+    evaluate_components(c.normal.x, c.normal.y, c.normal.z, c.overlap, c.v_rel.x, c.v_rel.y, c.v_rel.z, c.spin_sum.x,
+                        c.spin_sum.y, c.spin_sum.z, c.r_eff, c.m_eff, dt, h.spring.x, h.spring.y, h.spring.z, f.on_i.x,
+                        f.on_i.y, f.on_i.z, f.tangential.x, f.tangential.y, f.tangential.z, f.normal);
+    return f;
+  }
+
+  // evaluate() on plain numbers (n, delta, v_rel, spin_sum, R*, m*, dt; the spring in and out;
+  // the force on i, its tangential part and the signed normal force out). GCC vectorises a loop
+  // over contacts only if no struct is copied inside it, so the batched force loop calls this.
+  void evaluate_components(double nx, double ny, double nz, double overlap, double vx, double vy, double vz,
+                           double sx, double sy, double sz, double r_eff, double m_eff, double dt, double& xi_x,
+                           double& xi_y, double& xi_z, double& fx, double& fy, double& fz, double& ftx, double& fty,
+                           double& ftz, double& normal_out) const {
+    const double v_normal = vx * nx + vy * ny + vz * nz;
+    const double hertz_factor = std::sqrt(overlap * r_eff);
+    double normal = hertz_factor * (kn * overlap - m_eff * gamma_n * v_normal);
     if (no_attraction && normal < 0.0) normal = 0.0;
 
-    const Vec3 slip = contact_slip_velocity(c, v_normal);
-    Vec3 spring = h.spring + slip * dt;
-    const double spring_length = norm(spring);
-    spring -= n * dot(spring, n);
+    // Slip: v_rel - n v_n + n x spin_sum.
+    const double slip_x = (vx - nx * v_normal) + (ny * sz - nz * sy);
+    const double slip_y = (vy - ny * v_normal) + (nz * sx - nx * sz);
+    const double slip_z = (vz - nz * v_normal) + (nx * sy - ny * sx);
+    double spring_x = xi_x + slip_x * dt, spring_y = xi_y + slip_y * dt, spring_z = xi_z + slip_z * dt;
+    const double spring_length = std::sqrt(spring_x * spring_x + spring_y * spring_y + spring_z * spring_z);
+    const double spring_n = spring_x * nx + spring_y * ny + spring_z * nz;
+    spring_x -= nx * spring_n; spring_y -= ny * spring_n; spring_z -= nz * spring_n;
 
-    const Vec3 damping = slip * (c.m_eff * gamma_t);
-    Vec3 tangential = -hertz_factor * (spring * kt + damping);
-    const double tangential_mag = norm(tangential);
+    const double damping_coefficient = m_eff * gamma_t;
+    const double damping_x = slip_x * damping_coefficient, damping_y = slip_y * damping_coefficient,
+                 damping_z = slip_z * damping_coefficient;
+    double t_x = -hertz_factor * (spring_x * kt + damping_x);
+    double t_y = -hertz_factor * (spring_y * kt + damping_y);
+    double t_z = -hertz_factor * (spring_z * kt + damping_z);
+    const double tangential_mag = std::sqrt(t_x * t_x + t_y * t_y + t_z * t_z);
     const double coulomb_limit = friction * std::fabs(normal);
     if (tangential_mag > coulomb_limit) {
       if (spring_length != 0.0 && kt > 0.0) {
+        // Rescale the spring so that it holds exactly the capped force.
         const double ratio = coulomb_limit / tangential_mag;
-        spring = (spring + damping * (1.0 / kt)) * ratio - damping * (1.0 / kt);
-        tangential *= ratio;
+        const double inv_kt = 1.0 / kt;
+        spring_x = (spring_x + damping_x * inv_kt) * ratio - damping_x * inv_kt;
+        spring_y = (spring_y + damping_y * inv_kt) * ratio - damping_y * inv_kt;
+        spring_z = (spring_z + damping_z * inv_kt) * ratio - damping_z * inv_kt;
+        t_x *= ratio; t_y *= ratio; t_z *= ratio;
       } else {
-        spring = Vec3{};
-        tangential = Vec3{};
+        spring_x = spring_y = spring_z = 0.0;
+        t_x = t_y = t_z = 0.0;
       }
     }
-    h.spring = spring;
-    return {n * normal + tangential, tangential, normal};
+    xi_x = spring_x; xi_y = spring_y; xi_z = spring_z;
+    fx = nx * normal + t_x; fy = ny * normal + t_y; fz = nz * normal + t_z;
+    ftx = t_x; fty = t_y; ftz = t_z;
+    normal_out = normal;
   }
 
   // Elastic energy stored in the contact (normal Hertz part plus the tangential spring), J.

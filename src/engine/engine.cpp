@@ -4,7 +4,10 @@
 
 #include <fmt/format.h>
 
+#include <array>
+#include <bit>
 #include <cmath>
+#include <type_traits>
 
 #include "contact/hertz_history.hpp"
 #include "contact/hertz_mindlin.hpp"
@@ -12,6 +15,49 @@
 #include "engine/timestep.hpp"
 
 namespace intrude {
+
+namespace {
+
+// h if keep is 1, the empty history (all bits zero: +0.0) if it is 0, without a branch.
+template <class History>
+History kept_if(const History& h, unsigned keep) {
+  static_assert(std::is_trivially_copyable_v<History> && sizeof(History) % sizeof(std::uint64_t) == 0);
+  auto words = std::bit_cast<std::array<std::uint64_t, sizeof(History) / sizeof(std::uint64_t)>>(h);
+  const std::uint64_t mask = 0 - static_cast<std::uint64_t>(keep);
+  for (std::uint64_t& w : words) w &= mask;
+  return std::bit_cast<History>(words);
+}
+
+// The contact law over a batch, one loop the compiler vectorises. A free function with
+// restrict parameters and the law by value: GCC vectorises it only when it can see that nothing
+// aliases (restrict on local pointers and a law held by reference are not enough).
+template <class Law>
+void evaluate_pairs_vectorised(const Law law, std::uint32_t n_contacts, double dt, const std::uint32_t* __restrict owner,
+                               const std::uint32_t* __restrict partner, const double* __restrict radius, const double* __restrict mass,
+                               const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
+                               const double* __restrict wx, const double* __restrict wy, const double* __restrict wz,
+                               const double* __restrict dx, const double* __restrict dy, const double* __restrict dz,
+                               const double* __restrict rsq, typename Law::History* __restrict history,
+                               double* __restrict fx, double* __restrict fy, double* __restrict fz,
+                               double* __restrict tx, double* __restrict ty, double* __restrict tz) {
+#pragma omp simd
+  for (std::uint32_t c = 0; c < n_contacts; ++c) {
+    const std::uint32_t i = owner[c], j = partner[c];
+    const double ri = radius[i], rj = radius[j], mi = mass[i], mj = mass[j];
+    const double r = std::sqrt(rsq[c]);
+    const double inv_r = 1.0 / r;
+    const double radius_sum = ri + rj;
+    const double nx = dx[c] * inv_r, ny = dy[c] * inv_r, nz = dz[c] * inv_r;
+    double ft_x, ft_y, ft_z, normal;
+    law.evaluate_components(nx, ny, nz, radius_sum - r, vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j],
+                            wx[i] * ri + wx[j] * rj, wy[i] * ri + wy[j] * rj, wz[i] * ri + wz[j] * rj,
+                            ri * rj / radius_sum, mi * mj / (mi + mj), dt, history[c].spring.x, history[c].spring.y,
+                            history[c].spring.z, fx[c], fy[c], fz[c], ft_x, ft_y, ft_z, normal);
+    tx[c] = ny * ft_z - nz * ft_y; ty[c] = nz * ft_x - nx * ft_z; tz[c] = nx * ft_y - ny * ft_x;
+  }
+}
+
+}  // namespace
 
 template <class Law>
 Engine<Law>::Engine(Particles particles, Domain domain, std::vector<Body> bodies, LawTable<Law> laws,
@@ -47,14 +93,39 @@ void Engine<Law>::rebuild_lists() {
     pair_history_.assign(lists_.pair_other.size(), History{});
     body_history_.assign(lists_.body_index.size(), History{});
   }
-  // One byte per entry says whether its history holds anything, so the force loop reads the
-  // (much larger) history only for contacts.
-  pair_touching_.resize(pair_history_.size());
-  for (std::size_t k = 0; k < pair_history_.size(); ++k) pair_touching_[k] = pair_history_[k].active() ? 1 : 0;
   slab_loads_.assign(lists_.n_slabs, std::vector<BodyLoad>(bodies_.size()));
   slab_deep_.assign(lists_.n_slabs, 0);
+  batch_contacts_ = 0;
+  for (int s = 0; s < lists_.n_slabs; ++s) {
+    const std::uint32_t slab_end = lists_.slab_begin[s + 1];
+    for (std::uint32_t c = lists_.slab_begin[s]; c < slab_end; c += ContactBatch<History>::kChunkGrains) {
+      const std::uint32_t chunk_end = std::min(slab_end, c + ContactBatch<History>::kChunkGrains);
+      batch_contacts_ = std::max<std::size_t>(batch_contacts_, lists_.pair_offsets[chunk_end] - lists_.pair_offsets[c]);
+    }
+  }
+  for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_);
   lists_valid_ = true;
   ++rebuilds_;
+}
+
+template <class Law>
+void Engine<Law>::rebuild_body_lists_only() {
+  // The grains keep their order, so a grain's old and new entries sit side by side: each new
+  // entry takes the history of the old entry for the same body, if there was one.
+  std::swap(old_body_offsets_, lists_.body_offsets);
+  std::swap(old_body_index_, lists_.body_index);
+  std::swap(old_body_history_, body_history_);
+  rebuild_body_lists(particles_, bodies_, settings_.skin_m, lists_);
+  body_history_.assign(lists_.body_index.size(), History{});
+  const std::size_t n = particles_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
+      for (std::uint32_t o = old_body_offsets_[i]; o < old_body_offsets_[i + 1]; ++o) {
+        if (old_body_index_[o] == lists_.body_index[k]) body_history_[k] = old_body_history_[o];
+      }
+    }
+  }
+  ++body_rebuilds_;
 }
 
 template <class Law>
@@ -82,12 +153,8 @@ ContactKinematics Engine<Law>::body_kinematics(std::uint32_t i, const Body& b, c
 }
 
 template <class Law>
-void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep) {
-  // Raw restrict pointers: the arrays never alias, and saying so keeps them in registers.
-  Particles& p = particles_;
-  const double* __restrict x = p.x.data();
-  const double* __restrict y = p.y.data();
-  const double* __restrict z = p.z.data();
+void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts) {
+  const Particles& p = particles_;
   const double* __restrict vx = p.vx.data();
   const double* __restrict vy = p.vy.data();
   const double* __restrict vz = p.vz.data();
@@ -96,6 +163,59 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   const double* __restrict wz = p.wz.data();
   const double* __restrict radius = p.radius.data();
   const double* __restrict mass = p.mass.data();
+  const std::uint32_t* __restrict owner = batch.owner.data();
+  const std::uint32_t* __restrict partner = batch.partner.data();
+  const double* __restrict dx = batch.dx.data();
+  const double* __restrict dy = batch.dy.data();
+  const double* __restrict dz = batch.dz.data();
+  const double* __restrict rsq = batch.rsq.data();
+  double* __restrict fx = batch.fx.data();
+  double* __restrict fy = batch.fy.data();
+  double* __restrict fz = batch.fz.data();
+  double* __restrict tx = batch.nx_ft_x.data();
+  double* __restrict ty = batch.nx_ft_y.data();
+  double* __restrict tz = batch.nx_ft_z.data();
+  History* __restrict history = batch.history.data();
+  const std::uint8_t* __restrict material = p.material.data();
+  const double dt = settings_.timestep_s;
+  constexpr bool vectorisable = requires(const Law& law, double& out) {
+    law.evaluate_components(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, out, out, out, out, out, out, out, out, out, out);
+  };
+  if constexpr (vectorisable) {
+    if (laws_.n_materials == 1) {
+      evaluate_pairs_vectorised(laws_.grain_grain.front(), n_contacts, dt, owner, partner, radius, mass, vx, vy, vz,
+                                wx, wy, wz, dx, dy, dz, rsq, history, fx, fy, fz, tx, ty, tz);
+      return;
+    }
+  }
+  for (std::uint32_t c = 0; c < n_contacts; ++c) {
+    const std::uint32_t i = owner[c], j = partner[c];
+    const double ri = radius[i], rj = radius[j], mi = mass[i], mj = mass[j];
+    const double r = std::sqrt(rsq[c]);
+    const double inv_r = 1.0 / r;
+    const double radius_sum = ri + rj;
+    const Vec3 n{dx[c] * inv_r, dy[c] * inv_r, dz[c] * inv_r};
+    const ContactKinematics kinematics{n,
+                                       radius_sum - r,
+                                       {vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j]},
+                                       {wx[i] * ri + wx[j] * rj, wy[i] * ri + wy[j] * rj, wz[i] * ri + wz[j] * rj},
+                                       ri * rj / radius_sum,
+                                       mi * mj / (mi + mj)};
+    const ContactForce f = laws_.between(material[i], material[j]).evaluate(kinematics, dt, history[c]);
+    const Vec3 n_cross_ft = cross(n, f.tangential);
+    fx[c] = f.on_i.x; fy[c] = f.on_i.y; fz[c] = f.on_i.z;
+    tx[c] = n_cross_ft.x; ty[c] = n_cross_ft.y; tz[c] = n_cross_ft.z;
+  }
+}
+
+template <class Law>
+void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch) {
+  // Raw restrict pointers: the arrays never alias, and saying so keeps them in registers.
+  Particles& p = particles_;
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict radius = p.radius.data();
   const std::uint8_t* __restrict material = p.material.data();
   double* __restrict fx = p.fx.data();
   double* __restrict fy = p.fy.data();
@@ -108,12 +228,23 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   const std::uint32_t* __restrict body_offsets = lists_.body_offsets.data();
   const std::uint16_t* __restrict body_index = lists_.body_index.data();
   History* __restrict history = pair_history_.data();
-  std::uint8_t* __restrict touching = pair_touching_.data();
   History* __restrict body_history = body_history_.data();
+  std::uint32_t* __restrict first = batch.first.data();
+  std::uint32_t* __restrict owner = batch.owner.data();
+  std::uint32_t* __restrict partner = batch.partner.data();
+  std::uint32_t* __restrict entry = batch.entry.data();
+  double* __restrict bdx = batch.dx.data();
+  double* __restrict bdy = batch.dy.data();
+  double* __restrict bdz = batch.dz.data();
+  double* __restrict brsq = batch.rsq.data();
+  History* __restrict bhistory = batch.history.data();
+  const double* __restrict bfx = batch.fx.data();
+  const double* __restrict bfy = batch.fy.data();
+  const double* __restrict bfz = batch.fz.data();
+  const double* __restrict btx = batch.nx_ft_x.data();
+  const double* __restrict bty = batch.nx_ft_y.data();
+  const double* __restrict btz = batch.nx_ft_z.data();
   const double dt = settings_.timestep_s;
-  // One grain material is the common case: then the law is a loop constant.
-  const bool one_material = laws_.n_materials == 1;
-  const Law& only_law = laws_.grain_grain.front();
   // Minimum image without branches: the correction vanishes along non-periodic axes.
   const Vec3 l = domain_.length();
   const double lx = domain_.periodic[0] ? l.x : 0.0, inv_lx = domain_.periodic[0] ? 1.0 / l.x : 0.0;
@@ -127,68 +258,75 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   unsigned too_deep = 0;
 
   for (auto& load : slab_loads) load = BodyLoad{};
-  const std::uint32_t begin = lists_.slab_begin[slab], end = lists_.slab_begin[slab + 1];
-  for (std::uint32_t i = begin; i < end; ++i) {
-    const double xi = x[i], yi = y[i], zi = z[i], ri = radius[i], mi = mass[i];
-    const Vec3 vi{vx[i], vy[i], vz[i]};
-    const Vec3 spin_i{wx[i] * ri, wy[i] * ri, wz[i] * ri};
-    Vec3 force_i, torque_i;
-    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-      const std::uint32_t j = other[k];
-      double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-      dx -= lx * std::rint(dx * inv_lx);
-      dy -= ly * std::rint(dy * inv_ly);
-      dz -= lz * std::rint(dz * inv_lz);
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      const double rj = radius[j];
-      const double radius_sum = ri + rj;
-      const double radius_sum2 = radius_sum * radius_sum;
-      if (rsq >= radius_sum2) {
-        if (touching[k]) {
-          history[k] = History{};
-          touching[k] = 0;
+  const std::uint32_t slab_end = lists_.slab_begin[slab + 1];
+  for (std::uint32_t chunk = lists_.slab_begin[slab]; chunk < slab_end; chunk += ContactBatch<History>::kChunkGrains) {
+    const std::uint32_t chunk_end = std::min(slab_end, chunk + ContactBatch<History>::kChunkGrains);
+    // Pass 1: screen the list entries; the touching ones go into the batch (written always,
+    // kept by advancing the count, so there is no branch to mispredict).
+    std::uint32_t m = 0;
+    for (std::uint32_t i = chunk; i < chunk_end; ++i) {
+      first[i - chunk] = m;
+      const double xi = x[i], yi = y[i], zi = z[i], ri = radius[i];
+      for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+        const std::uint32_t j = other[k];
+        double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+        dx -= lx * std::rint(dx * inv_lx);
+        dy -= ly * std::rint(dy * inv_ly);
+        dz -= lz * std::rint(dz * inv_lz);
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        const double radius_sum = ri + radius[j];
+        const double radius_sum2 = radius_sum * radius_sum;
+        const unsigned touch = rsq < radius_sum2 ? 1u : 0u;
+        owner[m] = i; partner[m] = j; entry[m] = k;
+        bdx[m] = dx; bdy[m] = dy; bdz[m] = dz; brsq[m] = rsq;
+        // A pair that has come apart forgets its history; by a mask, not a branch, as touching
+        // and not touching alternate unpredictably along the list.
+        const History h = history[k];
+        bhistory[m] = h;
+        history[k] = kept_if(h, touch);
+        m += touch;
+        too_deep |= touch & static_cast<unsigned>(rsq < deep_pair * radius_sum2);
+      }
+    }
+    first[chunk_end - chunk] = m;
+
+    // Pass 2: the contact law over the batch.
+    evaluate_batch(batch, m);
+
+    // Pass 3: the sums, in list order, and the grain-body contacts.
+    for (std::uint32_t i = chunk; i < chunk_end; ++i) {
+      const double ri = radius[i];
+      Vec3 force_i, torque_i;
+      for (std::uint32_t c = first[i - chunk]; c < first[i - chunk + 1]; ++c) {
+        history[entry[c]] = bhistory[c];
+        const std::uint32_t j = partner[c];
+        const double rj = radius[j];
+        const Vec3 n_cross_ft{btx[c], bty[c], btz[c]};
+        force_i += Vec3{bfx[c], bfy[c], bfz[c]};
+        torque_i -= n_cross_ft * ri;
+        fx[j] -= bfx[c]; fy[j] -= bfy[c]; fz[j] -= bfz[c];
+        tx[j] -= rj * n_cross_ft.x; ty[j] -= rj * n_cross_ft.y; tz[j] -= rj * n_cross_ft.z;
+      }
+      for (std::uint32_t k = body_offsets[i]; k < body_offsets[i + 1]; ++k) {
+        const std::uint16_t b = body_index[k];
+        const Body& body = bodies_[b];
+        const SurfacePoint s = body.closest({x[i], y[i], z[i]});
+        if (s.distance >= ri) {
+          if (body_history[k].active()) body_history[k] = History{};
+          continue;
         }
-        continue;
+        too_deep |= static_cast<unsigned>(s.distance < deep_body * ri);
+        const ContactForce f = laws_.with_body(material[i], b).evaluate(body_kinematics(i, body, s), dt, body_history[k]);
+        force_i += f.on_i;
+        torque_i -= cross(s.normal, f.tangential) * ri;
+        BodyLoad& load = slab_loads[b];
+        load.force -= f.on_i;
+        load.torque -= cross(s.point - body.origin, f.on_i);
+        ++load.contacts;
       }
-      touching[k] = 1;
-      too_deep |= static_cast<unsigned>(rsq < deep_pair * radius_sum2);
-      const double r = std::sqrt(rsq);
-      const double inv_r = 1.0 / r;
-      const double mj = mass[j];
-      const Vec3 n{dx * inv_r, dy * inv_r, dz * inv_r};
-      const ContactKinematics c{n,
-                                radius_sum - r,
-                                {vi.x - vx[j], vi.y - vy[j], vi.z - vz[j]},
-                                {spin_i.x + wx[j] * rj, spin_i.y + wy[j] * rj, spin_i.z + wz[j] * rj},
-                                ri * rj / radius_sum,
-                                mi * mj / (mi + mj)};
-      const Law& law = one_material ? only_law : laws_.between(material[i], material[j]);
-      const ContactForce f = law.evaluate(c, dt, history[k]);
-      const Vec3 n_cross_ft = cross(n, f.tangential);
-      force_i += f.on_i;
-      torque_i -= n_cross_ft * ri;
-      fx[j] -= f.on_i.x; fy[j] -= f.on_i.y; fz[j] -= f.on_i.z;
-      tx[j] -= rj * n_cross_ft.x; ty[j] -= rj * n_cross_ft.y; tz[j] -= rj * n_cross_ft.z;
+      fx[i] += force_i.x; fy[i] += force_i.y; fz[i] += force_i.z;
+      tx[i] += torque_i.x; ty[i] += torque_i.y; tz[i] += torque_i.z;
     }
-    for (std::uint32_t k = body_offsets[i]; k < body_offsets[i + 1]; ++k) {
-      const std::uint16_t b = body_index[k];
-      const Body& body = bodies_[b];
-      const SurfacePoint s = body.closest({xi, yi, zi});
-      if (s.distance >= ri) {
-        if (body_history[k].active()) body_history[k] = History{};
-        continue;
-      }
-      too_deep |= static_cast<unsigned>(s.distance < deep_body * ri);
-      const ContactForce f = laws_.with_body(material[i], b).evaluate(body_kinematics(i, body, s), dt, body_history[k]);
-      force_i += f.on_i;
-      torque_i -= cross(s.normal, f.tangential) * ri;
-      BodyLoad& load = slab_loads[b];
-      load.force -= f.on_i;
-      load.torque -= cross(s.point - body.origin, f.on_i);
-      ++load.contacts;
-    }
-    fx[i] += force_i.x; fy[i] += force_i.y; fz[i] += force_i.z;
-    tx[i] += torque_i.x; ty[i] += torque_i.y; tz[i] += torque_i.z;
   }
   deep = too_deep != 0 ? 1 : 0;
 }
@@ -200,35 +338,68 @@ bool Engine<Law>::use_threads() const {
 }
 
 template <class Law>
-void Engine<Law>::accumulate_forces() {
-  // Orphaned work-sharing loops: inside a parallel region they split among its threads,
-  // outside one they run serially.
-  Particles& p = particles_;
-  const std::size_t n = p.size();
-  const Vec3 g = settings_.gravity;
-  const int n_slabs = lists_.n_slabs;
-#pragma omp for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    p.fx[i] = p.mass[i] * g.x; p.fy[i] = p.mass[i] * g.y; p.fz[i] = p.mass[i] * g.z;
-    p.tx[i] = 0.0; p.ty[i] = 0.0; p.tz[i] = 0.0;
-  }
-  for (int colour = 0; colour < 2; ++colour) {
-#pragma omp for schedule(dynamic, 1)
-    for (int s = colour; s < n_slabs; s += 2) force_slab(s, slab_loads_[s], slab_deep_[static_cast<std::size_t>(s)]);
-  }
+int Engine<Law>::team_size() const {
+  return use_threads() ? settings_.threads : 1;
 }
 
 template <class Law>
-void Engine<Law>::compute_forces() {
-  const bool stale = drift_known_ ? drift_stale_ : neighbor_lists_stale(particles_, bodies_, lists_, settings_.skin_m);
-  drift_known_ = false;
-  if (!lists_valid_ || stale) rebuild_lists();
-  if (use_threads()) {
-#pragma omp parallel num_threads(settings_.threads)
-    accumulate_forces();
-  } else {
-    accumulate_forces();
+std::pair<std::size_t, std::size_t> Engine<Law>::thread_grains(int thread, int team) const {
+  // Whole slabs per thread, the same ones for the kicks, the drift and the forces, so that a
+  // grain's data stays in the cache of the core that works on it.
+  const int n_slabs = lists_.n_slabs;
+  const int first = thread * n_slabs / team, last = (thread + 1) * n_slabs / team;
+  if (lists_.slab_begin.size() != static_cast<std::size_t>(n_slabs) + 1) {
+    // No lists yet: an even split of the grains.
+    const std::size_t n = particles_.size();
+    return {n * thread / team, n * (thread + 1) / team};
   }
+  return {lists_.slab_begin[first], lists_.slab_begin[last]};
+}
+
+template <class Law>
+void Engine<Law>::forces_of_thread(int thread, int team) {
+  // Called by every thread of a team (or alone, with team = 1). Two colours of slabs: a slab
+  // writes its own grains and the next slab's, so slabs of one parity never write the same
+  // grain, and every grain receives its contributions in the same order for any team.
+  Particles& p = particles_;
+  const Vec3 g = settings_.gravity;
+  const auto [begin, end] = thread_grains(thread, team);
+  for (std::size_t i = begin; i < end; ++i) {
+    p.fx[i] = p.mass[i] * g.x; p.fy[i] = p.mass[i] * g.y; p.fz[i] = p.mass[i] * g.z;
+    p.tx[i] = 0.0; p.ty[i] = 0.0; p.tz[i] = 0.0;
+  }
+  const int n_slabs = lists_.n_slabs;
+  const int first = thread * n_slabs / team, last = (thread + 1) * n_slabs / team;
+  ContactBatch<History>& batch = batches_[static_cast<std::size_t>(thread)];
+  for (int colour = 0; colour < 2; ++colour) {
+#pragma omp barrier
+    for (int s = first; s < last; ++s) {
+      if (s % 2 == colour) force_slab(s, slab_loads_[s], slab_deep_[static_cast<std::size_t>(s)], batch);
+    }
+  }
+#pragma omp barrier
+}
+
+template <class Law>
+void Engine<Law>::prepare_forces() {
+  const bool stale = drift_known_ ? drift_stale_ : neighbor_lists_stale(particles_, bodies_, lists_, settings_.skin_m);
+  const bool bodies_stale = drift_known_ && bodies_stale_;
+  drift_known_ = false;
+  if (!lists_valid_ || stale) {
+    rebuild_lists();
+  } else if (bodies_stale) {
+    rebuild_body_lists_only();
+  }
+  const std::size_t n_batches = static_cast<std::size_t>(team_size());
+  if (batches_.size() < n_batches) {
+    batches_.resize(n_batches);
+    for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_);
+  }
+  thread_result_.resize(n_batches);
+}
+
+template <class Law>
+void Engine<Law>::finish_forces() {
   for (auto& load : body_loads_) load = BodyLoad{};
   for (const auto& slab : slab_loads_) {
     for (std::size_t b = 0; b < bodies_.size(); ++b) {
@@ -244,7 +415,16 @@ void Engine<Law>::compute_forces() {
 }
 
 template <class Law>
-bool Engine<Law>::kick(double half_dt, bool check) {
+void Engine<Law>::compute_forces() {
+  prepare_forces();
+  const int team = team_size();
+#pragma omp parallel num_threads(team) if (team > 1)
+  forces_of_thread(omp_get_thread_num(), team);
+  finish_forces();
+}
+
+template <class Law>
+bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end) {
   Particles& p = particles_;
   double* __restrict vx = p.vx.data();
   double* __restrict vy = p.vy.data();
@@ -261,23 +441,20 @@ bool Engine<Law>::kick(double half_dt, bool check) {
   const double* __restrict inv_mass = p.inv_mass.data();
   const double* __restrict inv_inertia = p.inv_inertia.data();
   // A NaN or Inf anywhere makes the sum of squares non-finite.
-  const double bad = for_ranges(p.size(), [=](std::size_t begin, std::size_t end) {
-    double sum = 0.0;
+  double sum = 0.0;
 #pragma omp simd reduction(+ : sum)
-    for (std::size_t i = begin; i < end; ++i) {
-      const double a = half_dt * inv_mass[i];
-      vx[i] += a * fx[i]; vy[i] += a * fy[i]; vz[i] += a * fz[i];
-      const double b = half_dt * inv_inertia[i];
-      wx[i] += b * tx[i]; wy[i] += b * ty[i]; wz[i] += b * tz[i];
-      sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
-    }
-    return std::isfinite(sum) ? 0.0 : INFINITY;
-  });
-  return !check || bad == 0.0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double a = half_dt * inv_mass[i];
+    vx[i] += a * fx[i]; vy[i] += a * fy[i]; vz[i] += a * fz[i];
+    const double b = half_dt * inv_inertia[i];
+    wx[i] += b * tx[i]; wy[i] += b * ty[i]; wz[i] += b * tz[i];
+    sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
+  }
+  return std::isfinite(sum);
 }
 
 template <class Law>
-bool Engine<Law>::drift(double dt) {
+double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end) {
   Particles& p = particles_;
   double* __restrict x = p.x.data();
   double* __restrict y = p.y.data();
@@ -297,55 +474,62 @@ bool Engine<Law>::drift(double dt) {
   const double loy = c.bounded[1] ? c.lo.y : -INFINITY, hiy = c.bounded[1] ? c.hi.y : INFINITY;
   const double loz = c.bounded[2] ? c.lo.z : -INFINITY, hiz = c.bounded[2] ? c.hi.z : INFINITY;
   const double r2 = c.radius > 0.0 ? c.radius * c.radius : INFINITY, cx = c.axis_x, cy = c.axis_y;
-  const double max2 = for_ranges(p.size(), [=](std::size_t begin, std::size_t end) {
-    double local = 0.0, finite = 0.0;
-    unsigned outside = 0;
+  double local = 0.0, finite = 0.0;
+  unsigned outside = 0;
 #pragma omp simd reduction(max : local) reduction(+ : finite) reduction(| : outside)
-    for (std::size_t i = begin; i < end; ++i) {
-      x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
-      if (have_origin) {
-        const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-        local = std::max(local, dx * dx + dy * dy + dz * dz);
-      }
-      finite += 0.0 * (x[i] + y[i] + z[i]);
-      const double ax = x[i] - cx, ay = y[i] - cy;
-      outside |= static_cast<unsigned>((x[i] < lox) | (x[i] > hix) | (y[i] < loy) | (y[i] > hiy) | (z[i] < loz) |
-                                       (z[i] > hiz) | (ax * ax + ay * ay > r2));
+  for (std::size_t i = begin; i < end; ++i) {
+    x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
+    if (have_origin) {
+      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+      local = std::max(local, dx * dx + dy * dy + dz * dz);
     }
-    return std::isfinite(finite) && outside == 0 ? local : INFINITY;
-  });
-  for (Body& b : bodies_) b.origin += b.velocity * dt;
-  drift_known_ = have_origin;
-  drift_stale_ = max2 > 0.25 * settings_.skin_m * settings_.skin_m ||
-                 (have_origin && bodies_moved_past_half_skin(bodies_, lists_, settings_.skin_m));
-  return max2 != INFINITY;
-}
-
-template <class Law>
-template <class RangeFunction>
-double Engine<Law>::for_ranges(std::size_t n, RangeFunction&& f) {
-  if (!use_threads()) return f(0, n);
-  double result = 0.0;
-#pragma omp parallel num_threads(settings_.threads) reduction(max : result)
-  {
-    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t count = static_cast<std::size_t>(omp_get_num_threads());
-    result = f(n * t / count, n * (t + 1) / count);
+    finite += 0.0 * (x[i] + y[i] + z[i]);
+    const double ax = x[i] - cx, ay = y[i] - cy;
+    outside |= static_cast<unsigned>((x[i] < lox) | (x[i] > hix) | (y[i] < loy) | (y[i] > hiy) | (z[i] < loz) |
+                                     (z[i] > hiz) | (ax * ax + ay * ay > r2));
   }
-  return result;
+  return std::isfinite(finite) && outside == 0 ? local : INFINITY;
 }
 
 template <class Law>
 void Engine<Law>::step() {
   const double dt = settings_.timestep_s;
   if (!forces_valid_) compute_forces();
-  kick(0.5 * dt, false);
-  const bool placed = drift(dt);
+  // Two parallel regions per step: kick and drift, then (after any list rebuild, which is
+  // serial) forces and kick. Each thread works on the same grains throughout.
+  const int team = team_size();
+  thread_result_.resize(static_cast<std::size_t>(team));
+  const bool have_origin = lists_valid_ && lists_.x0.size() == particles_.size();
+#pragma omp parallel num_threads(team) if (team > 1)
+  {
+    const int t = omp_get_thread_num();
+    const auto [begin, end] = thread_grains(t, team);
+    kick_range(0.5 * dt, begin, end);
+    thread_result_[static_cast<std::size_t>(t)] = drift_range(dt, begin, end);
+  }
+  double max2 = 0.0;
+  for (double r : thread_result_) max2 = std::max(max2, r);
+  for (Body& b : bodies_) b.origin += b.velocity * dt;
+  drift_known_ = have_origin;
+  drift_stale_ = max2 > 0.25 * settings_.skin_m * settings_.skin_m;
+  bodies_stale_ = have_origin && bodies_moved_past_half_skin(bodies_, lists_, settings_.skin_m);
   ++step_;
   time_ = static_cast<double>(step_) * dt;
-  if (!placed) report_bad_grain("position");
-  compute_forces();
-  if (!kick(0.5 * dt, true)) report_bad_grain("velocity");
+  if (max2 == INFINITY) report_bad_grain("position");
+
+  prepare_forces();
+  const int force_team = team_size();
+#pragma omp parallel num_threads(force_team) if (force_team > 1)
+  {
+    const int t = omp_get_thread_num();
+    forces_of_thread(t, force_team);
+    const auto [begin, end] = thread_grains(t, force_team);
+    thread_result_[static_cast<std::size_t>(t)] = kick_range(0.5 * dt, begin, end) ? 0.0 : INFINITY;
+  }
+  bool finite = true;
+  for (double r : thread_result_) finite = finite && r == 0.0;
+  finish_forces();
+  if (!finite) report_bad_grain("velocity");
 }
 
 template <class Law>

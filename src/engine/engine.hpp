@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "contact/hertz_history.hpp"
@@ -16,6 +17,7 @@
 #include "contact/kinematics.hpp"
 #include "contact/law_table.hpp"
 #include "core/particles.hpp"
+#include "engine/contact_batch.hpp"
 #include "engine/probe.hpp"
 #include "geometry/body.hpp"
 #include "geometry/domain.hpp"
@@ -95,6 +97,7 @@ class Engine {
   double time() const { return time_; }
   std::uint64_t step_count() const { return step_; }
   std::uint64_t rebuild_count() const { return rebuilds_; }
+  std::uint64_t body_rebuild_count() const { return body_rebuilds_; }
   StateView view() const { return {particles_, bodies_, body_loads_, time_, step_}; }
 
   // Visits every touching contact of the current configuration (positions and velocities as
@@ -124,19 +127,25 @@ class Engine {
 
  private:
   void rebuild_lists();
+  void rebuild_body_lists_only();
   bool use_threads() const;
-  void accumulate_forces();
-  // Runs f(begin, end) over [0, n), split among the threads if any; returns the largest result.
-  template <class RangeFunction>
-  double for_ranges(std::size_t n, RangeFunction&& f);
-  // The second half kick also checks that velocities stay finite; drift checks positions and
-  // the container. The checks are folded into the loops and cost one reduction each.
-  bool kick(double half_dt, bool check);
-  bool drift(double dt);
+  int team_size() const;  // threads in the parallel regions (1 without threads)
+  // The grains a thread of a team kicks, drifts and zeroes: the grains of its slabs.
+  std::pair<std::size_t, std::size_t> thread_grains(int thread, int team) const;
+  void prepare_forces();  // renews stale lists (serially) and sizes the per-thread scratch
+  void forces_of_thread(int thread, int team);
+  void finish_forces();   // sums the body loads and checks the overlap guard
+  // The second half kick also checks that velocities stay finite (false if not); drift
+  // returns the largest squared displacement since the list build, or infinity if a position
+  // is not finite or a grain left the container. The checks cost one reduction each.
+  bool kick_range(double half_dt, std::size_t begin, std::size_t end);
+  double drift_range(double dt, std::size_t begin, std::size_t end);
   [[noreturn]] void report_bad_grain(const char* where) const;
   [[noreturn]] void report_deep_overlap() const;
   [[noreturn]] void fail(const std::string& what) const;
-  void force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep);
+  void force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch);
+  // The contact law over a batch of touching pairs (vectorised for one grain material).
+  void evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts);
   ContactKinematics pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec3& d, double r) const;
   ContactKinematics body_kinematics(std::uint32_t i, const Body& b, const SurfacePoint& s) const;
 
@@ -150,20 +159,28 @@ class Engine {
   NeighborLists lists_;
   bool lists_valid_ = false;
   std::vector<History> pair_history_;
-  std::vector<std::uint8_t> pair_touching_;
   std::vector<History> body_history_;
   ContactMemory<History> memory_;
   bool memory_pending_ = false;  // remembered by mutable_particles(), to restore at the rebuild
 
   std::vector<BodyLoad> body_loads_;
   std::vector<std::vector<BodyLoad>> slab_loads_;
-  std::vector<std::uint8_t> slab_deep_;  // a slab found an overlap above max_overlap_fraction
+  std::vector<std::uint8_t> slab_deep_;
+  std::vector<ContactBatch<History>> batches_;  // one per thread
+  std::vector<double> thread_result_;           // per thread: the drift's or the kick's check
+  std::size_t batch_contacts_ = 0;     // the most list entries of any chunk  // a slab found an overlap above max_overlap_fraction
   double time_ = 0.0;
   std::uint64_t step_ = 0;
   std::uint64_t rebuilds_ = 0;
   bool forces_valid_ = false;
   bool drift_known_ = false;  // drift() measured the displacement since the last build
-  bool drift_stale_ = false;
+  bool drift_stale_ = false;   // a grain has moved past half the skin
+  bool bodies_stale_ = false;  // a body has moved past half the skin (the body lists alone are renewed)
+  std::uint64_t body_rebuilds_ = 0;
+  // The previous body lists while they are renewed (kept to reuse their storage).
+  std::vector<std::uint32_t> old_body_offsets_;
+  std::vector<std::uint16_t> old_body_index_;
+  std::vector<History> old_body_history_;
 };
 
 template <class Law>

@@ -96,22 +96,28 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
     }
   }
 
+  rebuild_body_lists(p, bodies, skin, lists);
+
+  lists.x0 = p.x;
+  lists.y0 = p.y;
+  lists.z0 = p.z;
+  return order;
+}
+
+void rebuild_body_lists(const Particles& p, std::span<const Body> bodies, double skin, NeighborLists& lists) {
+  const std::size_t n = p.size();
+  const double reach = kBodyReach * skin;
   lists.body_offsets.assign(n + 1, 0);
   lists.body_index.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 xi = p.position(i);
     for (std::size_t b = 0; b < bodies.size(); ++b) {
-      if (bodies[b].closest(xi).distance < p.radius[i] + skin) lists.body_index.push_back(static_cast<std::uint16_t>(b));
+      if (bodies[b].closest(xi).distance < p.radius[i] + reach) lists.body_index.push_back(static_cast<std::uint16_t>(b));
     }
     lists.body_offsets[i + 1] = static_cast<std::uint32_t>(lists.body_index.size());
   }
-
-  lists.x0 = p.x;
-  lists.y0 = p.y;
-  lists.z0 = p.z;
   lists.body_origin0.resize(bodies.size());
   for (std::size_t b = 0; b < bodies.size(); ++b) lists.body_origin0[b] = bodies[b].origin;
-  return order;
 }
 
 bool bodies_moved_past_half_skin(std::span<const Body> bodies, const NeighborLists& lists, double skin) {

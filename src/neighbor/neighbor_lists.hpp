@@ -1,6 +1,12 @@
 #pragma once
 // Verlet lists with a skin: a half list of grain pairs and, per grain, the bodies it may touch.
 //
+// The body lists reach further (kBodyReach skins) so that they can be renewed alone when only
+// a body has moved, as a driven intruder does every few hundred steps while the grains barely
+// move: a grain has moved at most half a skin since the pair lists were built, so at most one
+// skin since any later body-list build; with a body that has moved less than half a skin since
+// then, every grain-body pair left out is still 1.5 - 1 - 0.5 = 0 skins or more apart.
+//
 // Ownership and threads: grains are sorted by cell, x-layers are grouped into slabs, and a pair
 // belongs to the grain in the lower slab (the higher one across the periodic seam; by index
 // within a slab). Processing a slab therefore writes only its own grains and those of the next
@@ -26,7 +32,8 @@ struct NeighborLists {
   std::vector<std::uint32_t> slab_begin;    // n_slabs + 1 grain index ranges
   int n_slabs = 1;
 
-  // Grain positions and body origins when the lists were built, for the skin criterion.
+  // Grain positions when the lists were built and body origins when the body lists were, for
+  // the skin criterion.
   std::vector<double> x0, y0, z0;
   std::vector<Vec3> body_origin0;
 };
@@ -42,7 +49,14 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& particles, const Do
                                                   std::span<const Body> bodies,
                                                   const NeighborSettings& settings, NeighborLists& lists);
 
-// True once a body has moved more than half the skin since the last build.
+// Body lists reach grains within radius + kBodyReach skins of a body's surface.
+inline constexpr double kBodyReach = 1.5;
+
+// Rebuilds the body lists alone, for the grains as they are (not re-sorted), and records the
+// body origins; the pair lists and the grain origins are kept.
+void rebuild_body_lists(const Particles& particles, std::span<const Body> bodies, double skin, NeighborLists& lists);
+
+// True once a body has moved more than half the skin since the last body-list build.
 bool bodies_moved_past_half_skin(std::span<const Body> bodies, const NeighborLists& lists, double skin);
 
 // True once a grain or a body has moved more than half the skin since the last build.

@@ -1,0 +1,37 @@
+#pragma once
+// Scratch for the batched force loop: one per thread, sized at each list rebuild, so the step
+// itself never allocates.
+//
+// The force loop takes a chunk of owner grains at a time in three passes: screen their list
+// entries and compact the touching ones here (with the separation already computed), evaluate
+// the contact law over the whole batch in one loop the compiler vectorises (gathers of the
+// two grains' state, the law's branches as masks), then add the forces to the grains in list
+// order. The order of the sums is the scalar loop's, so it does not depend on the batching.
+#include <cstdint>
+#include <vector>
+
+namespace intrude {
+
+template <class History>
+struct ContactBatch {
+  // Owner grains per chunk: small enough that the batch stays in L1/L2.
+  static constexpr std::uint32_t kChunkGrains = 64;
+
+  std::vector<std::uint32_t> first;  // per owner in the chunk: its first contact in the batch (+1 end)
+  std::vector<std::uint32_t> owner, partner, entry;  // i, j, list entry k
+  std::vector<double> dx, dy, dz, rsq;               // x_i - x_j (minimum image) and its square, m
+  std::vector<double> fx, fy, fz;                    // force on i, N
+  std::vector<double> nx_ft_x, nx_ft_y, nx_ft_z;     // n x F_t (torque on i is -R_i of it), N
+  // The contacts' histories, copied in and written back: the vectorised loop then reads and
+  // writes them contiguously instead of scattering into the list's history array.
+  std::vector<History> history;
+
+  void reserve(std::size_t contacts) {
+    first.resize(kChunkGrains + 1);
+    for (auto* v : {&owner, &partner, &entry}) v->resize(contacts);
+    for (auto* v : {&dx, &dy, &dz, &rsq, &fx, &fy, &fz, &nx_ft_x, &nx_ft_y, &nx_ft_z}) v->resize(contacts);
+    history.resize(contacts);
+  }
+};
+
+}  // namespace intrude
