@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -29,6 +30,7 @@
 #include "protocol/analysis_probes.hpp"
 #include "protocol/intrusion.hpp"
 #include "protocol/laws.hpp"
+#include "protocol/bed_file.hpp"
 #include "protocol/pour.hpp"
 
 namespace intrude {
@@ -39,6 +41,14 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// The FNV-1a hash of a file's bytes, in hex; InputError (preparation.bed_file) if unreadable.
+std::string file_content_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("preparation.bed_file", path, "cannot be opened");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return fmt::format("{:016x}", fnv1a(bytes.data(), bytes.size()));
+}
 
 // One progress line on stderr, rewritten in place at most twice a second.
 class ProgressLine {
@@ -259,10 +269,36 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
   for (const auto& n : speed_notes) note(n);
   note(prepare_note);
 
+  // bed.json first: a kill before the bed checkpoint is complete resumes the preparation and
+  // writes both again.
+  auto write_bed_outputs = [&](const BedProfile& profile, double prep_wall, nlohmann::json bed_json) {
+    bed_json.update({{"n_grains", checkpoint.particles.size()},
+                     {"phi0", checkpoint.phi0},
+                     {"phi0_uncertainty", profile.phi_bulk_uncertainty},
+                     {"surface_z_m", checkpoint.surface_z_m},
+                     {"surface_definition", "height where the horizontally averaged packing fraction falls to phi0/2"},
+                     {"phi0_region", "from 3 grain diameters above the floor to 3 below the surface, whole cross-section"},
+                     {"settle_time_s", checkpoint.settle_time_s},
+                     {"preparation_wall_s", prep_wall},
+                     {"checkpoint", "bed.checkpoint"}});
+    write_file_atomically((out / "bed.json").string(), bed_json.dump(2) + "\n");
+    write_bed_checkpoint(checkpoint_path.string(), checkpoint);
+    remove_run_checkpoints(prepare_path.string());
+  };
   if (have_bed) {
     remove_run_checkpoints(prepare_path.string());  // left by a kill between the bed and their removal
     line.show(fmt::format("prepare: reusing the settled bed in {}", checkpoint_path.string()), true);
     line.done();
+  } else if (!sc.preparation.bed_file.empty()) {
+    const auto t_prep = Clock::now();
+    SettledBed<Law> bed = bed_from_file<Law>(sc, container, bodies);
+    const double prep_wall = seconds_since(t_prep);
+    line.show(fmt::format("prepare: read {} grains from {}", bed.engine.particles().size(), sc.preparation.bed_file), true);
+    line.done();
+    checkpoint = {fp.bed, bed.engine.particles(), bed.engine.saved_contacts(), bed.engine.step_count(),
+                  bed.profile.phi_bulk, bed.profile.surface_z_m, 0.0};
+    write_bed_outputs(bed.profile, prep_wall, nlohmann::json{{"bed_file", sc.preparation.bed_file},
+                                                             {"replicate", {sc.preparation.replicate_x, sc.preparation.replicate_y}}});
   } else {
     const auto t_prep = Clock::now();
     double wall_before = 0.0;
@@ -298,21 +334,7 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     line.done();
     checkpoint = {fp.bed, bed.engine.particles(), bed.engine.saved_contacts(), bed.engine.step_count(),
                   bed.profile.phi_bulk, bed.profile.surface_z_m, bed.engine.time()};
-    const nlohmann::json bed_json = {
-        {"n_grains", checkpoint.particles.size()},
-        {"phi0", checkpoint.phi0},
-        {"phi0_uncertainty", bed.profile.phi_bulk_uncertainty},
-        {"surface_z_m", checkpoint.surface_z_m},
-        {"surface_definition", "height where the horizontally averaged packing fraction falls to phi0/2"},
-        {"phi0_region", "from 3 grain diameters above the floor to 3 below the surface, whole cross-section"},
-        {"settle_time_s", checkpoint.settle_time_s},
-        {"preparation_wall_s", prep_wall},
-        {"checkpoint", "bed.checkpoint"}};
-    // bed.json first: a kill before the bed checkpoint is complete resumes the preparation and
-    // writes both again.
-    write_file_atomically((out / "bed.json").string(), bed_json.dump(2) + "\n");
-    write_bed_checkpoint(checkpoint_path.string(), checkpoint);
-    remove_run_checkpoints(prepare_path.string());
+    write_bed_outputs(bed.profile, prep_wall, nlohmann::json::object());
   }
   const std::size_t n_grains = checkpoint.particles.size();
   const double surface_z = checkpoint.surface_z_m;
@@ -484,6 +506,8 @@ void run_study(const RunOptions& o) {
   if (o.jobs < 1) throw InputError("--jobs", std::to_string(o.jobs), "must be >= 1");
   if (o.resume && o.force) throw InputError("--resume", "(with --force)", "give one of --resume and --force");
   const fs::path out = o.out_dir ? fs::path(*o.out_dir) : fs::path("runs") / fs::path(o.scenario_path).stem();
+  // A bed file is read and checked against the container before anything is written.
+  if (!sc.preparation.bed_file.empty()) read_bed_file(sc, make_container(sc));
   if (fs::exists(out) && !fs::is_empty(out) && !o.resume) {
     if (!o.force) {
       throw InputError("--out", out.string(), "already holds results; give --force to start over (or another --out)");
@@ -512,6 +536,12 @@ void run_study(const RunOptions& o) {
   std::ostringstream bed_print, run_print;
   bed_print << bed_keys;
   run_print << run_keys;
+  // A bed read from a file is that file's content, not its name.
+  if (!sc.preparation.bed_file.empty()) {
+    const std::string content_hash = file_content_hash(sc.preparation.bed_file);
+    bed_print << "\nbed_file_fnv1a=" << content_hash;
+    run_print << "\nbed_file_fnv1a=" << content_hash;
+  }
   const Fingerprints fingerprints{bed_print.str(), run_print.str()};
   std::error_code ec;
   fs::create_directories(out, ec);

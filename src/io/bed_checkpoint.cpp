@@ -11,6 +11,7 @@
 #include "contact/hertz_mindlin.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/byte_codec.hpp"
 
 namespace intrude {
 
@@ -18,15 +19,6 @@ namespace {
 
 constexpr char kMagic[12] = {'I', 'N', 'T', 'R', 'U', 'D', 'E', '-', 'B', 'E', 'D', '\0'};
 constexpr std::uint32_t kVersion = 1;
-
-std::uint64_t fnv1a(const char* data, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
 
 class Writer {
  public:

@@ -13,6 +13,16 @@
 
 namespace intrude {
 
+// FNV-1a, 64 bit: the checkpoints' checksum, and the fingerprint of a bed file's content.
+inline std::uint64_t fnv1a(const char* data, std::size_t n) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
 class ByteWriter {
  public:
   template <class T>

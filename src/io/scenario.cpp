@@ -1,6 +1,7 @@
 #include "io/scenario.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -85,6 +86,19 @@ PreparationSpec read_preparation(TomlSection s) {
                                               s.number_or("settled_kinetic_energy", p.settled_kinetic_energy),
                                               "mean kinetic energy per grain in units of m g d");
   p.max_time_s = require_positive(s.path_of("max_time"), s.number_or("max_time", p.max_time_s), "s");
+  p.bed_file = s.string_or("bed_file", "");
+  if (auto copies = s.optional_numbers("replicate")) {
+    const bool whole = copies->size() == 2 && std::all_of(copies->begin(), copies->end(), [](double c) {
+      return c >= 1.0 && c <= 64.0 && c == std::floor(c);
+    });
+    if (!whole || p.bed_file.empty()) {
+      throw InputError(s.path_of("replicate"), fmt::format("[{}]", fmt::join(*copies, ", ")),
+                       p.bed_file.empty() ? "needs preparation.bed_file (it copies that bed)"
+                                          : "must be [nx, ny], whole numbers in [1, 64]");
+    }
+    p.replicate_x = static_cast<int>((*copies)[0]);
+    p.replicate_y = static_cast<int>((*copies)[1]);
+  }
   s.finish();
   return p;
 }

@@ -47,6 +47,10 @@ struct PreparationSpec {
   // grains on the floor keep rolling or spinning (a plateau near 2e-6 m g d), so the default sits above it.
   double settled_kinetic_energy = 1e-5;
   double max_time_s = 2.0;
+  // A settled bed from a LAMMPS data file (atom_style sphere) instead of the pour, copied
+  // replicate[0] x replicate[1] times side by side; the container's box must match.
+  std::string bed_file;  // empty: pour
+  int replicate_x = 1, replicate_y = 1;
 };
 
 enum class IntruderShape { rod, sphere, cone };
