@@ -12,6 +12,10 @@
 
 namespace intrude {
 
+struct alignas(32) PositionRadius {
+  double x, y, z, radius;  // m
+};
+
 template <class History>
 struct ContactBatch {
   // Owner grains per chunk: small enough that the batch stays in L1/L2.

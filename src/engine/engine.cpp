@@ -86,6 +86,9 @@ void Engine<Law>::rebuild_lists() {
   // A grain added after construction may be larger than any before.
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
   rebuild_neighbor_lists(particles_, domain_, bodies_, {settings_.skin_m, max_radius_}, lists_);
+  const Particles& p = particles_;
+  packed_position_.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) packed_position_[i] = {p.x[i], p.y[i], p.z[i], p.radius[i]};
   if (lists_valid_ || memory_pending_) {
     memory_.restore(particles_, lists_, pair_history_, body_history_);
     memory_pending_ = false;
@@ -217,6 +220,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   const double* __restrict z = p.z.data();
   const double* __restrict radius = p.radius.data();
   const std::uint8_t* __restrict material = p.material.data();
+  const PositionRadius* __restrict packed = packed_position_.data();
   double* __restrict fx = p.fx.data();
   double* __restrict fy = p.fy.data();
   double* __restrict fz = p.fz.data();
@@ -266,15 +270,17 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
     std::uint32_t m = 0;
     for (std::uint32_t i = chunk; i < chunk_end; ++i) {
       first[i - chunk] = m;
-      const double xi = x[i], yi = y[i], zi = z[i], ri = radius[i];
+      const PositionRadius gi = packed[i];
+      const double xi = gi.x, yi = gi.y, zi = gi.z, ri = gi.radius;
       for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
         const std::uint32_t j = other[k];
-        double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+        const PositionRadius gj = packed[j];
+        double dx = xi - gj.x, dy = yi - gj.y, dz = zi - gj.z;
         dx -= lx * std::rint(dx * inv_lx);
         dy -= ly * std::rint(dy * inv_ly);
         dz -= lz * std::rint(dz * inv_lz);
         const double rsq = dx * dx + dy * dy + dz * dz;
-        const double radius_sum = ri + radius[j];
+        const double radius_sum = ri + gj.radius;
         const double radius_sum2 = radius_sum * radius_sum;
         const unsigned touch = rsq < radius_sum2 ? 1u : 0u;
         owner[m] = i; partner[m] = j; entry[m] = k;
@@ -476,9 +482,14 @@ double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end) {
   const double r2 = c.radius > 0.0 ? c.radius * c.radius : INFINITY, cx = c.axis_x, cy = c.axis_y;
   double local = 0.0, finite = 0.0;
   unsigned outside = 0;
+  PositionRadius* __restrict packed = packed_position_.data();
+  const bool have_packed = packed_position_.size() == p.size();
 #pragma omp simd reduction(max : local) reduction(+ : finite) reduction(| : outside)
   for (std::size_t i = begin; i < end; ++i) {
     x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
+    if (have_packed) {
+      packed[i].x = x[i]; packed[i].y = y[i]; packed[i].z = z[i];
+    }
     if (have_origin) {
       const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
       local = std::max(local, dx * dx + dy * dy + dz * dz);

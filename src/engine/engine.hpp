@@ -166,6 +166,9 @@ class Engine {
   std::vector<BodyLoad> body_loads_;
   std::vector<std::vector<BodyLoad>> slab_loads_;
   std::vector<std::uint8_t> slab_deep_;
+  // Each grain's position and radius in one 32-byte record, so that a neighbour's costs one
+  // cache line in the force loop, not four. Refilled at each list rebuild, kept by the drift.
+  std::vector<PositionRadius> packed_position_;
   std::vector<ContactBatch<History>> batches_;  // one per thread
   std::vector<double> thread_result_;           // per thread: the drift's or the kick's check
   std::size_t batch_contacts_ = 0;     // the most list entries of any chunk  // a slab found an overlap above max_overlap_fraction
