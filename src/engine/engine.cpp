@@ -430,7 +430,7 @@ void Engine<Law>::compute_forces() {
 }
 
 template <class Law>
-bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end) {
+bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end, bool check) {
   Particles& p = particles_;
   double* __restrict vx = p.vx.data();
   double* __restrict vy = p.vy.data();
@@ -446,14 +446,22 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end)
   const double* __restrict tz = p.tz.data();
   const double* __restrict inv_mass = p.inv_mass.data();
   const double* __restrict inv_inertia = p.inv_inertia.data();
-  // A NaN or Inf anywhere makes the sum of squares non-finite.
-  double sum = 0.0;
-#pragma omp simd reduction(+ : sum)
-  for (std::size_t i = begin; i < end; ++i) {
+  auto kick_one = [=](std::size_t i) {
     const double a = half_dt * inv_mass[i];
     vx[i] += a * fx[i]; vy[i] += a * fy[i]; vz[i] += a * fz[i];
     const double b = half_dt * inv_inertia[i];
     wx[i] += b * tx[i]; wy[i] += b * ty[i]; wz[i] += b * tz[i];
+  };
+  if (!check) {
+#pragma omp simd
+    for (std::size_t i = begin; i < end; ++i) kick_one(i);
+    return true;
+  }
+  // A NaN or Inf anywhere makes the sum of squares non-finite.
+  double sum = 0.0;
+#pragma omp simd reduction(+ : sum)
+  for (std::size_t i = begin; i < end; ++i) {
+    kick_one(i);
     sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
   }
   return std::isfinite(sum);
@@ -515,7 +523,7 @@ void Engine<Law>::step() {
   {
     const int t = omp_get_thread_num();
     const auto [begin, end] = thread_grains(t, team);
-    kick_range(0.5 * dt, begin, end);
+    kick_range(0.5 * dt, begin, end, false);
     thread_result_[static_cast<std::size_t>(t)] = drift_range(dt, begin, end);
   }
   double max2 = 0.0;
@@ -535,7 +543,7 @@ void Engine<Law>::step() {
     const int t = omp_get_thread_num();
     forces_of_thread(t, force_team);
     const auto [begin, end] = thread_grains(t, force_team);
-    thread_result_[static_cast<std::size_t>(t)] = kick_range(0.5 * dt, begin, end) ? 0.0 : INFINITY;
+    thread_result_[static_cast<std::size_t>(t)] = kick_range(0.5 * dt, begin, end, true) ? 0.0 : INFINITY;
   }
   bool finite = true;
   for (double r : thread_result_) finite = finite && r == 0.0;

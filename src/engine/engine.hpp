@@ -135,10 +135,10 @@ class Engine {
   void prepare_forces();  // renews stale lists (serially) and sizes the per-thread scratch
   void forces_of_thread(int thread, int team);
   void finish_forces();   // sums the body loads and checks the overlap guard
-  // The second half kick also checks that velocities stay finite (false if not); drift
+  // The second half kick also checks that velocities stay finite (check: false if not); drift
   // returns the largest squared displacement since the list build, or infinity if a position
   // is not finite or a grain left the container. The checks cost one reduction each.
-  bool kick_range(double half_dt, std::size_t begin, std::size_t end);
+  bool kick_range(double half_dt, std::size_t begin, std::size_t end, bool check);
   double drift_range(double dt, std::size_t begin, std::size_t end);
   [[noreturn]] void report_bad_grain(const char* where) const;
   [[noreturn]] void report_deep_overlap() const;
