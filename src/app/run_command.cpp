@@ -1,5 +1,7 @@
 #include "app/run_command.hpp"
 
+#include <omp.h>
+
 #include <fmt/format.h>
 
 #include <chrono>
@@ -203,17 +205,20 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
   using History = typename Law::History;
   const EngineSettings settings = engine_settings(sc, container);
   // An engine restored from a checkpoint continues its trajectory bit for bit (Engine::restore).
-  auto restored_engine = [&](const Particles& grains, const std::vector<Body>& with_bodies,
-                             const SavedContacts<History>& contacts, std::uint64_t step) {
-    LawTable<Law> laws = grain_laws<Law>(sc, with_bodies.size());
-    // A checkpoint's reader cannot know how many materials the scenario has; the law table can.
+  // A checkpoint's reader cannot know how many materials the scenario has; the law table can.
+  auto check_materials = [&](const Particles& grains) {
+    const std::size_t n_materials = grain_laws<Law>(sc, bodies.size()).n_materials;
     for (std::size_t i = 0; i < grains.size(); ++i) {
-      if (grains.material[i] >= laws.n_materials) {
+      if (grains.material[i] >= n_materials) {
         throw InputError("--resume", fmt::format("(a checkpoint in {}: material {} of grain {})", out.string(), grains.material[i], grains.id[i]),
-                         fmt::format("every grain's material must be below {} (the scenario's materials)", laws.n_materials));
+                         fmt::format("every grain's material must be below {} (the scenario's materials)", n_materials));
       }
     }
-    Engine<Law> e(grains, container.domain, with_bodies, std::move(laws), settings);
+  };
+  auto restored_engine = [&](const Particles& grains, const std::vector<Body>& with_bodies,
+                             const SavedContacts<History>& contacts, std::uint64_t step) {
+    check_materials(grains);
+    Engine<Law> e(grains, container.domain, with_bodies, grain_laws<Law>(sc, with_bodies.size()), settings);
     e.restore(contacts, step);
     return e;
   };
@@ -342,13 +347,10 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     throw RunError(fmt::format("the settled bed's surface is at {:.4g} m: intruder.max_depth = {:g} m would come within "
                                "3 grain diameters of the floor", surface_z, sc.intruder.max_depth_m));
   }
-  // Every run starts from the bed as read back from the checkpoint, fresh or resumed alike, so
-  // a resumed study writes the same bytes as an uninterrupted one.
-  const Engine<Law> settled = restored_engine(checkpoint.particles, bodies, checkpoint.contacts, checkpoint.step);
-
+  check_materials(checkpoint.particles);
   if (o.prepare_only) return;
   const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(speeds.size())));
-  const int threads_per_job = std::max(1, settled.settings().threads / jobs);
+  const int threads_per_job = std::max(1, (sc.threads > 0 ? sc.threads : omp_get_max_threads()) / jobs);
   std::mutex print;
   auto run_one = [&](std::size_t k) {
     const double v0 = speeds[k];
@@ -371,7 +373,11 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
       restored.emplace(restored_engine(c.particles, c.bodies, c.contacts, c.step));
       speed_resume[k].reset();
     }
-    Engine<Law> engine = restored ? std::move(*restored) : settled;
+    // Every run starts from the bed as read back from the checkpoint, fresh or resumed alike,
+    // so a resumed study writes the same bytes as an uninterrupted one. It is built per run
+    // rather than copied from one kept engine: one engine per job is then all the memory holds.
+    Engine<Law> engine = restored ? std::move(*restored)
+                                  : restored_engine(checkpoint.particles, bodies, checkpoint.contacts, checkpoint.step);
     restored.reset();
     engine.set_threads(threads_per_job);
     const auto t_run = Clock::now();

@@ -22,17 +22,29 @@ CellGrid::CellGrid(const Domain& domain, double min_cell_size) : domain_(domain)
     cell_size *= 1.25;
   }
   for (int d = 0; d < 3; ++d) inv_cell_[d] = dims_[d] / lengths[d];
-  // Slabs of whole x-layers. Colouring alternates, so a periodic x needs an even count of at
-  // least 4; otherwise there is one slab and the force loop runs serially.
-  int slabs = dims_[0];
+  // Slabs of whole x-layers, about kLayersPerSlab each: thick enough that most neighbours
+  // share a slab (and so lie close in memory), thin enough to leave many slabs to share among
+  // threads. Colouring alternates, so a periodic x needs an even count of at least 4; otherwise
+  // there is one slab and the force loop runs serially. The count depends on the domain alone,
+  // never on the threads, so neither does the order of the force sums.
+  constexpr int kLayersPerSlab = 4;
+  int slabs = std::max(dims_[0] / kLayersPerSlab, 1);
   if (domain.periodic[0]) {
     slabs -= slabs % 2;
+    if (slabs < 4) slabs = dims_[0] - dims_[0] % 2;
     if (slabs < 4) slabs = 1;
   }
   n_slabs_ = std::max(slabs, 1);
   layer_slab_.resize(dims_[0]);
   for (int ix = 0; ix < dims_[0]; ++ix) {
     layer_slab_[ix] = static_cast<int>(static_cast<long long>(ix) * n_slabs_ / dims_[0]);
+  }
+  slab_first_layer_.assign(n_slabs_ + 1, dims_[0]);
+  for (int ix = dims_[0] - 1; ix >= 0; --ix) slab_first_layer_[layer_slab_[ix]] = ix;
+  slab_first_cell_.assign(n_slabs_ + 1, 0);
+  const std::size_t layer_cells = static_cast<std::size_t>(dims_[1]) * dims_[2];
+  for (int s = 0; s < n_slabs_; ++s) {
+    slab_first_cell_[s + 1] = slab_first_cell_[s] + layer_cells * (slab_first_layer_[s + 1] - slab_first_layer_[s]);
   }
 }
 
@@ -52,7 +64,7 @@ std::array<int, 3> CellGrid::coords(double x, double y, double z) const {
   return c;
 }
 
-void CellGrid::stencil(const std::array<int, 3>& c, std::vector<std::uint32_t>& out) const {
+void CellGrid::stencil(const std::array<int, 3>& c, std::vector<StencilCell>& out) const {
   out.clear();
   for (int dx = -1; dx <= 1; ++dx) {
     for (int dy = -1; dy <= 1; ++dy) {
@@ -66,12 +78,13 @@ void CellGrid::stencil(const std::array<int, 3>& c, std::vector<std::uint32_t>& 
             inside = false;
           }
         }
-        if (inside) out.push_back(index(n));
+        if (inside) out.push_back({index(n), layer_slab_[n[0]]});
       }
     }
   }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  std::sort(out.begin(), out.end(), [](const StencilCell& a, const StencilCell& b) { return a.index < b.index; });
+  out.erase(std::unique(out.begin(), out.end(), [](const StencilCell& a, const StencilCell& b) { return a.index == b.index; }),
+            out.end());
 }
 
 }  // namespace intrude

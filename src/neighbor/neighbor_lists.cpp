@@ -60,37 +60,39 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
   }
   p.permute(order);
 
-  // Slab ranges: cells are numbered with x slowest, so a slab is a run of whole x-layers.
-  const auto dims = grid.dims();
-  const std::size_t layer_cells = static_cast<std::size_t>(dims[1]) * dims[2];
+  // Slab ranges: the cells of a slab are numbered together (cell_grid.hpp).
   lists.n_slabs = grid.n_slabs();
-  lists.slab_begin.assign(lists.n_slabs + 1, static_cast<std::uint32_t>(n));
-  for (int ix = dims[0] - 1; ix >= 0; --ix) {
-    lists.slab_begin[grid.slab_of_layer(ix)] = cell_start[ix * layer_cells];
-  }
-  lists.slab_begin[0] = 0;
+  lists.slab_begin.resize(lists.n_slabs + 1);
+  for (int s = 0; s <= lists.n_slabs; ++s) lists.slab_begin[s] = cell_start[grid.slab_first_cell(s)];
 
+  // The pairs, walking the cells in index order (so the grains in theirs).
   lists.pair_offsets.assign(n + 1, 0);
   lists.pair_other.clear();
-  std::vector<std::uint32_t> stencil;
+  std::vector<CellGrid::StencilCell> stencil;
   const double skin = settings.skin;
-  for (int ix = 0; ix < dims[0]; ++ix) {
-    const int si = grid.slab_of_layer(ix);
+  const auto dims = grid.dims();
+  for (int si = 0; si < lists.n_slabs; ++si) {
+    std::vector<int> layers;
+    for (int ix = 0; ix < dims[0]; ++ix) {
+      if (grid.slab_of_layer(ix) == si) layers.push_back(ix);
+    }
     for (int iy = 0; iy < dims[1]; ++iy) {
       for (int iz = 0; iz < dims[2]; ++iz) {
-        const std::uint32_t c = grid.index({ix, iy, iz});
-        grid.stencil({ix, iy, iz}, stencil);
-        for (std::uint32_t i = cell_start[c]; i < cell_start[c + 1]; ++i) {
-          const Vec3 xi = p.position(i);
-          for (std::uint32_t nc : stencil) {
-            const int sj = grid.slab_of_layer(static_cast<int>(nc / layer_cells));
-            for (std::uint32_t j = cell_start[nc]; j < cell_start[nc + 1]; ++j) {
-              if (j == i || !owns_pair(si, sj, i, j, lists.n_slabs, domain.periodic[0])) continue;
-              const double reach = p.radius[i] + p.radius[j] + skin;
-              if (norm2(domain.displacement(xi, p.position(j))) < reach * reach) lists.pair_other.push_back(j);
+        for (int ix : layers) {
+          const std::uint32_t c = grid.index({ix, iy, iz});
+          if (cell_start[c] == cell_start[c + 1]) continue;
+          grid.stencil({ix, iy, iz}, stencil);
+          for (std::uint32_t i = cell_start[c]; i < cell_start[c + 1]; ++i) {
+            const Vec3 xi = p.position(i);
+            for (const CellGrid::StencilCell& nc : stencil) {
+              for (std::uint32_t j = cell_start[nc.index]; j < cell_start[nc.index + 1]; ++j) {
+                if (j == i || !owns_pair(si, nc.slab, i, j, lists.n_slabs, domain.periodic[0])) continue;
+                const double reach = p.radius[i] + p.radius[j] + skin;
+                if (norm2(domain.displacement(xi, p.position(j))) < reach * reach) lists.pair_other.push_back(j);
+              }
             }
+            lists.pair_offsets[i + 1] = static_cast<std::uint32_t>(lists.pair_other.size());
           }
-          lists.pair_offsets[i + 1] = static_cast<std::uint32_t>(lists.pair_other.size());
         }
       }
     }
