@@ -215,10 +215,10 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
       }
     }
   };
-  auto restored_engine = [&](const Particles& grains, const std::vector<Body>& with_bodies,
+  auto restored_engine = [&](Particles grains, const std::vector<Body>& with_bodies,
                              const SavedContacts<History>& contacts, std::uint64_t step) {
     check_materials(grains);
-    Engine<Law> e(grains, container.domain, with_bodies, grain_laws<Law>(sc, with_bodies.size()), settings);
+    Engine<Law> e(std::move(grains), container.domain, with_bodies, grain_laws<Law>(sc, with_bodies.size()), settings);
     e.restore(contacts, step);
     return e;
   };
@@ -349,6 +349,10 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
   }
   check_materials(checkpoint.particles);
   if (o.prepare_only) return;
+  // The runs read the bed back from bed.checkpoint, each its own copy, so the study does not
+  // hold the grains twice while it runs.
+  checkpoint.particles = Particles{};
+  checkpoint.contacts = SavedContacts<History>{};
   const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(speeds.size())));
   const int threads_per_job = std::max(1, (sc.threads > 0 ? sc.threads : omp_get_max_threads()) / jobs);
   std::mutex print;
@@ -373,11 +377,16 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
       restored.emplace(restored_engine(c.particles, c.bodies, c.contacts, c.step));
       speed_resume[k].reset();
     }
-    // Every run starts from the bed as read back from the checkpoint, fresh or resumed alike,
-    // so a resumed study writes the same bytes as an uninterrupted one. It is built per run
-    // rather than copied from one kept engine: one engine per job is then all the memory holds.
-    Engine<Law> engine = restored ? std::move(*restored)
-                                  : restored_engine(checkpoint.particles, bodies, checkpoint.contacts, checkpoint.step);
+    // Every run starts from the bed as read back from bed.checkpoint, fresh or resumed alike,
+    // so a resumed study writes the same bytes as an uninterrupted one. Each run reads it
+    // itself: one engine per job is then all the memory holds.
+    std::optional<Engine<Law>> fresh;
+    if (!restored) {
+      BedCheckpoint<History> bed = read_bed_checkpoint<History>(checkpoint_path.string());
+      fresh.emplace(restored_engine(std::move(bed.particles), bodies, bed.contacts, bed.step));
+    }
+    Engine<Law> engine = restored ? std::move(*restored) : std::move(*fresh);
+    fresh.reset();
     restored.reset();
     engine.set_threads(threads_per_job);
     const auto t_run = Clock::now();
