@@ -349,16 +349,15 @@ int Engine<Law>::team_size() const {
 }
 
 template <class Law>
-std::pair<std::size_t, std::size_t> Engine<Law>::thread_grains(int thread, int team) const {
+std::pair<int, int> Engine<Law>::thread_slabs(int thread, int team) const {
   // Whole slabs per thread, the same ones for the kicks, the drift and the forces, so that a
   // grain's data stays in the cache of the core that works on it.
-  const int n_slabs = lists_.n_slabs;
-  const int first = thread * n_slabs / team, last = (thread + 1) * n_slabs / team;
-  if (lists_.slab_begin.size() != static_cast<std::size_t>(n_slabs) + 1) {
-    // No lists yet: an even split of the grains.
-    const std::size_t n = particles_.size();
-    return {n * thread / team, n * (thread + 1) / team};
-  }
+  return {thread * lists_.n_slabs / team, (thread + 1) * lists_.n_slabs / team};
+}
+
+template <class Law>
+std::pair<std::size_t, std::size_t> Engine<Law>::thread_grains(int thread, int team) const {
+  const auto [first, last] = thread_slabs(thread, team);
   return {lists_.slab_begin[first], lists_.slab_begin[last]};
 }
 
@@ -374,8 +373,7 @@ void Engine<Law>::forces_of_thread(int thread, int team) {
     p.fx[i] = p.mass[i] * g.x; p.fy[i] = p.mass[i] * g.y; p.fz[i] = p.mass[i] * g.z;
     p.tx[i] = 0.0; p.ty[i] = 0.0; p.tz[i] = 0.0;
   }
-  const int n_slabs = lists_.n_slabs;
-  const int first = thread * n_slabs / team, last = (thread + 1) * n_slabs / team;
+  const auto [first, last] = thread_slabs(thread, team);
   ContactBatch<History>& batch = batches_[static_cast<std::size_t>(thread)];
   for (int colour = 0; colour < 2; ++colour) {
 #pragma omp barrier
@@ -401,7 +399,6 @@ void Engine<Law>::prepare_forces() {
     batches_.resize(n_batches);
     for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_);
   }
-  thread_result_.resize(n_batches);
 }
 
 template <class Law>
@@ -421,12 +418,29 @@ void Engine<Law>::finish_forces() {
 }
 
 template <class Law>
-void Engine<Law>::compute_forces() {
+bool Engine<Law>::forces_and_kick(double half_dt) {
   prepare_forces();
   const int team = team_size();
+  thread_result_.assign(static_cast<std::size_t>(team), 0.0);
 #pragma omp parallel num_threads(team) if (team > 1)
-  forces_of_thread(omp_get_thread_num(), team);
+  {
+    const int t = omp_get_thread_num();
+    forces_of_thread(t, team);
+    if (half_dt > 0.0) {
+      const auto [begin, end] = thread_grains(t, team);
+      thread_result_[static_cast<std::size_t>(t)] = kick_range(half_dt, begin, end, true) ? 0.0 : INFINITY;
+    }
+  }
   finish_forces();
+  for (double r : thread_result_) {
+    if (r != 0.0) return false;
+  }
+  return true;
+}
+
+template <class Law>
+void Engine<Law>::compute_forces() {
+  forces_and_kick(0.0);
 }
 
 template <class Law>
@@ -536,19 +550,7 @@ void Engine<Law>::step() {
   time_ = static_cast<double>(step_) * dt;
   if (max2 == INFINITY) report_bad_grain("position");
 
-  prepare_forces();
-  const int force_team = team_size();
-#pragma omp parallel num_threads(force_team) if (force_team > 1)
-  {
-    const int t = omp_get_thread_num();
-    forces_of_thread(t, force_team);
-    const auto [begin, end] = thread_grains(t, force_team);
-    thread_result_[static_cast<std::size_t>(t)] = kick_range(0.5 * dt, begin, end, true) ? 0.0 : INFINITY;
-  }
-  bool finite = true;
-  for (double r : thread_result_) finite = finite && r == 0.0;
-  finish_forces();
-  if (!finite) report_bad_grain("velocity");
+  if (!forces_and_kick(0.5 * dt)) report_bad_grain("velocity");
 }
 
 template <class Law>

@@ -130,11 +130,16 @@ class Engine {
   void rebuild_body_lists_only();
   bool use_threads() const;
   int team_size() const;  // threads in the parallel regions (1 without threads)
-  // The grains a thread of a team kicks, drifts and zeroes: the grains of its slabs.
+  // The slabs [first, last) of a thread of a team, and their grains: what it kicks, drifts,
+  // zeroes and computes the forces of. Needs built lists.
+  std::pair<int, int> thread_slabs(int thread, int team) const;
   std::pair<std::size_t, std::size_t> thread_grains(int thread, int team) const;
   void prepare_forces();  // renews stale lists (serially) and sizes the per-thread scratch
   void forces_of_thread(int thread, int team);
   void finish_forces();   // sums the body loads and checks the overlap guard
+  // Forces in one parallel region, each thread then giving its grains a half kick of half_dt
+  // (none if 0); false if a kicked velocity is not finite.
+  bool forces_and_kick(double half_dt);
   // The second half kick also checks that velocities stay finite (check: false if not); drift
   // returns the largest squared displacement since the list build, or infinity if a position
   // is not finite or a grain left the container. The checks cost one reduction each.
