@@ -6,7 +6,9 @@
 // entries and compact the touching ones here (with the separation already computed), evaluate
 // the contact law over the whole batch in one loop the compiler vectorises (gathers of the
 // two grains' state, the law's branches as masks), then add the forces to the grains in list
-// order. The order of the sums is the scalar loop's, so it does not depend on the batching.
+// order. Each grain receives its contributions in list order, a fixed sequence that does not
+// depend on the thread count. Passes 1 and 3 walk a chunk's entries in one flat loop, with no
+// branch per grain: a loop per owner ends in a mispredicted branch at nearly every grain.
 #include <cstdint>
 #include <vector>
 
@@ -18,10 +20,10 @@ struct alignas(32) PositionRadius {
 
 template <class History>
 struct ContactBatch {
-  // Owner grains per chunk: small enough that the batch stays in L1/L2.
+  // Owner grains per chunk: small enough that the batch stays in L1/L2 (and at most 256, as
+  // an entry's owner is kept as its place in the chunk in one byte).
   static constexpr std::uint32_t kChunkGrains = 64;
 
-  std::vector<std::uint32_t> first;  // per owner in the chunk: its first contact in the batch (+1 end)
   std::vector<std::uint32_t> owner, partner, entry;  // i, j, list entry k
   std::vector<double> dx, dy, dz, rsq;               // x_i - x_j (minimum image) and its square, m
   std::vector<double> fx, fy, fz;                    // force on i, N
@@ -31,7 +33,6 @@ struct ContactBatch {
   std::vector<History> history;
 
   void reserve(std::size_t contacts) {
-    first.resize(kChunkGrains + 1);
     for (auto* v : {&owner, &partner, &entry}) v->resize(contacts);
     for (auto* v : {&dx, &dy, &dz, &rsq, &fx, &fy, &fz, &nx_ft_x, &nx_ft_y, &nx_ft_z}) v->resize(contacts);
     history.resize(contacts);

@@ -99,11 +99,17 @@ void Engine<Law>::rebuild_lists() {
   slab_loads_.assign(lists_.n_slabs, std::vector<BodyLoad>(bodies_.size()));
   slab_deep_.assign(lists_.n_slabs, 0);
   batch_contacts_ = 0;
+  owner_in_chunk_.resize(lists_.pair_other.size());
   for (int s = 0; s < lists_.n_slabs; ++s) {
     const std::uint32_t slab_end = lists_.slab_begin[s + 1];
     for (std::uint32_t c = lists_.slab_begin[s]; c < slab_end; c += ContactBatch<History>::kChunkGrains) {
       const std::uint32_t chunk_end = std::min(slab_end, c + ContactBatch<History>::kChunkGrains);
       batch_contacts_ = std::max<std::size_t>(batch_contacts_, lists_.pair_offsets[chunk_end] - lists_.pair_offsets[c]);
+      for (std::uint32_t i = c; i < chunk_end; ++i) {
+        for (std::uint32_t k = lists_.pair_offsets[i]; k < lists_.pair_offsets[i + 1]; ++k) {
+          owner_in_chunk_[k] = static_cast<std::uint8_t>(i - c);
+        }
+      }
     }
   }
   for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_);
@@ -233,7 +239,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   const std::uint16_t* __restrict body_index = lists_.body_index.data();
   History* __restrict history = pair_history_.data();
   History* __restrict body_history = body_history_.data();
-  std::uint32_t* __restrict first = batch.first.data();
+  const std::uint8_t* __restrict owner_in_chunk = owner_in_chunk_.data();
   std::uint32_t* __restrict owner = batch.owner.data();
   std::uint32_t* __restrict partner = batch.partner.data();
   std::uint32_t* __restrict entry = batch.entry.data();
@@ -265,54 +271,52 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   const std::uint32_t slab_end = lists_.slab_begin[slab + 1];
   for (std::uint32_t chunk = lists_.slab_begin[slab]; chunk < slab_end; chunk += ContactBatch<History>::kChunkGrains) {
     const std::uint32_t chunk_end = std::min(slab_end, chunk + ContactBatch<History>::kChunkGrains);
-    // Pass 1: screen the list entries; the touching ones go into the batch (written always,
-    // kept by advancing the count, so there is no branch to mispredict).
+    // Pass 1: screen the chunk's list entries in one flat loop (a loop per owner would end in
+    // a mispredicted branch at every grain); the touching ones go into the batch (written
+    // always, kept by advancing the count, so there is no branch to mispredict either).
     std::uint32_t m = 0;
-    for (std::uint32_t i = chunk; i < chunk_end; ++i) {
-      first[i - chunk] = m;
+    const std::uint32_t k_end = offsets[chunk_end];
+    for (std::uint32_t k = offsets[chunk]; k < k_end; ++k) {
+      const std::uint32_t i = chunk + owner_in_chunk[k];
+      const std::uint32_t j = other[k];
       const PositionRadius gi = packed[i];
-      const double xi = gi.x, yi = gi.y, zi = gi.z, ri = gi.radius;
-      for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-        const std::uint32_t j = other[k];
-        const PositionRadius gj = packed[j];
-        double dx = xi - gj.x, dy = yi - gj.y, dz = zi - gj.z;
-        dx -= lx * std::rint(dx * inv_lx);
-        dy -= ly * std::rint(dy * inv_ly);
-        dz -= lz * std::rint(dz * inv_lz);
-        const double rsq = dx * dx + dy * dy + dz * dz;
-        const double radius_sum = ri + gj.radius;
-        const double radius_sum2 = radius_sum * radius_sum;
-        const unsigned touch = rsq < radius_sum2 ? 1u : 0u;
-        owner[m] = i; partner[m] = j; entry[m] = k;
-        bdx[m] = dx; bdy[m] = dy; bdz[m] = dz; brsq[m] = rsq;
-        // A pair that has come apart forgets its history; by a mask, not a branch, as touching
-        // and not touching alternate unpredictably along the list.
-        const History h = history[k];
-        bhistory[m] = h;
-        history[k] = kept_if(h, touch);
-        m += touch;
-        too_deep |= touch & static_cast<unsigned>(rsq < deep_pair * radius_sum2);
-      }
+      const PositionRadius gj = packed[j];
+      double dx = gi.x - gj.x, dy = gi.y - gj.y, dz = gi.z - gj.z;
+      dx -= lx * std::rint(dx * inv_lx);
+      dy -= ly * std::rint(dy * inv_ly);
+      dz -= lz * std::rint(dz * inv_lz);
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radius_sum = gi.radius + gj.radius;
+      const double radius_sum2 = radius_sum * radius_sum;
+      const unsigned touch = rsq < radius_sum2 ? 1u : 0u;
+      owner[m] = i; partner[m] = j; entry[m] = k;
+      bdx[m] = dx; bdy[m] = dy; bdz[m] = dz; brsq[m] = rsq;
+      // A pair that has come apart forgets its history; by a mask, not a branch, as touching
+      // and not touching alternate unpredictably along the list.
+      const History h = history[k];
+      bhistory[m] = h;
+      history[k] = kept_if(h, touch);
+      m += touch;
+      too_deep |= touch & static_cast<unsigned>(rsq < deep_pair * radius_sum2);
     }
-    first[chunk_end - chunk] = m;
 
     // Pass 2: the contact law over the batch.
     evaluate_batch(batch, m);
 
-    // Pass 3: the sums, in list order, and the grain-body contacts.
+    // Pass 3: the sums, in list order (flat, as pass 1), then the grain-body contacts.
+    for (std::uint32_t c = 0; c < m; ++c) {
+      history[entry[c]] = bhistory[c];
+      const std::uint32_t i = owner[c], j = partner[c];
+      const double ri = radius[i], rj = radius[j];
+      fx[i] += bfx[c]; fy[i] += bfy[c]; fz[i] += bfz[c];
+      tx[i] -= ri * btx[c]; ty[i] -= ri * bty[c]; tz[i] -= ri * btz[c];
+      fx[j] -= bfx[c]; fy[j] -= bfy[c]; fz[j] -= bfz[c];
+      tx[j] -= rj * btx[c]; ty[j] -= rj * bty[c]; tz[j] -= rj * btz[c];
+    }
     for (std::uint32_t i = chunk; i < chunk_end; ++i) {
+      if (body_offsets[i] == body_offsets[i + 1]) continue;
       const double ri = radius[i];
       Vec3 force_i, torque_i;
-      for (std::uint32_t c = first[i - chunk]; c < first[i - chunk + 1]; ++c) {
-        history[entry[c]] = bhistory[c];
-        const std::uint32_t j = partner[c];
-        const double rj = radius[j];
-        const Vec3 n_cross_ft{btx[c], bty[c], btz[c]};
-        force_i += Vec3{bfx[c], bfy[c], bfz[c]};
-        torque_i -= n_cross_ft * ri;
-        fx[j] -= bfx[c]; fy[j] -= bfy[c]; fz[j] -= bfz[c];
-        tx[j] -= rj * n_cross_ft.x; ty[j] -= rj * n_cross_ft.y; tz[j] -= rj * n_cross_ft.z;
-      }
       for (std::uint32_t k = body_offsets[i]; k < body_offsets[i + 1]; ++k) {
         const std::uint16_t b = body_index[k];
         const Body& body = bodies_[b];

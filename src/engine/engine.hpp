@@ -174,6 +174,9 @@ class Engine {
   // Each grain's position and radius in one 32-byte record, so that a neighbour's costs one
   // cache line in the force loop, not four. Refilled at each list rebuild, kept by the drift.
   std::vector<PositionRadius> packed_position_;
+  // Per pair-list entry: its owner's place in its chunk of ContactBatch::kChunkGrains grains,
+  // so the force loop can walk a chunk's entries in one flat loop.
+  std::vector<std::uint8_t> owner_in_chunk_;
   std::vector<ContactBatch<History>> batches_;  // one per thread
   std::vector<double> thread_result_;           // per thread: the drift's or the kick's check
   std::size_t batch_contacts_ = 0;     // the most list entries of any chunk  // a slab found an overlap above max_overlap_fraction
