@@ -276,9 +276,12 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
     // always, kept by advancing the count, so there is no branch to mispredict either).
     std::uint32_t m = 0;
     const std::uint32_t k_end = offsets[chunk_end];
+    constexpr std::uint32_t kPrefetchAhead = 16;
     for (std::uint32_t k = offsets[chunk]; k < k_end; ++k) {
       const std::uint32_t i = chunk + owner_in_chunk[k];
       const std::uint32_t j = other[k];
+      // The partner's record is the loop's one scattered load: ask for it well ahead.
+      __builtin_prefetch(&packed[other[std::min(k + kPrefetchAhead, k_end - 1)]]);
       const PositionRadius gi = packed[i];
       const PositionRadius gj = packed[j];
       double dx = gi.x - gj.x, dy = gi.y - gj.y, dz = gi.z - gj.z;
