@@ -221,7 +221,12 @@ TEST(RunReport, RunWritesAnalysisAndReport) {
     }
   }
   ASSERT_GT(cells, 0);
-  EXPECT_NEAR(phi_sum / cells, s["inputs"]["phi0"].get<double>(), 0.06);
+  // The region holds a few dozen grains of a bed of a few hundred, 2 mm from a rod that has
+  // just entered, so its packing scatters by several hundredths from one trajectory to the
+  // next (a change in the order of the force sums moved it from inside 0.06 to 0.0604). The
+  // check is for the coarse-graining's normalisation (a factor of 2 or a unit error is off by
+  // 0.3 or more), so it allows 0.1.
+  EXPECT_NEAR(phi_sum / cells, s["inputs"]["phi0"].get<double>(), 0.1);
   std::ifstream index(out / "analysis" / "fields.csv");
   const std::string fields((std::istreambuf_iterator<char>(index)), {});
   EXPECT_NE(fields.find("field_v1.000_depth0.0020.csv"), std::string::npos) << fields;

@@ -380,15 +380,64 @@ void Engine<Law>::forces_of_thread(int thread, int team) {
     p.fx[i] = p.mass[i] * g.x; p.fy[i] = p.mass[i] * g.y; p.fz[i] = p.mass[i] * g.z;
     p.tx[i] = 0.0; p.ty[i] = 0.0; p.tz[i] = 0.0;
   }
-  const auto [first, last] = thread_slabs(thread, team);
   ContactBatch<History>& batch = batches_[static_cast<std::size_t>(thread)];
+  const std::size_t me = static_cast<std::size_t>(thread);
+  for (int colour = 0; colour < 2; ++colour) {
+    claims_[colour][me].reset(colour_share_[colour][me], colour_share_[colour][me + 1]);
+  }
   for (int colour = 0; colour < 2; ++colour) {
 #pragma omp barrier
-    for (int s = first; s < last; ++s) {
-      if (s % 2 == colour) force_slab(s, slab_loads_[s], slab_deep_[static_cast<std::size_t>(s)], batch);
+    // Each thread takes the slabs of its share from the front; one that is done takes the
+    // rest of the others' from their backs (the cores of this machine differ in speed by
+    // 10 %, and a static share left one thread waiting 15 % of the time).
+    const std::vector<int>& slabs = colour_slabs_[colour];
+    std::vector<SlabClaims>& claims = claims_[colour];
+    auto compute = [&](std::size_t k) {
+      const int s = slabs[k];
+      force_slab(s, slab_loads_[s], slab_deep_[static_cast<std::size_t>(s)], batch);
+    };
+    for (std::size_t k; claims[me].take_front(k);) compute(k);
+    for (int step = 1; step < team; ++step) {
+      SlabClaims& other = claims[(me + static_cast<std::size_t>(step)) % static_cast<std::size_t>(team)];
+      for (std::size_t k; other.take_back(k);) compute(k);
     }
   }
 #pragma omp barrier
+}
+
+template <class Law>
+void Engine<Law>::share_slabs(int team) {
+  // Each colour's slabs are shared out in runs of about equal work (list entries plus grains),
+  // so that no thread waits at the barrier between the colours: with whole blocks of slabs
+  // per thread, 10 slabs on 2 threads gave one thread 3 slabs of a colour and the other 2.
+  // Who computes a slab does not change the order of the sums, so the trajectory still does
+  // not depend on the team.
+  for (int colour = 0; colour < 2; ++colour) {
+    std::vector<int>& slabs = colour_slabs_[colour];
+    slabs.clear();
+    std::vector<double> work_before{0.0};
+    for (int s = colour; s < lists_.n_slabs; s += 2) {
+      const std::uint32_t a = lists_.slab_begin[s], b = lists_.slab_begin[s + 1];
+      slabs.push_back(s);
+      work_before.push_back(work_before.back() + (lists_.pair_offsets[b] - lists_.pair_offsets[a]) + (b - a));
+    }
+    std::vector<std::size_t>& share = colour_share_[colour];
+    share.assign(static_cast<std::size_t>(team) + 1, slabs.size());
+    share[0] = 0;
+    std::size_t k = 0;
+    for (int t = 1; t < team; ++t) {
+      const double target = work_before.back() * t / team;
+      while (k < slabs.size() && work_before[k + 1] <= target) ++k;
+      // The boundary nearer the target: before slab k or after it.
+      if (k < slabs.size() && work_before[k + 1] - target < target - work_before[k]) ++k;
+      share[static_cast<std::size_t>(t)] = std::max(k, share[static_cast<std::size_t>(t) - 1]);
+    }
+  }
+  for (auto& claims : claims_) {
+    if (claims.size() != static_cast<std::size_t>(team)) claims = std::vector<SlabClaims>(static_cast<std::size_t>(team));
+  }
+  shared_team_ = team;
+  shared_rebuild_ = rebuilds_;
 }
 
 template <class Law>
@@ -401,6 +450,7 @@ void Engine<Law>::prepare_forces() {
   } else if (bodies_stale) {
     rebuild_body_lists_only();
   }
+  if (shared_team_ != team_size() || shared_rebuild_ != rebuilds_) share_slabs(team_size());
   const std::size_t n_batches = static_cast<std::size_t>(team_size());
   if (batches_.size() < n_batches) {
     batches_.resize(n_batches);

@@ -6,6 +6,7 @@
 // Step: half kick (v, w) -> drift (x) -> move bodies -> rebuild lists if stale -> forces ->
 // half kick. The force loop parallelises over slabs (see neighbor/neighbor_lists.hpp); the
 // trajectory does not depend on the thread count.
+#include <atomic>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -136,6 +137,7 @@ class Engine {
   std::pair<std::size_t, std::size_t> thread_grains(int thread, int team) const;
   void prepare_forces();  // renews stale lists (serially) and sizes the per-thread scratch
   void forces_of_thread(int thread, int team);
+  void share_slabs(int team);  // which slabs of each colour each thread computes
   void finish_forces();   // sums the body loads and checks the overlap guard
   // Forces in one parallel region, each thread then giving its grains a half kick of half_dt
   // (none if 0); false if a kicked velocity is not finite.
@@ -178,6 +180,37 @@ class Engine {
   // so the force loop can walk a chunk's entries in one flat loop.
   std::vector<std::uint8_t> owner_in_chunk_;
   std::vector<ContactBatch<History>> batches_;  // one per thread
+  // The slabs of each colour, and where each thread's share of them starts (team + 1 entries),
+  // for the team and the lists they were shared out for.
+  std::vector<int> colour_slabs_[2];
+  std::vector<std::size_t> colour_share_[2];
+  // A thread's share of one colour's slabs in a step, [front, back) as one word: its thread
+  // takes from the front, a thread that is done takes from the back.
+  struct alignas(64) SlabClaims {
+    std::atomic<std::uint64_t> front_back{0};
+    SlabClaims() = default;
+    SlabClaims(const SlabClaims&) : front_back(0) {}
+    void reset(std::size_t front, std::size_t back) {
+      front_back.store(front | (static_cast<std::uint64_t>(back) << 32), std::memory_order_relaxed);
+    }
+    bool take_front(std::size_t& k) { return take(k, true); }
+    bool take_back(std::size_t& k) { return take(k, false); }
+    bool take(std::size_t& k, bool front) {
+      std::uint64_t fb = front_back.load(std::memory_order_relaxed);
+      for (;;) {
+        const std::uint64_t f = fb & 0xffffffffu, b = fb >> 32;
+        if (f >= b) return false;
+        const std::uint64_t next = front ? (f + 1) | (b << 32) : f | ((b - 1) << 32);
+        if (front_back.compare_exchange_weak(fb, next, std::memory_order_relaxed)) {
+          k = static_cast<std::size_t>(front ? f : b - 1);
+          return true;
+        }
+      }
+    }
+  };
+  std::vector<SlabClaims> claims_[2];  // per colour, one per thread
+  int shared_team_ = 0;
+  std::uint64_t shared_rebuild_ = ~std::uint64_t{0};
   std::vector<double> thread_result_;           // per thread: the drift's or the kick's check
   std::size_t batch_contacts_ = 0;     // the most list entries of any chunk  // a slab found an overlap above max_overlap_fraction
   double time_ = 0.0;

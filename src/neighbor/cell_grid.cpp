@@ -24,16 +24,14 @@ CellGrid::CellGrid(const Domain& domain, double min_cell_size) : domain_(domain)
   for (int d = 0; d < 3; ++d) inv_cell_[d] = dims_[d] / lengths[d];
   // Slabs of whole x-layers, about kLayersPerSlab each: thick enough that most neighbours
   // share a slab (and so lie close in memory), thin enough to leave many slabs to share among
-  // threads. Colouring alternates, so a periodic x needs an even count of at least 4; otherwise
-  // there is one slab and the force loop runs serially. The count depends on the domain alone,
-  // never on the threads, so neither does the order of the force sums.
+  // threads. Colouring alternates, so a periodic x needs an even count of at least 4; the count
+  // is a multiple of 4 so that each colour has an even count to share between two threads (5
+  // slabs of a colour on 2 threads cost 3 slab-times, not 2.5). Below 4 layers there is one
+  // slab and the force loop runs serially. The count depends on the domain alone, never on the
+  // threads, so neither does the order of the force sums.
   constexpr int kLayersPerSlab = 4;
-  int slabs = std::max(dims_[0] / kLayersPerSlab, 1);
-  if (domain.periodic[0]) {
-    slabs -= slabs % 2;
-    if (slabs < 4) slabs = dims_[0] - dims_[0] % 2;
-    if (slabs < 4) slabs = 1;
-  }
+  int slabs = 4 * static_cast<int>(std::lround(dims_[0] / (4.0 * kLayersPerSlab)));
+  if (slabs < 4) slabs = dims_[0] >= 4 ? 4 : 1;
   n_slabs_ = std::max(slabs, 1);
   layer_slab_.resize(dims_[0]);
   for (int ix = 0; ix < dims_[0]; ++ix) {
