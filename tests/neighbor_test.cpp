@@ -387,7 +387,7 @@ TEST(EngineRebuild, StaticTangentialSpringSurvivesRebuilds) {
     Vec3 spring;
     int found = 0;
     engine.for_each_contact([&](const auto& c) {
-      if (c.other == -1) { spring = c.history->spring; ++found; }
+      if (c.other == -1) { spring = c.history.spring; ++found; }
     });
     EXPECT_EQ(found, 1);
     return spring;
@@ -447,7 +447,7 @@ TEST(EngineRebuild, MutableParticlesAccessKeepsContactHistory) {
   touched.run(1000);
   auto spring = [](const Engine<HertzHistoryLaw>& e) {
     Vec3 s;
-    e.for_each_contact([&](const auto& c) { s = c.history->spring; });
+    e.for_each_contact([&](const auto& c) { s = c.history.spring; });
     return s;
   };
   // Not bitwise: recomputing the forces at the same state advances the spring once more by

@@ -18,6 +18,20 @@ struct HertzHistoryLaw {
     History reversed() const { return {-spring}; }
   };
 
+  // The spring as the engine keeps it per pair-list entry between steps: in single precision
+  // (the law computes in double). The list's histories are the force loop's largest array,
+  // read and written every step; single precision halves them. The rounding is 6e-8 of the
+  // spring per step, far below the spring's own step-to-step change, and the verification
+  // tests pass with it (docs/model.md).
+  struct StoredHistory {
+    float x = 0.0f, y = 0.0f, z = 0.0f;
+
+    static StoredHistory from(const History& h) {
+      return {static_cast<float>(h.spring.x), static_cast<float>(h.spring.y), static_cast<float>(h.spring.z)};
+    }
+    History widen() const { return {{x, y, z}}; }
+  };
+
   double kn = 0.0;          // Pa
   double kt = 0.0;          // Pa
   double gamma_n = 0.0;     // 1/(s m)

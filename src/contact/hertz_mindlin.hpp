@@ -21,6 +21,7 @@ struct HertzMindlinLaw {
     bool active() const { return contact_radius != 0.0; }
     History reversed() const { return {-elastic_force, contact_radius}; }
   };
+  using StoredHistory = History;  // kept in double precision between steps
 
   double kn = 0.0;               // 4/3 E*, Pa
   double shear_stiffness = 0.0;  // 8 G*, Pa

@@ -21,10 +21,11 @@ namespace {
 // h if keep is 1, the empty history (all bits zero: +0.0) if it is 0, without a branch.
 template <class History>
 History kept_if(const History& h, unsigned keep) {
-  static_assert(std::is_trivially_copyable_v<History> && sizeof(History) % sizeof(std::uint64_t) == 0);
-  auto words = std::bit_cast<std::array<std::uint64_t, sizeof(History) / sizeof(std::uint64_t)>>(h);
-  const std::uint64_t mask = 0 - static_cast<std::uint64_t>(keep);
-  for (std::uint64_t& w : words) w &= mask;
+  using Word = std::conditional_t<sizeof(History) % sizeof(std::uint64_t) == 0, std::uint64_t, std::uint32_t>;
+  static_assert(std::is_trivially_copyable_v<History> && sizeof(History) % sizeof(Word) == 0);
+  auto words = std::bit_cast<std::array<Word, sizeof(History) / sizeof(Word)>>(h);
+  const Word mask = 0 - static_cast<Word>(keep);
+  for (Word& w : words) w &= mask;
   return std::bit_cast<History>(words);
 }
 
@@ -93,7 +94,7 @@ void Engine<Law>::rebuild_lists() {
     memory_.restore(particles_, lists_, pair_history_, body_history_);
     memory_pending_ = false;
   } else {
-    pair_history_.assign(lists_.pair_other.size(), History{});
+    pair_history_.assign(lists_.pair_other.size(), StoredHistory{});
     body_history_.assign(lists_.body_index.size(), History{});
   }
   slab_loads_.assign(lists_.n_slabs, std::vector<BodyLoad>(bodies_.size()));
@@ -237,7 +238,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   const std::uint32_t* __restrict other = lists_.pair_other.data();
   const std::uint32_t* __restrict body_offsets = lists_.body_offsets.data();
   const std::uint16_t* __restrict body_index = lists_.body_index.data();
-  History* __restrict history = pair_history_.data();
+  StoredHistory* __restrict history = pair_history_.data();
   History* __restrict body_history = body_history_.data();
   const std::uint8_t* __restrict owner_in_chunk = owner_in_chunk_.data();
   std::uint32_t* __restrict owner = batch.owner.data();
@@ -296,8 +297,8 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
       bdx[m] = dx; bdy[m] = dy; bdz[m] = dz; brsq[m] = rsq;
       // A pair that has come apart forgets its history; by a mask, not a branch, as touching
       // and not touching alternate unpredictably along the list.
-      const History h = history[k];
-      bhistory[m] = h;
+      const StoredHistory h = history[k];
+      bhistory[m] = widen_history<History>(h);
       history[k] = kept_if(h, touch);
       m += touch;
       too_deep |= touch & static_cast<unsigned>(rsq < deep_pair * radius_sum2);
@@ -308,7 +309,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
 
     // Pass 3: the sums, in list order (flat, as pass 1), then the grain-body contacts.
     for (std::uint32_t c = 0; c < m; ++c) {
-      history[entry[c]] = bhistory[c];
+      history[entry[c]] = narrow_history<StoredHistory>(bhistory[c]);
       const std::uint32_t i = owner[c], j = partner[c];
       const double ri = radius[i], rj = radius[j];
       fx[i] += bfx[c]; fy[i] += bfy[c]; fz[i] += bfz[c];
@@ -704,11 +705,12 @@ SavedContacts<typename Law::History> Engine<Law>::saved_contacts() const {
   const Particles& p = particles_;
   for (std::size_t i = 0; i < p.size(); ++i) {
     for (std::uint32_t k = lists_.pair_offsets[i]; k < lists_.pair_offsets[i + 1]; ++k) {
-      if (!pair_history_[k].active()) continue;
+      const History h = widen_history<History>(pair_history_[k]);
+      if (!h.active()) continue;
       const GrainId a = p.id[i], b = p.id[lists_.pair_other[k]];
       out.pair_low.push_back(std::min(a, b));
       out.pair_high.push_back(std::max(a, b));
-      out.pair_history.push_back(a < b ? pair_history_[k] : pair_history_[k].reversed());
+      out.pair_history.push_back(a < b ? h : h.reversed());
     }
     for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
       if (!body_history_[k].active()) continue;

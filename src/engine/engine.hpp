@@ -58,7 +58,7 @@ struct ContactRecord {
   std::uint32_t i;
   std::int64_t other;  // grain index, or -1 - body index
   ContactKinematics kinematics;
-  const typename Law::History* history;
+  typename Law::History history;  // a copy: the engine may store it in another precision
 };
 
 template <class Law>
@@ -165,7 +165,8 @@ class Engine {
 
   NeighborLists lists_;
   bool lists_valid_ = false;
-  std::vector<History> pair_history_;
+  using StoredHistory = typename Law::StoredHistory;
+  std::vector<StoredHistory> pair_history_;  // per pair-list entry (zero if the pair does not touch)
   std::vector<History> body_history_;
   ContactMemory<History> memory_;
   bool memory_pending_ = false;  // remembered by mutable_particles(), to restore at the rebuild
@@ -237,14 +238,14 @@ void Engine<Law>::for_each_contact(Visitor&& visit) const {
       const Vec3 d = domain_.displacement(particles_.position(i), particles_.position(j));
       const double r = norm(d);
       if (r >= particles_.radius[i] + particles_.radius[j]) continue;
-      visit(ContactRecord<Law>{i, j, pair_kinematics(i, j, d, r), &pair_history_[k]});
+      visit(ContactRecord<Law>{i, j, pair_kinematics(i, j, d, r), widen_history<History>(pair_history_[k])});
     }
     for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
       const Body& b = bodies_[lists_.body_index[k]];
       const SurfacePoint s = b.closest(particles_.position(i));
       if (s.distance >= particles_.radius[i]) continue;
       visit(ContactRecord<Law>{i, -1 - static_cast<std::int64_t>(lists_.body_index[k]),
-                               body_kinematics(i, b, s), &body_history_[k]});
+                               body_kinematics(i, b, s), body_history_[k]});
     }
   }
 }

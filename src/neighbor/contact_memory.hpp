@@ -4,6 +4,7 @@
 // it); after the rebuild each new entry looks its history up again. History types provide
 // active() and reversed() (the history seen from the other grain).
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -11,6 +12,19 @@
 #include "neighbor/neighbor_lists.hpp"
 
 namespace intrude {
+
+// A history as the engine stores it per list entry, to and from the law's own: the same type,
+// or a compact one with from() and widen() (HertzHistoryLaw::StoredHistory).
+template <class History, class Stored>
+History widen_history(const Stored& s) {
+  if constexpr (std::is_same_v<History, Stored>) return s;
+  else return s.widen();
+}
+template <class Stored, class History>
+Stored narrow_history(const History& h) {
+  if constexpr (std::is_same_v<History, Stored>) return h;
+  else return Stored::from(h);
+}
 
 template <class History>
 class ContactMemory {
@@ -30,7 +44,8 @@ class ContactMemory {
     }
   }
 
-  void remember(const Particles& p, const NeighborLists& lists, const std::vector<History>& pair_history,
+  template <class PairStored>
+  void remember(const Particles& p, const NeighborLists& lists, const std::vector<PairStored>& pair_history,
                 const std::vector<History>& body_history) {
     const std::size_t n = p.size();
     GrainId max_id = 0;
@@ -42,10 +57,11 @@ class ContactMemory {
     for (int pass = 0; pass < 2; ++pass) {
       for (std::size_t i = 0; i < n; ++i) {
         for (std::uint32_t k = lists.pair_offsets[i]; k < lists.pair_offsets[i + 1]; ++k) {
-          if (!pair_history[k].active()) continue;
+          const History h = widen_history<History>(pair_history[k]);
+          if (!h.active()) continue;
           const GrainId a = p.id[i], b = p.id[lists.pair_other[k]];
-          if (a < b) pairs_.put(pass, a, b, pair_history[k]);
-          else pairs_.put(pass, b, a, pair_history[k].reversed());
+          if (a < b) pairs_.put(pass, a, b, h);
+          else pairs_.put(pass, b, a, h.reversed());
         }
         for (std::uint32_t k = lists.body_offsets[i]; k < lists.body_offsets[i + 1]; ++k) {
           if (body_history[k].active()) bodies_.put(pass, p.id[i], lists.body_index[k], body_history[k]);
@@ -56,18 +72,19 @@ class ContactMemory {
   }
 
   // Fills histories for freshly built lists; entries not remembered start empty.
-  void restore(const Particles& p, const NeighborLists& lists, std::vector<History>& pair_history,
+  template <class PairStored>
+  void restore(const Particles& p, const NeighborLists& lists, std::vector<PairStored>& pair_history,
                std::vector<History>& body_history) const {
-    pair_history.assign(lists.pair_other.size(), History{});
+    pair_history.assign(lists.pair_other.size(), PairStored{});
     body_history.assign(lists.body_index.size(), History{});
     if (pairs_.empty() && bodies_.empty()) return;
     for (std::size_t i = 0; i < p.size(); ++i) {
       for (std::uint32_t k = lists.pair_offsets[i]; k < lists.pair_offsets[i + 1]; ++k) {
         const GrainId a = p.id[i], b = p.id[lists.pair_other[k]];
         if (a < b) {
-          if (const History* h = pairs_.find(a, b)) pair_history[k] = *h;
+          if (const History* h = pairs_.find(a, b)) pair_history[k] = narrow_history<PairStored>(*h);
         } else if (const History* h = pairs_.find(b, a)) {
-          pair_history[k] = h->reversed();
+          pair_history[k] = narrow_history<PairStored>(h->reversed());
         }
       }
       for (std::uint32_t k = lists.body_offsets[i]; k < lists.body_offsets[i + 1]; ++k) {

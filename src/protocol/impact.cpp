@@ -185,7 +185,7 @@ ImpactResult simulate(const ImpactSpec& spec) {
       const auto& p = engine.particles();
       const bool is_primary = pair_primary ? c.other >= 0 : (c.other == -1 && p.id[c.i] == 0);
       if (!is_primary) return;
-      auto history = *c.history;
+      auto history = c.history;
       const Law& law = c.other >= 0 ? engine.laws().between(p.material[c.i], p.material[c.other])
                                     : engine.laws().with_body(p.material[c.i], 0);
       force = law.evaluate(c.kinematics, dt, history).normal;

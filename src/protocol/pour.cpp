@@ -224,7 +224,7 @@ std::pair<double, double> kinetic_and_total_energy(const Engine<Law>& engine) {
   engine.for_each_contact([&](const ContactRecord<Law>& c) {
     const Law& law = c.other >= 0 ? laws.between(p.material[c.i], p.material[static_cast<std::size_t>(c.other)])
                                   : laws.with_body(p.material[c.i], static_cast<std::size_t>(-1 - c.other));
-    elastic += law.stored_energy(c.kinematics, *c.history);
+    elastic += law.stored_energy(c.kinematics, c.history);
   });
   return {kinetic, kinetic + potential + elastic};
 }
