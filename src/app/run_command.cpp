@@ -39,6 +39,22 @@ namespace intrude {
 
 namespace {
 
+// The settled bed as its checkpoint, with the grains moved out of the engine rather than
+// copied, and the engine's arrays freed: the preparation never holds the grains twice.
+template <class Law>
+BedCheckpoint<typename Law::History> bed_checkpoint(const std::string& fingerprint, SettledBed<Law>&& bed,
+                                                    double settle_time_s) {
+  BedCheckpoint<typename Law::History> c;
+  c.fingerprint = fingerprint;
+  c.contacts = bed.engine.saved_contacts();
+  c.step = bed.engine.step_count();
+  c.phi0 = bed.profile.phi_bulk;
+  c.surface_z_m = bed.profile.surface_z_m;
+  c.settle_time_s = settle_time_s;
+  c.particles = bed.engine.release_particles();
+  return c;
+}
+
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
@@ -300,9 +316,9 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     const double prep_wall = seconds_since(t_prep);
     line.show(fmt::format("prepare: read {} grains from {}", bed.engine.particles().size(), sc.preparation.bed_file), true);
     line.done();
-    checkpoint = {fp.bed, bed.engine.particles(), bed.engine.saved_contacts(), bed.engine.step_count(),
-                  bed.profile.phi_bulk, bed.profile.surface_z_m, 0.0};
-    write_bed_outputs(bed.profile, prep_wall, nlohmann::json{{"bed_file", sc.preparation.bed_file},
+    const BedProfile profile = bed.profile;
+    checkpoint = bed_checkpoint(fp.bed, std::move(bed), 0.0);
+    write_bed_outputs(profile, prep_wall, nlohmann::json{{"bed_file", sc.preparation.bed_file},
                                                              {"replicate", {sc.preparation.replicate_x, sc.preparation.replicate_y}}});
   } else {
     const auto t_prep = Clock::now();
@@ -337,9 +353,10 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     const double prep_wall = wall_before + seconds_since(t_prep);
     line.show(fmt::format("prepare: settled after {:.3f} s simulated, {:.0f} s wall", bed.engine.time(), prep_wall), true);
     line.done();
-    checkpoint = {fp.bed, bed.engine.particles(), bed.engine.saved_contacts(), bed.engine.step_count(),
-                  bed.profile.phi_bulk, bed.profile.surface_z_m, bed.engine.time()};
-    write_bed_outputs(bed.profile, prep_wall, nlohmann::json::object());
+    const BedProfile profile = bed.profile;
+    const double settle_time = bed.engine.time();
+    checkpoint = bed_checkpoint(fp.bed, std::move(bed), settle_time);
+    write_bed_outputs(profile, prep_wall, nlohmann::json::object());
   }
   const std::size_t n_grains = checkpoint.particles.size();
   const double surface_z = checkpoint.surface_z_m;

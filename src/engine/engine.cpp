@@ -119,6 +119,26 @@ void Engine<Law>::rebuild_lists() {
 }
 
 template <class Law>
+Particles Engine<Law>::release_particles() {
+  Particles out = std::move(particles_);
+  particles_ = Particles{};
+  lists_ = NeighborLists{};
+  pair_history_ = {};
+  body_history_ = {};
+  memory_ = ContactMemory<History>{};
+  packed_position_ = {};
+  owner_in_chunk_ = {};
+  batches_ = {};
+  old_body_offsets_ = {};
+  old_body_index_ = {};
+  old_body_history_ = {};
+  lists_valid_ = false;
+  forces_valid_ = false;
+  memory_pending_ = false;
+  return out;
+}
+
+template <class Law>
 void Engine<Law>::rebuild_body_lists_only() {
   // The grains keep their order, so a grain's old and new entries sit side by side: each new
   // entry takes the history of the old entry for the same body, if there was one.

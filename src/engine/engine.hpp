@@ -86,6 +86,9 @@ class Engine {
     forces_valid_ = false;
     return particles_;
   }
+  // Hands the grains over and frees every other per-grain array: for a caller that keeps the
+  // grains and drops the engine, without a copy. The engine cannot step afterwards.
+  Particles release_particles();
   std::span<const Body> bodies() const { return bodies_; }
   // Bodies may be moved or re-driven, not added: the law table and loads are sized for them.
   std::span<Body> mutable_bodies() { return bodies_; }

@@ -114,6 +114,13 @@ std::uint64_t bed_checkpoint_checksum(std::string_view bytes) { return fnv1a(byt
 template <class History>
 void write_bed_checkpoint(const std::string& path, const BedCheckpoint<History>& c) {
   Writer w;
+  // Sized once: grown by appending, the buffer would pass through twice the file's size.
+  const Particles& grains = c.particles;
+  const SavedContacts<History>& saved = c.contacts;
+  w.out.reserve(1024 + c.fingerprint.size() +
+                grains.size() * (19 * sizeof(double) + sizeof(GrainId) + sizeof(grains.material[0])) +
+                saved.pair_low.size() * (2 * sizeof(GrainId) + sizeof(History)) +
+                saved.body_grain.size() * (sizeof(GrainId) + sizeof(saved.body_index[0]) + sizeof(History)));
   w.out.append(kMagic, sizeof(kMagic));
   w.value(kVersion);
   w.value<std::uint32_t>(sizeof(History));
