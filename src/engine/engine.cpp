@@ -615,8 +615,15 @@ void Engine<Law>::step() {
   {
     const int t = omp_get_thread_num();
     const auto [begin, end] = thread_grains(t, team);
-    kick_range(0.5 * dt, begin, end, false);
-    thread_result_[static_cast<std::size_t>(t)] = drift_range(dt, begin, end);
+    // Kick and drift block by block, so the drift finds the kicked velocities in L1.
+    constexpr std::size_t kBlock = 512;
+    double largest = 0.0;
+    for (std::size_t b = begin; b < end; b += kBlock) {
+      const std::size_t block_end = std::min(end, b + kBlock);
+      kick_range(0.5 * dt, b, block_end, false);
+      largest = std::max(largest, drift_range(dt, b, block_end));
+    }
+    thread_result_[static_cast<std::size_t>(t)] = largest;
   }
   double max2 = 0.0;
   for (double r : thread_result_) max2 = std::max(max2, r);
