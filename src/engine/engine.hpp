@@ -6,7 +6,6 @@
 // Step: half kick (v, w) -> drift (x) -> move bodies -> rebuild lists if stale -> forces ->
 // half kick. The force loop parallelises over slabs (see neighbor/neighbor_lists.hpp); the
 // trajectory does not depend on the thread count.
-#include <atomic>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -20,6 +19,7 @@
 #include "core/particles.hpp"
 #include "engine/contact_batch.hpp"
 #include "engine/probe.hpp"
+#include "engine/slab_claims.hpp"
 #include "geometry/body.hpp"
 #include "geometry/domain.hpp"
 #include "neighbor/contact_memory.hpp"
@@ -188,35 +188,11 @@ class Engine {
   // for the team and the lists they were shared out for.
   std::vector<int> colour_slabs_[2];
   std::vector<std::size_t> colour_share_[2];
-  // A thread's share of one colour's slabs in a step, [front, back) as one word: its thread
-  // takes from the front, a thread that is done takes from the back.
-  struct alignas(64) SlabClaims {
-    std::atomic<std::uint64_t> front_back{0};
-    SlabClaims() = default;
-    SlabClaims(const SlabClaims&) : front_back(0) {}
-    void reset(std::size_t front, std::size_t back) {
-      front_back.store(front | (static_cast<std::uint64_t>(back) << 32), std::memory_order_relaxed);
-    }
-    bool take_front(std::size_t& k) { return take(k, true); }
-    bool take_back(std::size_t& k) { return take(k, false); }
-    bool take(std::size_t& k, bool front) {
-      std::uint64_t fb = front_back.load(std::memory_order_relaxed);
-      for (;;) {
-        const std::uint64_t f = fb & 0xffffffffu, b = fb >> 32;
-        if (f >= b) return false;
-        const std::uint64_t next = front ? (f + 1) | (b << 32) : f | ((b - 1) << 32);
-        if (front_back.compare_exchange_weak(fb, next, std::memory_order_relaxed)) {
-          k = static_cast<std::size_t>(front ? f : b - 1);
-          return true;
-        }
-      }
-    }
-  };
   std::vector<SlabClaims> claims_[2];  // per colour, one per thread
   int shared_team_ = 0;
   std::uint64_t shared_rebuild_ = ~std::uint64_t{0};
   std::vector<double> thread_result_;           // per thread: the drift's or the kick's check
-  std::size_t batch_contacts_ = 0;     // the most list entries of any chunk  // a slab found an overlap above max_overlap_fraction
+  std::size_t batch_contacts_ = 0;              // the most list entries of any chunk
   double time_ = 0.0;
   std::uint64_t step_ = 0;
   std::uint64_t rebuilds_ = 0;
