@@ -378,8 +378,9 @@ int Engine<Law>::team_size() const {
 
 template <class Law>
 std::pair<int, int> Engine<Law>::thread_slabs(int thread, int team) const {
-  // Whole slabs per thread, the same ones for the kicks, the drift and the forces, so that a
-  // grain's data stays in the cache of the core that works on it.
+  // Whole slabs per thread for the kicks, the drift and the zeroing of forces, so that a grain's
+  // data stays in the cache of the core that works on it. The force loop shares the slabs of
+  // each colour separately (share_slabs), mostly along the same lines.
   return {thread * lists_.n_slabs / team, (thread + 1) * lists_.n_slabs / team};
 }
 

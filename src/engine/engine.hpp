@@ -134,8 +134,8 @@ class Engine {
   void rebuild_body_lists_only();
   bool use_threads() const;
   int team_size() const;  // threads in the parallel regions (1 without threads)
-  // The slabs [first, last) of a thread of a team, and their grains: what it kicks, drifts,
-  // zeroes and computes the forces of. Needs built lists.
+  // The slabs [first, last) of a thread of a team, and their grains: what it kicks, drifts and
+  // zeroes the forces of (the force loop shares slabs by colour, share_slabs). Needs built lists.
   std::pair<int, int> thread_slabs(int thread, int team) const;
   std::pair<std::size_t, std::size_t> thread_grains(int thread, int team) const;
   void prepare_forces();  // renews stale lists (serially) and sizes the per-thread scratch
