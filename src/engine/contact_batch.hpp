@@ -25,7 +25,7 @@ struct ContactBatch {
   static constexpr std::uint32_t kChunkGrains = 64;
 
   std::vector<std::uint32_t> owner, partner, entry;  // i, j, list entry k
-  std::vector<double> dx, dy, dz, rsq;               // x_i - x_j (minimum image) and its square, m
+  std::vector<double> dx, dy, dz;                    // x_i - x_j (minimum image), m
   std::vector<double> fx, fy, fz;                    // force on i, N
   std::vector<double> nx_ft_x, nx_ft_y, nx_ft_z;     // n x F_t (torque on i is -R_i of it), N
   // The contacts' histories, copied in and written back: the vectorised loop then reads and
@@ -34,7 +34,7 @@ struct ContactBatch {
 
   void reserve(std::size_t contacts) {
     for (auto* v : {&owner, &partner, &entry}) v->resize(contacts);
-    for (auto* v : {&dx, &dy, &dz, &rsq, &fx, &fy, &fz, &nx_ft_x, &nx_ft_y, &nx_ft_z}) v->resize(contacts);
+    for (auto* v : {&dx, &dy, &dz, &fx, &fy, &fz, &nx_ft_x, &nx_ft_y, &nx_ft_z}) v->resize(contacts);
     history.resize(contacts);
   }
 };

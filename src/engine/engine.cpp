@@ -38,19 +38,22 @@ void evaluate_pairs_vectorised(const Law law, std::uint32_t n_contacts, double d
                                const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
                                const double* __restrict wx, const double* __restrict wy, const double* __restrict wz,
                                const double* __restrict dx, const double* __restrict dy, const double* __restrict dz,
-                               const double* __restrict rsq, typename Law::History* __restrict history,
+                               typename Law::History* __restrict history,
                                double* __restrict fx, double* __restrict fy, double* __restrict fz,
                                double* __restrict tx, double* __restrict ty, double* __restrict tz) {
 #pragma omp simd
   for (std::uint32_t c = 0; c < n_contacts; ++c) {
     const std::uint32_t i = owner[c], j = partner[c];
     const double ri = radius[i], rj = radius[j], mi = mass[i], mj = mass[j];
-    const double r = std::sqrt(rsq[c]);
+    // r from the separation again rather than a stored r^2: one store fewer per screened entry.
+    // The screening may have rounded r^2 otherwise, so the overlap is clamped at 0 (a pair just
+    // touching by an ulp would otherwise take the square root of a negative overlap).
+    const double r = std::sqrt(dx[c] * dx[c] + dy[c] * dy[c] + dz[c] * dz[c]);
     const double inv_r = 1.0 / r;
     const double radius_sum = ri + rj;
     const double nx = dx[c] * inv_r, ny = dy[c] * inv_r, nz = dz[c] * inv_r;
     double ft_x, ft_y, ft_z, normal;
-    law.evaluate_components(nx, ny, nz, radius_sum - r, vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j],
+    law.evaluate_components(nx, ny, nz, std::max(radius_sum - r, 0.0), vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j],
                             wx[i] * ri + wx[j] * rj, wy[i] * ri + wy[j] * rj, wz[i] * ri + wz[j] * rj,
                             ri * rj / radius_sum, mi * mj / (mi + mj), dt, history[c].spring.x, history[c].spring.y,
                             history[c].spring.z, fx[c], fy[c], fz[c], ft_x, ft_y, ft_z, normal);
@@ -198,7 +201,6 @@ void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_c
   const double* __restrict dx = batch.dx.data();
   const double* __restrict dy = batch.dy.data();
   const double* __restrict dz = batch.dz.data();
-  const double* __restrict rsq = batch.rsq.data();
   double* __restrict fx = batch.fx.data();
   double* __restrict fy = batch.fy.data();
   double* __restrict fz = batch.fz.data();
@@ -214,19 +216,19 @@ void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_c
   if constexpr (vectorisable) {
     if (laws_.n_materials == 1) {
       evaluate_pairs_vectorised(laws_.grain_grain.front(), n_contacts, dt, owner, partner, radius, mass, vx, vy, vz,
-                                wx, wy, wz, dx, dy, dz, rsq, history, fx, fy, fz, tx, ty, tz);
+                                wx, wy, wz, dx, dy, dz, history, fx, fy, fz, tx, ty, tz);
       return;
     }
   }
   for (std::uint32_t c = 0; c < n_contacts; ++c) {
     const std::uint32_t i = owner[c], j = partner[c];
     const double ri = radius[i], rj = radius[j], mi = mass[i], mj = mass[j];
-    const double r = std::sqrt(rsq[c]);
+    const double r = std::sqrt(dx[c] * dx[c] + dy[c] * dy[c] + dz[c] * dz[c]);
     const double inv_r = 1.0 / r;
     const double radius_sum = ri + rj;
     const Vec3 n{dx[c] * inv_r, dy[c] * inv_r, dz[c] * inv_r};
     const ContactKinematics kinematics{n,
-                                       radius_sum - r,
+                                       std::max(radius_sum - r, 0.0),
                                        {vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j]},
                                        {wx[i] * ri + wx[j] * rj, wy[i] * ri + wy[j] * rj, wz[i] * ri + wz[j] * rj},
                                        ri * rj / radius_sum,
@@ -267,7 +269,6 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   double* __restrict bdx = batch.dx.data();
   double* __restrict bdy = batch.dy.data();
   double* __restrict bdz = batch.dz.data();
-  double* __restrict brsq = batch.rsq.data();
   History* __restrict bhistory = batch.history.data();
   const double* __restrict bfx = batch.fx.data();
   const double* __restrict bfy = batch.fy.data();
@@ -297,7 +298,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
     // always, kept by advancing the count, so there is no branch to mispredict either).
     std::uint32_t m = 0;
     const std::uint32_t k_end = offsets[chunk_end];
-    constexpr std::uint32_t kPrefetchAhead = 16;
+    constexpr std::uint32_t kPrefetchAhead = 32;  // measured: 16 was 3 % slower, 48 and 64 level with 16
     for (std::uint32_t k = offsets[chunk]; k < k_end; ++k) {
       const std::uint32_t i = chunk + owner_in_chunk[k];
       const std::uint32_t j = other[k];
@@ -314,7 +315,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
       const double radius_sum2 = radius_sum * radius_sum;
       const unsigned touch = rsq < radius_sum2 ? 1u : 0u;
       owner[m] = i; partner[m] = j; entry[m] = k;
-      bdx[m] = dx; bdy[m] = dy; bdz[m] = dz; brsq[m] = rsq;
+      bdx[m] = dx; bdy[m] = dy; bdz[m] = dz;
       // A pair that has come apart forgets its history; by a mask, not a branch, as touching
       // and not touching alternate unpredictably along the list.
       const StoredHistory h = history[k];
