@@ -89,7 +89,7 @@ void Engine<Law>::rebuild_lists() {
   if (lists_valid_) memory_.remember(particles_, lists_, pair_history_, body_history_);
   // A grain added after construction may be larger than any before.
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
-  rebuild_neighbor_lists(particles_, domain_, bodies_, {settings_.skin_m, max_radius_}, lists_);
+  rebuild_neighbor_lists(particles_, domain_, bodies_, {settings_.skin_m, max_radius_, team_size()}, lists_);
   const Particles& p = particles_;
   packed_position_.resize(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) packed_position_[i] = {p.x[i], p.y[i], p.z[i], p.radius[i]};

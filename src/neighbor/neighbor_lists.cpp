@@ -65,37 +65,57 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
   lists.slab_begin.resize(lists.n_slabs + 1);
   for (int s = 0; s <= lists.n_slabs; ++s) lists.slab_begin[s] = cell_start[grid.slab_first_cell(s)];
 
-  // The pairs, walking the cells in index order (so the grains in theirs).
+  // The pairs, walking the cells in index order (so the grains in theirs). Slabs are
+  // independent: each collects its own entries, and they are joined in slab order, so the
+  // lists do not depend on the thread count.
   lists.pair_offsets.assign(n + 1, 0);
-  lists.pair_other.clear();
-  std::vector<CellGrid::StencilCell> stencil;
   const double skin = settings.skin;
   const auto dims = grid.dims();
-  for (int si = 0; si < lists.n_slabs; ++si) {
+  const int n_slabs = lists.n_slabs;
+  // Freed on return rather than kept between builds: at 1e6 grains the peak memory matters
+  // more than one allocation per slab and build.
+  std::vector<std::vector<std::uint32_t>> slab_pairs(static_cast<std::size_t>(n_slabs));
+#pragma omp parallel num_threads(std::max(settings.threads, 1)) if (settings.threads > 1)
+  {
+    std::vector<CellGrid::StencilCell> stencil;
     std::vector<int> layers;
-    for (int ix = 0; ix < dims[0]; ++ix) {
-      if (grid.slab_of_layer(ix) == si) layers.push_back(ix);
-    }
-    for (int iy = 0; iy < dims[1]; ++iy) {
-      for (int iz = 0; iz < dims[2]; ++iz) {
-        for (int ix : layers) {
-          const std::uint32_t c = grid.index({ix, iy, iz});
-          if (cell_start[c] == cell_start[c + 1]) continue;
-          grid.stencil({ix, iy, iz}, stencil);
-          for (std::uint32_t i = cell_start[c]; i < cell_start[c + 1]; ++i) {
-            const Vec3 xi = p.position(i);
-            for (const CellGrid::StencilCell& nc : stencil) {
-              for (std::uint32_t j = cell_start[nc.index]; j < cell_start[nc.index + 1]; ++j) {
-                if (j == i || !owns_pair(si, nc.slab, i, j, lists.n_slabs, domain.periodic[0])) continue;
-                const double reach = p.radius[i] + p.radius[j] + skin;
-                if (norm2(domain.displacement(xi, p.position(j))) < reach * reach) lists.pair_other.push_back(j);
+#pragma omp for schedule(dynamic, 1)
+    for (int si = 0; si < n_slabs; ++si) {
+      std::vector<std::uint32_t>& pairs = slab_pairs[static_cast<std::size_t>(si)];
+      pairs.clear();
+      layers.clear();
+      for (int ix = 0; ix < dims[0]; ++ix) {
+        if (grid.slab_of_layer(ix) == si) layers.push_back(ix);
+      }
+      for (int iy = 0; iy < dims[1]; ++iy) {
+        for (int iz = 0; iz < dims[2]; ++iz) {
+          for (int ix : layers) {
+            const std::uint32_t c = grid.index({ix, iy, iz});
+            if (cell_start[c] == cell_start[c + 1]) continue;
+            grid.stencil({ix, iy, iz}, stencil);
+            for (std::uint32_t i = cell_start[c]; i < cell_start[c + 1]; ++i) {
+              const Vec3 xi = p.position(i);
+              const std::size_t before = pairs.size();
+              for (const CellGrid::StencilCell& nc : stencil) {
+                for (std::uint32_t j = cell_start[nc.index]; j < cell_start[nc.index + 1]; ++j) {
+                  if (j == i || !owns_pair(si, nc.slab, i, j, n_slabs, domain.periodic[0])) continue;
+                  const double reach = p.radius[i] + p.radius[j] + skin;
+                  if (norm2(domain.displacement(xi, p.position(j))) < reach * reach) pairs.push_back(j);
+                }
               }
+              lists.pair_offsets[i + 1] = static_cast<std::uint32_t>(pairs.size() - before);
             }
-            lists.pair_offsets[i + 1] = static_cast<std::uint32_t>(lists.pair_other.size());
           }
         }
       }
     }
+  }
+  for (std::size_t i = 0; i < n; ++i) lists.pair_offsets[i + 1] += lists.pair_offsets[i];
+  lists.pair_other.resize(lists.pair_offsets[n]);
+  for (int si = 0; si < n_slabs; ++si) {
+    const std::vector<std::uint32_t>& pairs = slab_pairs[static_cast<std::size_t>(si)];
+    std::copy(pairs.begin(), pairs.end(), lists.pair_other.begin() + lists.pair_offsets[lists.slab_begin[si]]);
+    slab_pairs[static_cast<std::size_t>(si)] = {};
   }
 
   rebuild_body_lists(p, bodies, skin, lists);

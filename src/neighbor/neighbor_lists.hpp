@@ -41,6 +41,7 @@ struct NeighborLists {
 struct NeighborSettings {
   double skin = 0.0;        // m
   double max_radius = 0.0;  // largest grain radius the lists must serve, m
+  int threads = 1;          // for the pair lists' build, slab by slab (the result does not depend on it)
 };
 
 // Re-sorts the grains by cell (returns the applied order: new index k held old index order[k])
