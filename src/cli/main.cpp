@@ -4,6 +4,9 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -57,6 +60,12 @@ void check_run_flags(const intrude::RunOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // One malloc arena for all threads: the list build's worker threads otherwise leave their
+  // freed scratch in arenas of their own, resident, which raised the peak at 1e6 grains on 2
+  // threads from 473 to 512 B per grain. The step itself never allocates, so nothing contends.
+  mallopt(M_ARENA_MAX, 1);
+#endif
   CLI::App app{"intrude: discrete-element simulation of objects driven into granular beds"};
   app.require_subcommand(1);
 

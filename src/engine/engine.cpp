@@ -86,7 +86,13 @@ Engine<Law>::Engine(Particles particles, Domain domain, std::vector<Body> bodies
 
 template <class Law>
 void Engine<Law>::rebuild_lists() {
-  if (lists_valid_) memory_.remember(particles_, lists_, pair_history_, body_history_);
+  if (lists_valid_) {
+    memory_.remember(particles_, lists_, pair_history_, body_history_);
+    // Remembered: the old springs and owner bytes are freed before the new lists are built, so
+    // that the build's scratch does not add to the peak memory (at 1e6 grains it is the peak).
+    pair_history_ = {};
+    owner_in_chunk_ = {};
+  }
   // A grain added after construction may be larger than any before.
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
   rebuild_neighbor_lists(particles_, domain_, bodies_, {settings_.skin_m, max_radius_, team_size()}, lists_);
@@ -95,6 +101,7 @@ void Engine<Law>::rebuild_lists() {
   for (std::size_t i = 0; i < p.size(); ++i) packed_position_[i] = {p.x[i], p.y[i], p.z[i], p.radius[i]};
   if (lists_valid_ || memory_pending_) {
     memory_.restore(particles_, lists_, pair_history_, body_history_);
+    memory_ = ContactMemory<History>{};  // 8 B per grain and 28 per contact, not needed until the next rebuild
     memory_pending_ = false;
   } else {
     pair_history_.assign(lists_.pair_other.size(), StoredHistory{});
