@@ -65,6 +65,11 @@ int main(int argc, char** argv) {
   // freed scratch in arenas of their own, resident, which raised the peak at 1e6 grains on 2
   // threads from 473 to 512 B per grain. The step itself never allocates, so nothing contends.
   mallopt(M_ARENA_MAX, 1);
+  // Blocks of 1 MiB and more straight from the system and back to it when freed. glibc's
+  // default threshold moves up as such blocks are freed, and what then lands in the heap stays
+  // resident after its release: at 1e6 grains the same run peaked at 473 or 500 B per grain
+  // depending on nothing more than the length of the output path; with this, 448.
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
 #endif
   CLI::App app{"intrude: discrete-element simulation of objects driven into granular beds"};
   app.require_subcommand(1);
