@@ -1,6 +1,7 @@
 // Neighbour lists and contact memory (neighbor/neighbor_lists.hpp, neighbor/contact_memory.hpp):
 //  - the half list holds every pair closer than r_i + r_j + skin exactly once and nothing else,
-//    checked against an O(N^2) minimum-image search; ownership follows the documented slab rule;
+//    checked against an O(N^2) minimum-image search, for the serial and the parallel build (which
+//    also give identical lists); ownership follows the documented slab rule;
 //    body lists hold exactly the bodies within r_i + skin;
 //  - contact histories survive a rebuild that re-sorts the grains, oriented from the new owner;
 //  - the engine rebuilds exactly when a grain (or a body) has moved more than half the skin, and
@@ -53,12 +54,14 @@ int slab_of(const NeighborLists& l, std::uint32_t i) {
   return static_cast<int>(it - l.slab_begin.begin()) - 1;
 }
 
-void check_lists(Particles p, const Domain& domain, const std::vector<Body>& bodies, const char* label) {
+void check_lists(Particles p, const Domain& domain, const std::vector<Body>& bodies, const char* label,
+                 int threads = 1) {
   SCOPED_TRACE(label);
+  SCOPED_TRACE(threads);
   const Particles before = p;
   NeighborLists lists;
   const std::vector<std::uint32_t> order =
-      rebuild_neighbor_lists(p, domain, bodies, {skin, max_radius(p)}, lists);
+      rebuild_neighbor_lists(p, domain, bodies, {skin, max_radius(p), threads}, lists);
   const std::size_t n = p.size();
 
   // The returned order is a permutation and describes the re-sort; periodic axes are wrapped.
@@ -161,14 +164,31 @@ TEST(NeighborLists, HalfListPeriodicXY) {
   const Domain d{{0.0, 0.0, 0.0}, {20e-3, 16e-3, 12e-3}, {true, true, false}};
   const std::vector<Body> bodies{Body::plane({0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}),
                                  Body::plane({0.0, 0.0, 12e-3}, {0.0, 0.3, -1.0})};
-  check_lists(random_grains(700, d, 3e-3, 1), d, bodies, "periodic x, y; non-periodic z with grains outside");
+  // The pair lists are built slab by slab on the threads (4 slabs here): the brute-force check
+  // holds for the parallel build as well.
+  for (int threads : {1, 2}) {
+    check_lists(random_grains(700, d, 3e-3, 1), d, bodies, "periodic x, y; non-periodic z with grains outside", threads);
+  }
+}
+
+TEST(NeighborLists, ParallelBuildGivesTheSameLists) {
+  const Domain d{{0.0, 0.0, 0.0}, {20e-3, 16e-3, 12e-3}, {true, true, false}};
+  Particles serial = random_grains(700, d, 3e-3, 4);
+  Particles parallel = serial;
+  NeighborLists a, b;
+  rebuild_neighbor_lists(serial, d, {}, {skin, max_radius(serial), 1}, a);
+  rebuild_neighbor_lists(parallel, d, {}, {skin, max_radius(parallel), 2}, b);
+  ASSERT_GE(a.n_slabs, 4);
+  EXPECT_EQ(serial.id, parallel.id);
+  EXPECT_EQ(a.pair_offsets, b.pair_offsets);
+  EXPECT_EQ(a.pair_other, b.pair_other);
 }
 
 TEST(NeighborLists, HalfListNonPeriodic) {
   const Domain d{{-5e-3, -5e-3, 0.0}, {15e-3, 10e-3, 12e-3}, {false, false, false}};
   const std::vector<Body> bodies{Body::plane({0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}),
                                  Body::cylinder_inside({5e-3, 2.5e-3, 0.0}, {0.0, 0.0, 1.0}, 7e-3)};
-  check_lists(random_grains(700, d, 3e-3, 2), d, bodies, "non-periodic, grains outside the extent");
+  for (int threads : {1, 2}) check_lists(random_grains(700, d, 3e-3, 2), d, bodies, "non-periodic, grains outside the extent", threads);
 }
 
 TEST(NeighborLists, HalfListSmallPeriodicBoxes) {
