@@ -12,6 +12,7 @@
 #include "contact/hertz_history.hpp"
 #include "contact/hertz_mindlin.hpp"
 #include "core/error.hpp"
+#include "engine/screen_pairs.hpp"
 #include "engine/timestep.hpp"
 
 namespace intrude {
@@ -123,7 +124,7 @@ void Engine<Law>::rebuild_lists() {
       }
     }
   }
-  for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_);
+  for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_ + kScreenSlack);
   lists_valid_ = true;
   ++rebuilds_;
 }
@@ -300,37 +301,16 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   const std::uint32_t slab_end = lists_.slab_begin[slab + 1];
   for (std::uint32_t chunk = lists_.slab_begin[slab]; chunk < slab_end; chunk += ContactBatch<History>::kChunkGrains) {
     const std::uint32_t chunk_end = std::min(slab_end, chunk + ContactBatch<History>::kChunkGrains);
-    // Pass 1: screen the chunk's list entries in one flat loop (a loop per owner would end in
-    // a mispredicted branch at every grain); the touching ones go into the batch (written
-    // always, kept by advancing the count, so there is no branch to mispredict either).
-    std::uint32_t m = 0;
-    const std::uint32_t k_end = offsets[chunk_end];
-    constexpr std::uint32_t kPrefetchAhead = 32;  // measured: 16 was 3 % slower, 48 and 64 level with 16
-    for (std::uint32_t k = offsets[chunk]; k < k_end; ++k) {
-      const std::uint32_t i = chunk + owner_in_chunk[k];
-      const std::uint32_t j = other[k];
-      // The partner's record is the loop's one scattered load: ask for it well ahead.
-      __builtin_prefetch(&packed[other[std::min(k + kPrefetchAhead, k_end - 1)]]);
-      const PositionRadius gi = packed[i];
-      const PositionRadius gj = packed[j];
-      double dx = gi.x - gj.x, dy = gi.y - gj.y, dz = gi.z - gj.z;
-      dx -= lx * std::rint(dx * inv_lx);
-      dy -= ly * std::rint(dy * inv_ly);
-      dz -= lz * std::rint(dz * inv_lz);
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      const double radius_sum = gi.radius + gj.radius;
-      const double radius_sum2 = radius_sum * radius_sum;
-      const unsigned touch = rsq < radius_sum2 ? 1u : 0u;
-      owner[m] = i; partner[m] = j; entry[m] = k;
-      bdx[m] = dx; bdy[m] = dy; bdz[m] = dz;
-      // A pair that has come apart forgets its history; by a mask, not a branch, as touching
-      // and not touching alternate unpredictably along the list.
-      const StoredHistory h = history[k];
-      bhistory[m] = widen_history<History>(h);
-      history[k] = kept_if(h, touch);
-      m += touch;
-      too_deep |= touch & static_cast<unsigned>(rsq < deep_pair * radius_sum2);
-    }
+    // Pass 1: which of the chunk's list entries touch (screen_pairs.hpp), then their histories
+    // into the batch. The chunk's histories are then all cleared: pass 3 writes back those of
+    // the touching pairs, and a pair that has come apart forgets its history.
+    const std::uint32_t k_begin = offsets[chunk], k_end = offsets[chunk_end];
+    const ScreenResult screened = screen_pairs({packed, other, owner_in_chunk, chunk, k_begin, k_end, lx, ly, lz, inv_lx, inv_ly, inv_lz, deep_pair},
+                                               {owner, partner, entry, bdx, bdy, bdz});
+    const std::uint32_t m = screened.touching;
+    too_deep |= screened.too_deep ? 1u : 0u;
+    for (std::uint32_t c = 0; c < m; ++c) bhistory[c] = widen_history<History>(history[entry[c]]);
+    std::fill(history + k_begin, history + k_end, StoredHistory{});
 
     // Pass 2: the contact law over the batch.
     evaluate_batch(batch, m);
@@ -484,7 +464,7 @@ void Engine<Law>::prepare_forces() {
   const std::size_t n_batches = static_cast<std::size_t>(team_size());
   if (batches_.size() < n_batches) {
     batches_.resize(n_batches);
-    for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_);
+    for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_ + kScreenSlack);
   }
 }
 
