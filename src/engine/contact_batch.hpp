@@ -18,6 +18,16 @@ struct alignas(32) PositionRadius {
   double x, y, z, radius;  // m
 };
 
+// What the contact law reads of each grain, in one cache line: the velocity, the spin as the
+// velocity it gives the surface (w r), the radius and the mass. Separate arrays cost the law
+// eight scattered loads per partner, and those loads were most of its time.
+struct alignas(64) GrainMotion {
+  double vx, vy, vz;  // m/s
+  double sx, sy, sz;  // w r, m/s
+  double radius;      // m
+  double mass;        // kg
+};
+
 template <class History>
 struct ContactBatch {
   // Owner grains per chunk: at most 256, as an entry's owner is kept as its place in the chunk
@@ -29,6 +39,8 @@ struct ContactBatch {
 
   std::vector<std::uint32_t> owner, partner, entry;  // i, j, list entry k
   std::vector<double> dx, dy, dz;                    // x_i - x_j (minimum image), m
+  // What the law needs of the two grains' motion (batch_motion.hpp).
+  std::vector<double> dvx, dvy, dvz, sx, sy, sz, radius_sum, effective_radius, effective_mass;
   std::vector<double> fx, fy, fz;                    // force on i, N
   std::vector<double> nx_ft_x, nx_ft_y, nx_ft_z;     // n x F_t (torque on i is -R_i of it), N
   // The contacts' histories, copied in and written back: the vectorised loop then reads and
@@ -38,6 +50,7 @@ struct ContactBatch {
   void reserve(std::size_t contacts) {
     for (auto* v : {&owner, &partner, &entry}) v->resize(contacts);
     for (auto* v : {&dx, &dy, &dz, &fx, &fy, &fz, &nx_ft_x, &nx_ft_y, &nx_ft_z}) v->resize(contacts);
+    for (auto* v : {&dvx, &dvy, &dvz, &sx, &sy, &sz, &radius_sum, &effective_radius, &effective_mass}) v->resize(contacts);
     history.resize(contacts);
   }
 };

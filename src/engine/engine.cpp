@@ -12,6 +12,8 @@
 #include "contact/hertz_history.hpp"
 #include "contact/hertz_mindlin.hpp"
 #include "core/error.hpp"
+#include "core/release_storage.hpp"
+#include "engine/batch_motion.hpp"
 #include "engine/screen_pairs.hpp"
 #include "engine/timestep.hpp"
 
@@ -34,29 +36,26 @@ History kept_if(const History& h, unsigned keep) {
 // restrict parameters and the law by value: GCC vectorises it only when it can see that nothing
 // aliases (restrict on local pointers and a law held by reference are not enough).
 template <class Law>
-void evaluate_pairs_vectorised(const Law law, std::uint32_t n_contacts, double dt, const std::uint32_t* __restrict owner,
-                               const std::uint32_t* __restrict partner, const double* __restrict radius, const double* __restrict mass,
-                               const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
-                               const double* __restrict wx, const double* __restrict wy, const double* __restrict wz,
+void evaluate_pairs_vectorised(const Law law, std::uint32_t n_contacts, double dt, const double* __restrict dvx,
+                               const double* __restrict dvy, const double* __restrict dvz, const double* __restrict sx,
+                               const double* __restrict sy, const double* __restrict sz,
+                               const double* __restrict radius_sum, const double* __restrict effective_radius,
+                               const double* __restrict effective_mass,
                                const double* __restrict dx, const double* __restrict dy, const double* __restrict dz,
                                typename Law::History* __restrict history,
                                double* __restrict fx, double* __restrict fy, double* __restrict fz,
                                double* __restrict tx, double* __restrict ty, double* __restrict tz) {
 #pragma omp simd
   for (std::uint32_t c = 0; c < n_contacts; ++c) {
-    const std::uint32_t i = owner[c], j = partner[c];
-    const double ri = radius[i], rj = radius[j], mi = mass[i], mj = mass[j];
     // r from the separation again rather than a stored r^2: one store fewer per screened entry.
     // The screening may have rounded r^2 otherwise, so the overlap is clamped at 0 (a pair just
     // touching by an ulp would otherwise take the square root of a negative overlap).
     const double r = std::sqrt(dx[c] * dx[c] + dy[c] * dy[c] + dz[c] * dz[c]);
     const double inv_r = 1.0 / r;
-    const double radius_sum = ri + rj;
     const double nx = dx[c] * inv_r, ny = dy[c] * inv_r, nz = dz[c] * inv_r;
     double ft_x, ft_y, ft_z, normal;
-    law.evaluate_components(nx, ny, nz, std::max(radius_sum - r, 0.0), vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j],
-                            wx[i] * ri + wx[j] * rj, wy[i] * ri + wy[j] * rj, wz[i] * ri + wz[j] * rj,
-                            ri * rj / radius_sum, mi * mj / (mi + mj), dt, history[c].spring.x, history[c].spring.y,
+    law.evaluate_components(nx, ny, nz, std::max(radius_sum[c] - r, 0.0), dvx[c], dvy[c], dvz[c], sx[c], sy[c], sz[c],
+                            effective_radius[c], effective_mass[c], dt, history[c].spring.x, history[c].spring.y,
                             history[c].spring.z, fx[c], fy[c], fz[c], ft_x, ft_y, ft_z, normal);
     tx[c] = ny * ft_z - nz * ft_y; ty[c] = nz * ft_x - nx * ft_z; tz[c] = nx * ft_y - ny * ft_x;
   }
@@ -91,9 +90,10 @@ void Engine<Law>::rebuild_lists() {
     memory_.remember(particles_, lists_, pair_history_, body_history_);
     // Remembered: the old springs and owner bytes are freed before the new lists are built, so
     // that the build's scratch does not add to the peak memory (at 1e6 grains it is the peak).
-    pair_history_ = {};
-    owner_in_chunk_ = {};
+    release_storage(pair_history_);
+    release_storage(owner_in_chunk_);
   }
+  release_storage(motion_);  // stale once the grains are re-sorted; freed so as not to add to the peak
   // A grain added after construction may be larger than any before.
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
   rebuild_neighbor_lists(particles_, domain_, bodies_, {settings_.skin_m, max_radius_, team_size()}, lists_);
@@ -126,6 +126,8 @@ void Engine<Law>::rebuild_lists() {
   }
   for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_ + kScreenSlack);
   lists_valid_ = true;
+  motion_fresh_ = false;
+  if (reads_motion()) motion_.resize(p.size());
   ++rebuilds_;
 }
 
@@ -134,15 +136,16 @@ Particles Engine<Law>::release_particles() {
   Particles out = std::move(particles_);
   particles_ = Particles{};
   lists_ = NeighborLists{};
-  pair_history_ = {};
-  body_history_ = {};
+  release_storage(pair_history_);
+  release_storage(body_history_);
   memory_ = ContactMemory<History>{};
-  packed_position_ = {};
-  owner_in_chunk_ = {};
-  batches_ = {};
-  old_body_offsets_ = {};
-  old_body_index_ = {};
-  old_body_history_ = {};
+  release_storage(packed_position_);
+  release_storage(motion_);
+  release_storage(owner_in_chunk_);
+  release_storage(batches_);
+  release_storage(old_body_offsets_);
+  release_storage(old_body_index_);
+  release_storage(old_body_history_);
   lists_valid_ = false;
   forces_valid_ = false;
   memory_pending_ = false;
@@ -218,13 +221,15 @@ void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_c
   History* __restrict history = batch.history.data();
   const std::uint8_t* __restrict material = p.material.data();
   const double dt = settings_.timestep_s;
-  constexpr bool vectorisable = requires(const Law& law, double& out) {
-    law.evaluate_components(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, out, out, out, out, out, out, out, out, out, out);
-  };
-  if constexpr (vectorisable) {
+  if constexpr (kVectorisable) {
     if (laws_.n_materials == 1) {
-      evaluate_pairs_vectorised(laws_.grain_grain.front(), n_contacts, dt, owner, partner, radius, mass, vx, vy, vz,
-                                wx, wy, wz, dx, dy, dz, history, fx, fy, fz, tx, ty, tz);
+      batch_motion(motion_.data(), owner, partner, n_contacts,
+                   {batch.dvx.data(), batch.dvy.data(), batch.dvz.data(), batch.sx.data(), batch.sy.data(), batch.sz.data(),
+                    batch.radius_sum.data(), batch.effective_radius.data(), batch.effective_mass.data()});
+      evaluate_pairs_vectorised(laws_.grain_grain.front(), n_contacts, dt, batch.dvx.data(), batch.dvy.data(),
+                                batch.dvz.data(), batch.sx.data(), batch.sy.data(), batch.sz.data(), batch.radius_sum.data(),
+                                batch.effective_radius.data(), batch.effective_mass.data(), dx, dy, dz, history, fx, fy,
+                                fz, tx, ty, tz);
       return;
     }
   }
@@ -460,6 +465,10 @@ void Engine<Law>::prepare_forces() {
   } else if (bodies_stale) {
     rebuild_body_lists_only();
   }
+  if (!motion_fresh_ && reads_motion()) {
+    motion_.resize(particles_.size());
+    record_motion(0, particles_.size());
+  }
   if (shared_team_ != team_size() || shared_rebuild_ != rebuilds_) share_slabs(team_size());
   const std::size_t n_batches = static_cast<std::size_t>(team_size());
   if (batches_.size() < n_batches) {
@@ -499,6 +508,7 @@ bool Engine<Law>::forces_and_kick(double half_dt) {
     }
   }
   finish_forces();
+  motion_fresh_ = false;  // the kick has changed the velocities
   for (double r : thread_result_) {
     if (r != 0.0) return false;
   }
@@ -546,6 +556,16 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end,
     sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
   }
   return std::isfinite(sum);
+}
+
+template <class Law>
+void Engine<Law>::record_motion(std::size_t begin, std::size_t end) {
+  const Particles& p = particles_;
+  GrainMotion* __restrict motion = motion_.data();
+  for (std::size_t i = begin; i < end; ++i) {
+    const double r = p.radius[i];
+    motion[i] = {p.vx[i], p.vy[i], p.vz[i], p.wx[i] * r, p.wy[i] * r, p.wz[i] * r, r, p.mass[i]};
+  }
 }
 
 template <class Law>
@@ -600,6 +620,7 @@ void Engine<Law>::step() {
   const int team = team_size();
   thread_result_.resize(static_cast<std::size_t>(team));
   const bool have_origin = lists_valid_ && lists_.x0.size() == particles_.size();
+  const bool record = reads_motion() && motion_.size() == particles_.size();
 #pragma omp parallel num_threads(team) if (team > 1)
   {
     const int t = omp_get_thread_num();
@@ -610,6 +631,7 @@ void Engine<Law>::step() {
     for (std::size_t b = begin; b < end; b += kBlock) {
       const std::size_t block_end = std::min(end, b + kBlock);
       kick_range(0.5 * dt, b, block_end, false);
+      if (record) record_motion(b, block_end);
       largest = std::max(largest, drift_range(dt, b, block_end));
     }
     thread_result_[static_cast<std::size_t>(t)] = largest;
@@ -617,6 +639,7 @@ void Engine<Law>::step() {
   double max2 = 0.0;
   for (double r : thread_result_) max2 = std::max(max2, r);
   for (Body& b : bodies_) b.origin += b.velocity * dt;
+  motion_fresh_ = record;
   drift_known_ = have_origin;
   drift_stale_ = max2 > 0.25 * settings_.skin_m * settings_.skin_m;
   bodies_stale_ = have_origin && bodies_moved_past_half_skin(bodies_, lists_, settings_.skin_m);

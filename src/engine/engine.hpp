@@ -78,6 +78,7 @@ class Engine {
   // recomputed before the next step, and contact histories are kept (under grain ids).
   Particles& mutable_particles() {
     drift_known_ = false;
+    motion_fresh_ = false;
     if (lists_valid_) {
       memory_.remember(particles_, lists_, pair_history_, body_history_);
       memory_pending_ = true;
@@ -150,6 +151,14 @@ class Engine {
   // is not finite or a grain left the container. The checks cost one reduction each.
   bool kick_range(double half_dt, std::size_t begin, std::size_t end, bool check);
   double drift_range(double dt, std::size_t begin, std::size_t end);
+  // Fills motion_ for grains [begin, end) from their current velocities.
+  void record_motion(std::size_t begin, std::size_t end);
+  // Whether the law has a vectorised form (evaluate_components), which runs for one material
+  // and reads motion_.
+  static constexpr bool kVectorisable = requires(const Law& law, double& out) {
+    law.evaluate_components(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, out, out, out, out, out, out, out, out, out, out);
+  };
+  bool reads_motion() const { return kVectorisable && laws_.n_materials == 1; }
   [[noreturn]] void report_bad_grain(const char* where) const;
   [[noreturn]] void report_deep_overlap() const;
   [[noreturn]] void fail(const std::string& what) const;
@@ -180,6 +189,10 @@ class Engine {
   // Each grain's position and radius in one 32-byte record, so that a neighbour's costs one
   // cache line in the force loop, not four. Refilled at each list rebuild, kept by the drift.
   std::vector<PositionRadius> packed_position_;
+  // Each grain's velocity, spin, radius and mass for the contact law (GrainMotion), written by
+  // the first half kick of each step; fresh from then until the second half kick.
+  std::vector<GrainMotion> motion_;
+  bool motion_fresh_ = false;
   // Per pair-list entry: its owner's place in its chunk of ContactBatch::kChunkGrains grains,
   // so the force loop can walk a chunk's entries in one flat loop.
   std::vector<std::uint8_t> owner_in_chunk_;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/release_storage.hpp"
 
 namespace intrude {
 
@@ -115,7 +116,7 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
   for (int si = 0; si < n_slabs; ++si) {
     const std::vector<std::uint32_t>& pairs = slab_pairs[static_cast<std::size_t>(si)];
     std::copy(pairs.begin(), pairs.end(), lists.pair_other.begin() + lists.pair_offsets[lists.slab_begin[si]]);
-    slab_pairs[static_cast<std::size_t>(si)] = {};
+    release_storage(slab_pairs[static_cast<std::size_t>(si)]);
   }
 
   rebuild_body_lists(p, bodies, skin, lists);

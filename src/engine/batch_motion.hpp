@@ -1,0 +1,120 @@
+#pragma once
+// The second step of the force loop's batch, before the contact law: for each touching pair
+// of the batch, what the law needs of the two grains' motion (relative velocity, the sum of
+// their surface spins w r, the radius sum, the effective radius and mass), laid out
+// contiguously so that the law's vectorised loop reads no grain data itself.
+//
+// The grains' records (GrainMotion, one cache line each) are read whole: with AVX-512, eight
+// pairs at a time, the eight records of each side transposed in registers; a gather per field
+// instead costs eight scattered loads per field and was most of the law's time.
+#include <cstdint>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#define INTRUDE_BATCH_MOTION_AVX512 1
+#endif
+
+#include "engine/contact_batch.hpp"
+
+namespace intrude {
+
+struct PairMotion {
+  double *dvx, *dvy, *dvz;           // v_i - v_j, m/s
+  double *sx, *sy, *sz;              // w_i r_i + w_j r_j, m/s
+  double *radius_sum;                // r_i + r_j, m
+  double *effective_radius;          // r_i r_j / (r_i + r_j), m
+  double *effective_mass;            // m_i m_j / (m_i + m_j), kg
+};
+
+// Each output array has room for n rounded up to a multiple of 8 (the vector version stores
+// whole vectors).
+inline void batch_motion_portable(const GrainMotion* motion, const std::uint32_t* owner, const std::uint32_t* partner,
+                                  std::uint32_t n, const PairMotion& out) {
+  for (std::uint32_t c = 0; c < n; ++c) {
+    const GrainMotion& a = motion[owner[c]];
+    const GrainMotion& b = motion[partner[c]];
+    out.dvx[c] = a.vx - b.vx; out.dvy[c] = a.vy - b.vy; out.dvz[c] = a.vz - b.vz;
+    out.sx[c] = a.sx + b.sx; out.sy[c] = a.sy + b.sy; out.sz[c] = a.sz + b.sz;
+    const double radius_sum = a.radius + b.radius;
+    out.radius_sum[c] = radius_sum;
+    out.effective_radius[c] = a.radius * b.radius / radius_sum;
+    out.effective_mass[c] = a.mass * b.mass / (a.mass + b.mass);
+  }
+}
+
+#ifdef INTRUDE_BATCH_MOTION_AVX512
+// GCC 12 warns about the intrinsics' own undefined upper lanes (its bug 105593).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// Eight records as eight rows; returns the eight columns (field f of the eight records in
+// column f).
+struct MotionColumns {
+  __m512d field[8];
+};
+inline MotionColumns transpose_records(const GrainMotion* motion, const std::uint32_t (&index)[8]) {
+  __m512d row[8];
+  for (int r = 0; r < 8; ++r) row[r] = _mm512_load_pd(&motion[index[r]].vx);
+  // Pairs of rows interleaved, then 128-bit lanes regrouped twice.
+  __m512d a[8], b[8];
+  for (int r = 0; r < 8; r += 2) {
+    a[r] = _mm512_unpacklo_pd(row[r], row[r + 1]);      // fields 0 2 4 6 of rows r, r+1
+    a[r + 1] = _mm512_unpackhi_pd(row[r], row[r + 1]);  // fields 1 3 5 7
+  }
+  // b[0..3]: rows 0-3; b[4..7]: rows 4-7. Lanes (0, 2) and (1, 3) of two interleaved pairs.
+  for (int half = 0; half < 2; ++half) {
+    const int o = 4 * half;
+    b[o + 0] = _mm512_shuffle_f64x2(a[o + 0], a[o + 2], _MM_SHUFFLE(2, 0, 2, 0));  // fields 0, 4
+    b[o + 1] = _mm512_shuffle_f64x2(a[o + 0], a[o + 2], _MM_SHUFFLE(3, 1, 3, 1));  // fields 2, 6
+    b[o + 2] = _mm512_shuffle_f64x2(a[o + 1], a[o + 3], _MM_SHUFFLE(2, 0, 2, 0));  // fields 1, 5
+    b[o + 3] = _mm512_shuffle_f64x2(a[o + 1], a[o + 3], _MM_SHUFFLE(3, 1, 3, 1));  // fields 3, 7
+  }
+  MotionColumns c;
+  c.field[0] = _mm512_shuffle_f64x2(b[0], b[4], _MM_SHUFFLE(2, 0, 2, 0));
+  c.field[4] = _mm512_shuffle_f64x2(b[0], b[4], _MM_SHUFFLE(3, 1, 3, 1));
+  c.field[2] = _mm512_shuffle_f64x2(b[1], b[5], _MM_SHUFFLE(2, 0, 2, 0));
+  c.field[6] = _mm512_shuffle_f64x2(b[1], b[5], _MM_SHUFFLE(3, 1, 3, 1));
+  c.field[1] = _mm512_shuffle_f64x2(b[2], b[6], _MM_SHUFFLE(2, 0, 2, 0));
+  c.field[5] = _mm512_shuffle_f64x2(b[2], b[6], _MM_SHUFFLE(3, 1, 3, 1));
+  c.field[3] = _mm512_shuffle_f64x2(b[3], b[7], _MM_SHUFFLE(2, 0, 2, 0));
+  c.field[7] = _mm512_shuffle_f64x2(b[3], b[7], _MM_SHUFFLE(3, 1, 3, 1));
+  return c;
+}
+
+inline void batch_motion_avx512(const GrainMotion* motion, const std::uint32_t* owner, const std::uint32_t* partner,
+                                std::uint32_t n, const PairMotion& out) {
+  static_assert(sizeof(GrainMotion) == 64 && alignof(GrainMotion) == 64);
+  for (std::uint32_t c = 0; c < n; c += 8) {
+    // Lanes past the end repeat the last pair (their results land in the output's slack).
+    std::uint32_t i[8], j[8];
+    for (std::uint32_t l = 0; l < 8; ++l) {
+      const std::uint32_t e = std::min(c + l, n - 1);
+      i[l] = owner[e];
+      j[l] = partner[e];
+    }
+    const MotionColumns a = transpose_records(motion, i), b = transpose_records(motion, j);
+    _mm512_storeu_pd(out.dvx + c, _mm512_sub_pd(a.field[0], b.field[0]));
+    _mm512_storeu_pd(out.dvy + c, _mm512_sub_pd(a.field[1], b.field[1]));
+    _mm512_storeu_pd(out.dvz + c, _mm512_sub_pd(a.field[2], b.field[2]));
+    _mm512_storeu_pd(out.sx + c, _mm512_add_pd(a.field[3], b.field[3]));
+    _mm512_storeu_pd(out.sy + c, _mm512_add_pd(a.field[4], b.field[4]));
+    _mm512_storeu_pd(out.sz + c, _mm512_add_pd(a.field[5], b.field[5]));
+    const __m512d radius_sum = _mm512_add_pd(a.field[6], b.field[6]);
+    _mm512_storeu_pd(out.radius_sum + c, radius_sum);
+    _mm512_storeu_pd(out.effective_radius + c, _mm512_div_pd(_mm512_mul_pd(a.field[6], b.field[6]), radius_sum));
+    _mm512_storeu_pd(out.effective_mass + c,
+                     _mm512_div_pd(_mm512_mul_pd(a.field[7], b.field[7]), _mm512_add_pd(a.field[7], b.field[7])));
+  }
+}
+#pragma GCC diagnostic pop
+#endif
+
+inline void batch_motion(const GrainMotion* motion, const std::uint32_t* owner, const std::uint32_t* partner,
+                         std::uint32_t n, const PairMotion& out) {
+#ifdef INTRUDE_BATCH_MOTION_AVX512
+  batch_motion_avx512(motion, owner, partner, n, out);
+#else
+  batch_motion_portable(motion, owner, partner, n, out);
+#endif
+}
+
+}  // namespace intrude
