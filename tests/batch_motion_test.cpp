@@ -12,13 +12,15 @@ namespace intrude {
 namespace {
 
 struct Columns {
-  std::vector<double> dvx, dvy, dvz, sx, sy, sz, radius_sum, effective_radius, effective_mass;
+  std::vector<double> dvx, dvy, dvz, sx, sy, sz, radius_i, radius_j, radius_sum, effective_radius, effective_mass;
   explicit Columns(std::size_t n) {
-    for (auto* v : {&dvx, &dvy, &dvz, &sx, &sy, &sz, &radius_sum, &effective_radius, &effective_mass}) v->assign(n + 8, -1.0);
+    for (auto* v : {&dvx, &dvy, &dvz, &sx, &sy, &sz, &radius_i, &radius_j, &radius_sum, &effective_radius, &effective_mass}) {
+      v->assign(n + 8, -1.0);
+    }
   }
   PairMotion out() {
-    return {dvx.data(), dvy.data(), dvz.data(), sx.data(), sy.data(), sz.data(), radius_sum.data(),
-            effective_radius.data(), effective_mass.data()};
+    return {dvx.data(), dvy.data(), dvz.data(), sx.data(), sy.data(), sz.data(), radius_i.data(), radius_j.data(),
+            radius_sum.data(), effective_radius.data(), effective_mass.data()};
   }
 };
 
@@ -57,6 +59,8 @@ TEST(BatchMotion, GivesEachPairsRelativeMotionAndEffectiveRadiusAndMass) {
         EXPECT_DOUBLE_EQ(c.sx[k], a.sx + b.sx);
         EXPECT_DOUBLE_EQ(c.sy[k], a.sy + b.sy);
         EXPECT_DOUBLE_EQ(c.sz[k], a.sz + b.sz);
+        EXPECT_EQ(c.radius_i[k], a.radius);
+        EXPECT_EQ(c.radius_j[k], b.radius);
         EXPECT_DOUBLE_EQ(c.radius_sum[k], a.radius + b.radius);
         EXPECT_DOUBLE_EQ(c.effective_radius[k], 1.0 / (1.0 / a.radius + 1.0 / b.radius));
         EXPECT_DOUBLE_EQ(c.effective_mass[k], 1.0 / (1.0 / a.mass + 1.0 / b.mass));
@@ -80,6 +84,8 @@ TEST(BatchMotion, VectorAndPortableVersionsAgreeBitForBit) {
     for (std::uint32_t k = 0; k < n; ++k) {
       EXPECT_EQ(a.dvx[k], b.dvx[k]); EXPECT_EQ(a.dvy[k], b.dvy[k]); EXPECT_EQ(a.dvz[k], b.dvz[k]);
       EXPECT_EQ(a.sx[k], b.sx[k]); EXPECT_EQ(a.sy[k], b.sy[k]); EXPECT_EQ(a.sz[k], b.sz[k]);
+      EXPECT_EQ(a.radius_i[k], b.radius_i[k]);
+      EXPECT_EQ(a.radius_j[k], b.radius_j[k]);
       EXPECT_EQ(a.radius_sum[k], b.radius_sum[k]);
       EXPECT_EQ(a.effective_radius[k], b.effective_radius[k]);
       EXPECT_EQ(a.effective_mass[k], b.effective_mass[k]);

@@ -21,6 +21,7 @@ namespace intrude {
 struct PairMotion {
   double *dvx, *dvy, *dvz;           // v_i - v_j, m/s
   double *sx, *sy, *sz;              // w_i r_i + w_j r_j, m/s
+  double *radius_i, *radius_j;       // m
   double *radius_sum;                // r_i + r_j, m
   double *effective_radius;          // r_i r_j / (r_i + r_j), m
   double *effective_mass;            // m_i m_j / (m_i + m_j), kg
@@ -36,6 +37,7 @@ inline void batch_motion_portable(const GrainMotion* motion, const std::uint32_t
     out.dvx[c] = a.vx - b.vx; out.dvy[c] = a.vy - b.vy; out.dvz[c] = a.vz - b.vz;
     out.sx[c] = a.sx + b.sx; out.sy[c] = a.sy + b.sy; out.sz[c] = a.sz + b.sz;
     const double radius_sum = a.radius + b.radius;
+    out.radius_i[c] = a.radius; out.radius_j[c] = b.radius;
     out.radius_sum[c] = radius_sum;
     out.effective_radius[c] = a.radius * b.radius / radius_sum;
     out.effective_mass[c] = a.mass * b.mass / (a.mass + b.mass);
@@ -99,6 +101,8 @@ inline void batch_motion_avx512(const GrainMotion* motion, const std::uint32_t* 
     _mm512_storeu_pd(out.sy + c, _mm512_add_pd(a.field[4], b.field[4]));
     _mm512_storeu_pd(out.sz + c, _mm512_add_pd(a.field[5], b.field[5]));
     const __m512d radius_sum = _mm512_add_pd(a.field[6], b.field[6]);
+    _mm512_storeu_pd(out.radius_i + c, a.field[6]);
+    _mm512_storeu_pd(out.radius_j + c, b.field[6]);
     _mm512_storeu_pd(out.radius_sum + c, radius_sum);
     _mm512_storeu_pd(out.effective_radius + c, _mm512_div_pd(_mm512_mul_pd(a.field[6], b.field[6]), radius_sum));
     _mm512_storeu_pd(out.effective_mass + c,

@@ -40,7 +40,7 @@ struct ContactBatch {
   std::vector<std::uint32_t> owner, partner, entry;  // i, j, list entry k
   std::vector<double> dx, dy, dz;                    // x_i - x_j (minimum image), m
   // What the law needs of the two grains' motion (batch_motion.hpp).
-  std::vector<double> dvx, dvy, dvz, sx, sy, sz, radius_sum, effective_radius, effective_mass;
+  std::vector<double> dvx, dvy, dvz, sx, sy, sz, radius_i, radius_j, radius_sum, effective_radius, effective_mass;
   std::vector<double> fx, fy, fz;                    // force on i, N
   std::vector<double> nx_ft_x, nx_ft_y, nx_ft_z;     // n x F_t (torque on i is -R_i of it), N
   // The contacts' histories, copied in and written back: the vectorised loop then reads and
@@ -50,7 +50,9 @@ struct ContactBatch {
   void reserve(std::size_t contacts) {
     for (auto* v : {&owner, &partner, &entry}) v->resize(contacts);
     for (auto* v : {&dx, &dy, &dz, &fx, &fy, &fz, &nx_ft_x, &nx_ft_y, &nx_ft_z}) v->resize(contacts);
-    for (auto* v : {&dvx, &dvy, &dvz, &sx, &sy, &sz, &radius_sum, &effective_radius, &effective_mass}) v->resize(contacts);
+    for (auto* v : {&dvx, &dvy, &dvz, &sx, &sy, &sz, &radius_i, &radius_j, &radius_sum, &effective_radius, &effective_mass}) {
+      v->resize(contacts);
+    }
     history.resize(contacts);
   }
 };

@@ -225,7 +225,7 @@ void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_c
     if (laws_.n_materials == 1) {
       batch_motion(motion_.data(), owner, partner, n_contacts,
                    {batch.dvx.data(), batch.dvy.data(), batch.dvz.data(), batch.sx.data(), batch.sy.data(), batch.sz.data(),
-                    batch.radius_sum.data(), batch.effective_radius.data(), batch.effective_mass.data()});
+                    batch.radius_i.data(), batch.radius_j.data(), batch.radius_sum.data(), batch.effective_radius.data(), batch.effective_mass.data()});
       evaluate_pairs_vectorised(laws_.grain_grain.front(), n_contacts, dt, batch.dvx.data(), batch.dvy.data(),
                                 batch.dvz.data(), batch.sx.data(), batch.sy.data(), batch.sz.data(), batch.radius_sum.data(),
                                 batch.effective_radius.data(), batch.effective_mass.data(), dx, dy, dz, history, fx, fy,
@@ -247,6 +247,7 @@ void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_c
                                        ri * rj / radius_sum,
                                        mi * mj / (mi + mj)};
     const ContactForce f = laws_.between(material[i], material[j]).evaluate(kinematics, dt, history[c]);
+    batch.radius_i[c] = ri; batch.radius_j[c] = rj;
     const Vec3 n_cross_ft = cross(n, f.tangential);
     fx[c] = f.on_i.x; fy[c] = f.on_i.y; fz[c] = f.on_i.z;
     tx[c] = n_cross_ft.x; ty[c] = n_cross_ft.y; tz[c] = n_cross_ft.z;
@@ -289,6 +290,8 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   const double* __restrict btx = batch.nx_ft_x.data();
   const double* __restrict bty = batch.nx_ft_y.data();
   const double* __restrict btz = batch.nx_ft_z.data();
+  const double* __restrict bradius_i = batch.radius_i.data();
+  const double* __restrict bradius_j = batch.radius_j.data();
   const double dt = settings_.timestep_s;
   // Minimum image without branches: the correction vanishes along non-periodic axes.
   const Vec3 l = domain_.length();
@@ -310,7 +313,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
     // into the batch. The chunk's histories are then all cleared: pass 3 writes back those of
     // the touching pairs, and a pair that has come apart forgets its history.
     const std::uint32_t k_begin = offsets[chunk], k_end = offsets[chunk_end];
-    const ScreenResult screened = screen_pairs({packed, other, owner_in_chunk, chunk, k_begin, k_end, lx, ly, lz, inv_lx, inv_ly, inv_lz, deep_pair},
+    const ScreenResult screened = screen_pairs({packed, other, owner_in_chunk, chunk, k_begin, k_end, lx, ly, lz, inv_lx, inv_ly, inv_lz, deep_pair, reinterpret_cast<const char*>(history), sizeof(StoredHistory)},
                                                {owner, partner, entry, bdx, bdy, bdz});
     const std::uint32_t m = screened.touching;
     too_deep |= screened.too_deep ? 1u : 0u;
@@ -324,7 +327,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
     for (std::uint32_t c = 0; c < m; ++c) {
       history[entry[c]] = narrow_history<StoredHistory>(bhistory[c]);
       const std::uint32_t i = owner[c], j = partner[c];
-      const double ri = radius[i], rj = radius[j];
+      const double ri = bradius_i[c], rj = bradius_j[c];
       fx[i] += bfx[c]; fy[i] += bfy[c]; fz[i] += bfz[c];
       tx[i] -= ri * btx[c]; ty[i] -= ri * bty[c]; tz[i] -= ri * btz[c];
       fx[j] -= bfx[c]; fy[j] -= bfy[c]; fz[j] -= bfz[c];

@@ -32,6 +32,10 @@ struct ScreenInput {
   double lx, ly, lz, inv_lx, inv_ly, inv_lz;
   // A touching pair is too deep when r^2 < deep_pair (r_i + r_j)^2 (0: never).
   double deep_pair;
+  // An array with one record of `stride` bytes per list entry that the caller reads next
+  // (the springs): its lines are asked for ahead of the screening, or none if null.
+  const char* prefetch_records = nullptr;
+  std::uint32_t prefetch_stride = 0;
 };
 
 // Where the touching entries go; each array has room for end - begin + kScreenSlack entries,
@@ -61,6 +65,9 @@ inline ScreenResult screen_pairs_portable(const ScreenInput& in, const ScreenOut
     const std::uint32_t i = in.chunk + in.owner_in_chunk[k];
     const std::uint32_t j = in.other[k];
     __builtin_prefetch(&in.packed[in.other[std::min(k + kScreenPrefetchAhead, in.end - 1)]]);
+    if (in.prefetch_records != nullptr) {
+      __builtin_prefetch(in.prefetch_records + std::size_t{k + kScreenPrefetchAhead} * in.prefetch_stride);
+    }
     const PositionRadius gi = in.packed[i];
     const PositionRadius gj = in.packed[j];
     // The same operations, fused the same way, as the vector version.
@@ -122,6 +129,13 @@ inline ScreenResult screen_pairs_avx512(const ScreenInput& in, const ScreenOutpu
     const __mmask8 valid = left >= 8 ? __mmask8(0xff) : static_cast<__mmask8>((1u << left) - 1u);
     for (std::uint32_t a = k + kScreenPrefetchAhead, a_end = std::min(a + 8, in.end); a < a_end; ++a) {
       __builtin_prefetch(&in.packed[in.other[a]]);
+    }
+    // The springs were 10 % of the step's time in cache misses without this (in-process A/B:
+    // 0.89 with the lines asked for 32 entries ahead, 0.90 at 64, 0.905 at 128).
+    if (in.prefetch_records != nullptr) {
+      const char* ahead = in.prefetch_records + std::size_t{k + kScreenPrefetchAhead} * in.prefetch_stride;
+      __builtin_prefetch(ahead);
+      __builtin_prefetch(ahead + 64);
     }
     // Lanes past the end repeat the last entry; the mask drops them.
     std::uint32_t i[8], j[8];
