@@ -21,6 +21,10 @@ namespace intrude {
 
 namespace {
 
+// How far ahead the sums ask for a partner's force lines (in-process A/B on the 104k bed:
+// 0.955 of the time at 8, 0.923 at 16, 0.927 at 32).
+constexpr std::uint32_t kSumsAhead = 16;
+
 // h if keep is 1, the empty history (all bits zero: +0.0) if it is 0, without a branch.
 template <class History>
 History kept_if(const History& h, unsigned keep) {
@@ -325,6 +329,10 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
 
     // Pass 3: the sums, in list order (flat, as pass 1), then the grain-body contacts.
     for (std::uint32_t c = 0; c < m; ++c) {
+      // The partners' forces are the pass's scattered loads (six lines each): asked for ahead.
+      const std::uint32_t ahead = partner[std::min(c + kSumsAhead, m - 1)];
+      __builtin_prefetch(&fx[ahead], 1); __builtin_prefetch(&fy[ahead], 1); __builtin_prefetch(&fz[ahead], 1);
+      __builtin_prefetch(&tx[ahead], 1); __builtin_prefetch(&ty[ahead], 1); __builtin_prefetch(&tz[ahead], 1);
       history[entry[c]] = narrow_history<StoredHistory>(bhistory[c]);
       const std::uint32_t i = owner[c], j = partner[c];
       const double ri = bradius_i[c], rj = bradius_j[c];
