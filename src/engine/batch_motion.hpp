@@ -18,6 +18,10 @@
 
 namespace intrude {
 
+// How far ahead the partners' records are asked for (in-process A/B on the 104k bed: 0.94 of
+// the time at 8 and 16 pairs, 0.92-0.935 at 32, 0.92 at 64).
+inline constexpr std::uint32_t kMotionAhead = 32;
+
 struct PairMotion {
   double *dvx, *dvy, *dvz;           // v_i - v_j, m/s
   double *sx, *sy, *sz;              // w_i r_i + w_j r_j, m/s
@@ -32,6 +36,7 @@ struct PairMotion {
 inline void batch_motion_portable(const GrainMotion* motion, const std::uint32_t* owner, const std::uint32_t* partner,
                                   std::uint32_t n, const PairMotion& out) {
   for (std::uint32_t c = 0; c < n; ++c) {
+    __builtin_prefetch(&motion[partner[std::min(c + kMotionAhead, n - 1)]]);
     const GrainMotion& a = motion[owner[c]];
     const GrainMotion& b = motion[partner[c]];
     out.dvx[c] = a.vx - b.vx; out.dvy[c] = a.vy - b.vy; out.dvz[c] = a.vz - b.vz;
@@ -86,6 +91,8 @@ inline void batch_motion_avx512(const GrainMotion* motion, const std::uint32_t* 
                                 std::uint32_t n, const PairMotion& out) {
   static_assert(sizeof(GrainMotion) == 64 && alignof(GrainMotion) == 64);
   for (std::uint32_t c = 0; c < n; c += 8) {
+    // The partners' records are the scattered loads: asked for ahead.
+    for (std::uint32_t a = c + kMotionAhead, a_end = std::min(a + 8, n); a < a_end; ++a) __builtin_prefetch(&motion[partner[a]]);
     // Lanes past the end repeat the last pair (their results land in the output's slack).
     std::uint32_t i[8], j[8];
     for (std::uint32_t l = 0; l < 8; ++l) {
