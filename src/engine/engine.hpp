@@ -153,6 +153,8 @@ class Engine {
   double drift_range(double dt, std::size_t begin, std::size_t end);
   // Fills motion_ for grains [begin, end) from their current velocities.
   void record_motion(std::size_t begin, std::size_t end);
+  // The first half kick and record_motion in one pass.
+  void kick_and_record(double half_dt, std::size_t begin, std::size_t end);
   // Whether the law has a vectorised form (evaluate_components), which runs for one material
   // and reads motion_.
   static constexpr bool kVectorisable = requires(const Law& law, double& out) {
