@@ -156,8 +156,12 @@ inline ScreenResult screen_pairs_avx512(const ScreenInput& in, const ScreenOutpu
     // Compressed in registers and stored whole (a compressing store to memory is slow on
     // some cores); the lanes past the kept ones are overwritten by the next group.
     const __m256i entry = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
-    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(i));
-    const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(j));
+    // The indices again as vectors, loaded from the lists: reloading them from i and j just
+    // stored would stall on store forwarding (lanes past the end are dropped by the mask).
+    // (in-process A/B: 0.96 of the time).
+    const __m256i vi = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(in.chunk)),
+                                        _mm256_cvtepu8_epi32(_mm_maskz_loadu_epi8(valid, in.owner_in_chunk + k)));
+    const __m256i vj = _mm256_maskz_loadu_epi32(valid, in.other + k);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out.owner + m), _mm256_maskz_compress_epi32(touch, vi));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out.partner + m), _mm256_maskz_compress_epi32(touch, vj));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out.entry + m), _mm256_maskz_compress_epi32(touch, entry));
