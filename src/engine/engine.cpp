@@ -402,9 +402,20 @@ void Engine<Law>::forces_of_thread(int thread, int team) {
   Particles& p = particles_;
   const Vec3 g = settings_.gravity;
   const auto [begin, end] = thread_grains(thread, team);
-  for (std::size_t i = begin; i < end; ++i) {
-    p.fx[i] = p.mass[i] * g.x; p.fy[i] = p.mass[i] * g.y; p.fz[i] = p.mass[i] * g.z;
-    p.tx[i] = 0.0; p.ty[i] = 0.0; p.tz[i] = 0.0;
+  {
+    // Restrict pointers, or the compiler assumes the arrays may overlap and does not vectorise.
+    double* __restrict fx = p.fx.data();
+    double* __restrict fy = p.fy.data();
+    double* __restrict fz = p.fz.data();
+    double* __restrict tx = p.tx.data();
+    double* __restrict ty = p.ty.data();
+    double* __restrict tz = p.tz.data();
+    const double* __restrict mass = p.mass.data();
+#pragma omp simd
+    for (std::size_t i = begin; i < end; ++i) {
+      fx[i] = mass[i] * g.x; fy[i] = mass[i] * g.y; fz[i] = mass[i] * g.z;
+      tx[i] = 0.0; ty[i] = 0.0; tz[i] = 0.0;
+    }
   }
   ContactBatch<History>& batch = batches_[static_cast<std::size_t>(thread)];
   const std::size_t me = static_cast<std::size_t>(thread);
