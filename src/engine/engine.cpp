@@ -4,8 +4,6 @@
 
 #include <fmt/format.h>
 
-#include <array>
-#include <bit>
 #include <cmath>
 #include <type_traits>
 
@@ -24,17 +22,6 @@ namespace {
 // How far ahead the sums ask for a partner's force lines (in-process A/B on the 104k bed:
 // 0.955 of the time at 8, 0.923 at 16, 0.927 at 32).
 constexpr std::uint32_t kSumsAhead = 16;
-
-// h if keep is 1, the empty history (all bits zero: +0.0) if it is 0, without a branch.
-template <class History>
-History kept_if(const History& h, unsigned keep) {
-  using Word = std::conditional_t<sizeof(History) % sizeof(std::uint64_t) == 0, std::uint64_t, std::uint32_t>;
-  static_assert(std::is_trivially_copyable_v<History> && sizeof(History) % sizeof(Word) == 0);
-  auto words = std::bit_cast<std::array<Word, sizeof(History) / sizeof(Word)>>(h);
-  const Word mask = 0 - static_cast<Word>(keep);
-  for (Word& w : words) w &= mask;
-  return std::bit_cast<History>(words);
-}
 
 // The contact law over a batch, one loop the compiler vectorises. A free function with
 // restrict parameters and the law by value: GCC vectorises it only when it can see that nothing
@@ -543,7 +530,7 @@ void Engine<Law>::compute_forces() {
 }
 
 template <class Law>
-bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end, bool check) {
+bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end, bool check, bool record) {
   Particles& p = particles_;
   double* __restrict vx = p.vx.data();
   double* __restrict vy = p.vy.data();
@@ -565,6 +552,18 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end,
     const double b = half_dt * inv_inertia[i];
     wx[i] += b * tx[i]; wy[i] += b * ty[i]; wz[i] += b * tz[i];
   };
+  if (record) {
+    // The law's records written in the same pass (1.5 % faster than a pass of their own).
+    const double* __restrict radius = p.radius.data();
+    const double* __restrict mass = p.mass.data();
+    GrainMotion* __restrict motion = motion_.data();
+    for (std::size_t i = begin; i < end; ++i) {
+      kick_one(i);
+      const double r = radius[i];
+      motion[i] = {vx[i], vy[i], vz[i], wx[i] * r, wy[i] * r, wz[i] * r, r, mass[i]};
+    }
+    return true;
+  }
   if (!check) {
 #pragma omp simd
     for (std::size_t i = begin; i < end; ++i) kick_one(i);
@@ -578,38 +577,6 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end,
     sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
   }
   return std::isfinite(sum);
-}
-
-template <class Law>
-void Engine<Law>::kick_and_record(double half_dt, std::size_t begin, std::size_t end) {
-  Particles& p = particles_;
-  double* __restrict vx = p.vx.data();
-  double* __restrict vy = p.vy.data();
-  double* __restrict vz = p.vz.data();
-  double* __restrict wx = p.wx.data();
-  double* __restrict wy = p.wy.data();
-  double* __restrict wz = p.wz.data();
-  const double* __restrict fx = p.fx.data();
-  const double* __restrict fy = p.fy.data();
-  const double* __restrict fz = p.fz.data();
-  const double* __restrict tx = p.tx.data();
-  const double* __restrict ty = p.ty.data();
-  const double* __restrict tz = p.tz.data();
-  const double* __restrict inv_mass = p.inv_mass.data();
-  const double* __restrict inv_inertia = p.inv_inertia.data();
-  const double* __restrict radius = p.radius.data();
-  const double* __restrict mass = p.mass.data();
-  GrainMotion* __restrict motion = motion_.data();
-  for (std::size_t i = begin; i < end; ++i) {
-    const double a = half_dt * inv_mass[i];
-    const double ux = vx[i] + a * fx[i], uy = vy[i] + a * fy[i], uz = vz[i] + a * fz[i];
-    const double b = half_dt * inv_inertia[i];
-    const double ox = wx[i] + b * tx[i], oy = wy[i] + b * ty[i], oz = wz[i] + b * tz[i];
-    vx[i] = ux; vy[i] = uy; vz[i] = uz;
-    wx[i] = ox; wy[i] = oy; wz[i] = oz;
-    const double r = radius[i];
-    motion[i] = {ux, uy, uz, ox * r, oy * r, oz * r, r, mass[i]};
-  }
 }
 
 template <class Law>
@@ -698,11 +665,7 @@ void Engine<Law>::step() {
     double largest = 0.0;
     for (std::size_t b = begin; b < end; b += kBlock) {
       const std::size_t block_end = std::min(end, b + kBlock);
-      if (record) {
-        kick_and_record(0.5 * dt, b, block_end);  // 1.5 % faster than the two passes
-      } else {
-        kick_range(0.5 * dt, b, block_end, false);
-      }
+      kick_range(0.5 * dt, b, block_end, false, record);
       largest = std::max(largest, drift_range(dt, b, block_end));
     }
     thread_result_[static_cast<std::size_t>(t)] = largest;

@@ -148,13 +148,12 @@ class Engine {
   bool forces_and_kick(double half_dt);
   // The second half kick also checks that velocities stay finite (check: false if not); drift
   // returns the largest squared displacement since the list build, or infinity if a position
-  // is not finite or a grain left the container. The checks cost one reduction each.
-  bool kick_range(double half_dt, std::size_t begin, std::size_t end, bool check);
+  // is not finite or a grain left the container. The checks cost one reduction each. The first
+  // half kick also writes the law's records (record: motion_, see record_motion).
+  bool kick_range(double half_dt, std::size_t begin, std::size_t end, bool check, bool record = false);
   double drift_range(double dt, std::size_t begin, std::size_t end);
   // Fills motion_ for grains [begin, end) from their current velocities.
   void record_motion(std::size_t begin, std::size_t end);
-  // The first half kick and record_motion in one pass.
-  void kick_and_record(double half_dt, std::size_t begin, std::size_t end);
   // Whether the law has a vectorised form (evaluate_components), which runs for one material
   // and reads motion_.
   static constexpr bool kVectorisable = requires(const Law& law, double& out) {
