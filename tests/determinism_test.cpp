@@ -171,5 +171,44 @@ TEST_F(Determinism, ThreadCountDoesNotChangeTrajectory) {
   }
 }
 
+// Within run() a step's second half kick is carried into the next step (engine.hpp). That must
+// not show: a probe reading the grains sees each step completed, and the state matches steps
+// taken one at a time with step(), which completes every kick on its own, bit for bit. A probe
+// that reads only the loads leaves the kick carried over, and the end state is the same again.
+TEST_F(Determinism, CarriedHalfKickIsInvisibleToProbesAndCallers) {
+  struct GrainRecorder : Probe {
+    std::vector<std::vector<GrainState>> states;
+    void sample(const StateView& s) override { states.push_back(state_by_id(s.particles())); }
+  };
+  struct LoadRecorder : Probe {
+    std::vector<std::uint64_t> floor_force_z_bits;
+    void sample(const StateView& s) override {
+      floor_force_z_bits.push_back(std::bit_cast<std::uint64_t>(s.body_loads[0].force.z));
+    }
+  };
+  for (int threads : {1, 2}) {
+    Eng stepped = make_engine(*bed_, threads);
+    std::vector<std::vector<GrainState>> stepped_states;
+    std::vector<std::uint64_t> stepped_loads;
+    for (int s = 1; s <= 600; ++s) {
+      stepped.step();
+      if (s % 7 == 0) stepped_loads.push_back(std::bit_cast<std::uint64_t>(stepped.body_loads()[0].force.z));
+      if (s % 50 == 0) stepped_states.push_back(state_by_id(stepped.particles()));
+    }
+    Eng carried = make_engine(*bed_, threads);
+    GrainRecorder grains;
+    LoadRecorder loads;
+    const ProbeSchedule schedule[] = {{&grains, 50}, {&loads, 7}};
+    carried.run(600, schedule);
+    ASSERT_EQ(grains.states.size(), stepped_states.size());
+    for (std::size_t k = 0; k < stepped_states.size(); ++k) {
+      EXPECT_EQ(count_differences(grains.states[k], stepped_states[k]), 0u) << threads << " threads, sample " << k;
+    }
+    EXPECT_EQ(loads.floor_force_z_bits, stepped_loads) << threads << " threads";
+    EXPECT_EQ(count_differences(state_by_id(carried.particles()), state_by_id(stepped.particles())), 0u) << threads;
+    EXPECT_GE(carried.rebuild_count(), 2u);
+  }
+}
+
 }  // namespace
 }  // namespace intrude

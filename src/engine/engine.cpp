@@ -503,34 +503,41 @@ void Engine<Law>::finish_forces() {
 }
 
 template <class Law>
-bool Engine<Law>::forces_and_kick(double half_dt) {
+void Engine<Law>::evaluate_forces() {
   prepare_forces();
   const int team = team_size();
-  thread_result_.assign(static_cast<std::size_t>(team), 0.0);
 #pragma omp parallel num_threads(team) if (team > 1)
-  {
-    const int t = omp_get_thread_num();
-    forces_of_thread(t, team);
-    if (half_dt > 0.0) {
-      const auto [begin, end] = thread_grains(t, team);
-      thread_result_[static_cast<std::size_t>(t)] = kick_range(half_dt, begin, end, true) ? 0.0 : INFINITY;
-    }
-  }
+  forces_of_thread(omp_get_thread_num(), team);
   finish_forces();
-  motion_fresh_ = false;  // the kick has changed the velocities
-  for (double r : thread_result_) {
-    if (r != 0.0) return false;
-  }
-  return true;
 }
 
 template <class Law>
 void Engine<Law>::compute_forces() {
-  forces_and_kick(0.0);
+  complete_kick();
+  evaluate_forces();
 }
 
 template <class Law>
-bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end, bool check, bool record) {
+void Engine<Law>::complete_kick() {
+  if (!kick_pending_) return;
+  kick_pending_ = false;
+  motion_fresh_ = false;
+  const int team = team_size();
+  thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
+#pragma omp parallel num_threads(team) if (team > 1)
+  {
+    const int t = omp_get_thread_num();
+    const auto [begin, end] = thread_grains(t, team);
+    const bool finite = kick_range(0.5 * settings_.timestep_s, begin, end, {.check = true});
+    thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
+  }
+  for (std::uint8_t bad : thread_bad_kick_) {
+    if (bad) report_bad_grain("velocity");
+  }
+}
+
+template <class Law>
+bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end, KickPass pass) {
   Particles& p = particles_;
   double* __restrict vx = p.vx.data();
   double* __restrict vy = p.vy.data();
@@ -552,29 +559,39 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end,
     const double b = half_dt * inv_inertia[i];
     wx[i] += b * tx[i]; wy[i] += b * ty[i]; wz[i] += b * tz[i];
   };
-  if (record) {
+  // The pending half kick is applied as before, one kick after the other, so the velocities
+  // are the same to the bit as with a pass of its own. A NaN or Inf anywhere makes the sum of
+  // squares non-finite; checked after both kicks (a velocity that is finite after the two was
+  // finite after the first, as both add the same finite a F).
+  double sum = 0.0;
+  auto check_one = [&](std::size_t i) {
+    sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
+  };
+  if (pass.record) {
     // The law's records written in the same pass (1.5 % faster than a pass of their own).
     const double* __restrict radius = p.radius.data();
     const double* __restrict mass = p.mass.data();
     GrainMotion* __restrict motion = motion_.data();
     for (std::size_t i = begin; i < end; ++i) {
+      if (pass.twice) kick_one(i);
       kick_one(i);
+      if (pass.check) check_one(i);
       const double r = radius[i];
       motion[i] = {vx[i], vy[i], vz[i], wx[i] * r, wy[i] * r, wz[i] * r, r, mass[i]};
     }
-    return true;
-  }
-  if (!check) {
-#pragma omp simd
-    for (std::size_t i = begin; i < end; ++i) kick_one(i);
-    return true;
-  }
-  // A NaN or Inf anywhere makes the sum of squares non-finite.
-  double sum = 0.0;
+  } else if (pass.twice) {
 #pragma omp simd reduction(+ : sum)
-  for (std::size_t i = begin; i < end; ++i) {
-    kick_one(i);
-    sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
+    for (std::size_t i = begin; i < end; ++i) {
+      kick_one(i);
+      kick_one(i);
+      if (pass.check) check_one(i);
+    }
+  } else {
+#pragma omp simd reduction(+ : sum)
+    for (std::size_t i = begin; i < end; ++i) {
+      kick_one(i);
+      if (pass.check) check_one(i);
+    }
   }
   return std::isfinite(sum);
 }
@@ -648,14 +665,23 @@ double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end) {
 
 template <class Law>
 void Engine<Law>::step() {
+  advance();
+  complete_kick();
+}
+
+template <class Law>
+void Engine<Law>::advance() {
   const double dt = settings_.timestep_s;
   if (!forces_valid_) compute_forces();
-  // Two parallel regions per step: kick and drift, then (after any list rebuild, which is
-  // serial) forces and kick. Each thread works on the same grains throughout.
+  // Two parallel regions per step: the last step's second half kick with this one's first,
+  // and the drift; then (after any list rebuild, which is serial) the forces. Each thread
+  // works on the same grains throughout.
   const int team = team_size();
   thread_result_.resize(static_cast<std::size_t>(team));
+  thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
   const bool have_origin = lists_valid_ && lists_.x0.size() == particles_.size();
   const bool record = reads_motion() && motion_.size() == particles_.size();
+  const KickPass kicks{.twice = kick_pending_, .check = kick_pending_, .record = record};
 #pragma omp parallel num_threads(team) if (team > 1)
   {
     const int t = omp_get_thread_num();
@@ -663,12 +689,19 @@ void Engine<Law>::step() {
     // Kick and drift block by block, so the drift finds the kicked velocities in L1.
     constexpr std::size_t kBlock = 512;
     double largest = 0.0;
+    bool finite = true;
     for (std::size_t b = begin; b < end; b += kBlock) {
       const std::size_t block_end = std::min(end, b + kBlock);
-      kick_range(0.5 * dt, b, block_end, false, record);
+      finite &= kick_range(0.5 * dt, b, block_end, kicks);
       largest = std::max(largest, drift_range(dt, b, block_end));
     }
     thread_result_[static_cast<std::size_t>(t)] = largest;
+    thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
+  }
+  kick_pending_ = false;
+  // The last step's kick failing is reported first, at that step (as if it had run alone).
+  for (std::uint8_t bad : thread_bad_kick_) {
+    if (bad) report_bad_grain("velocity");
   }
   double max2 = 0.0;
   for (double r : thread_result_) max2 = std::max(max2, r);
@@ -681,7 +714,8 @@ void Engine<Law>::step() {
   time_ = static_cast<double>(step_) * dt;
   if (max2 == INFINITY) report_bad_grain("position");
 
-  if (!forces_and_kick(0.5 * dt)) report_bad_grain("velocity");
+  evaluate_forces();
+  kick_pending_ = true;
 }
 
 template <class Law>
@@ -764,11 +798,14 @@ void Engine<Law>::report_deep_overlap() const {
 template <class Law>
 void Engine<Law>::run(std::uint64_t n_steps, std::span<const ProbeSchedule> probes) {
   for (std::uint64_t s = 0; s < n_steps; ++s) {
-    step();
+    advance();
     for (const auto& schedule : probes) {
-      if (schedule.every > 0 && step_ % schedule.every == 0) schedule.probe->sample(view());
+      if (schedule.every > 0 && step_ % schedule.every == 0) {
+        schedule.probe->sample(StateView{&pending_grains, this, bodies_, body_loads_, time_, step_});
+      }
     }
   }
+  complete_kick();
 }
 
 template <class Law>

@@ -4,7 +4,8 @@
 // the load on every body summed each step for probes.
 //
 // Step: half kick (v, w) -> drift (x) -> move bodies -> rebuild lists if stale -> forces ->
-// half kick. The force loop parallelises over slabs (see neighbor/neighbor_lists.hpp); the
+// half kick. Within run() the last half kick is carried into the next step's first, in the
+// same pass (see StateView); between public calls every step is complete. The force loop parallelises over slabs (see neighbor/neighbor_lists.hpp); the
 // trajectory does not depend on the thread count.
 #include <cstdint>
 #include <span>
@@ -103,7 +104,7 @@ class Engine {
   std::uint64_t step_count() const { return step_; }
   std::uint64_t rebuild_count() const { return rebuilds_; }
   std::uint64_t body_rebuild_count() const { return body_rebuilds_; }
-  StateView view() const { return {particles_, bodies_, body_loads_, time_, step_}; }
+  StateView view() const { return {&complete_grains, this, bodies_, body_loads_, time_, step_}; }
 
   // Visits every touching contact of the current configuration (positions and velocities as
   // they are now) with its stored history.
@@ -133,6 +134,18 @@ class Engine {
  private:
   void rebuild_lists();
   void rebuild_body_lists_only();
+  // A step that leaves its second half kick pending (kick_pending_), and the kick applied.
+  void advance();
+  void complete_kick();
+  // The grains for StateView: complete_grains reads them as they are (between public calls
+  // nothing is pending), pending_grains applies a pending kick first (the view run() hands
+  // its probes; run() owns the engine, so the cast only restores its own non-const access).
+  static const Particles& complete_grains(const void* engine) { return static_cast<const Engine*>(engine)->particles_; }
+  static const Particles& pending_grains(const void* engine) {
+    Engine& e = *static_cast<Engine*>(const_cast<void*>(engine));
+    e.complete_kick();
+    return e.particles_;
+  }
   bool use_threads() const;
   int team_size() const;  // threads in the parallel regions (1 without threads)
   // The slabs [first, last) of a thread of a team, and their grains: what it kicks, drifts and
@@ -143,14 +156,17 @@ class Engine {
   void forces_of_thread(int thread, int team);
   void share_slabs(int team);  // which slabs of each colour each thread computes
   void finish_forces();   // sums the body loads and checks the overlap guard
-  // Forces in one parallel region, each thread then giving its grains a half kick of half_dt
-  // (none if 0); false if a kicked velocity is not finite.
-  bool forces_and_kick(double half_dt);
-  // The second half kick also checks that velocities stay finite (check: false if not); drift
-  // returns the largest squared displacement since the list build, or infinity if a position
-  // is not finite or a grain left the container. The checks cost one reduction each. The first
-  // half kick also writes the law's records (record: motion_, see record_motion).
-  bool kick_range(double half_dt, std::size_t begin, std::size_t end, bool check, bool record = false);
+  // Forces in one parallel region.
+  void evaluate_forces();
+  // A half kick of grains [begin, end). `twice`: the pending half kick of the last step first,
+  // in the same pass. `check`: false if a kicked velocity is not finite (one reduction).
+  // `record`: also writes the law's records (motion_, see record_motion). drift returns the
+  // largest squared displacement since the list build, or infinity if a position is not
+  // finite or a grain left the container.
+  struct KickPass {
+    bool twice = false, check = false, record = false;
+  };
+  bool kick_range(double half_dt, std::size_t begin, std::size_t end, KickPass pass);
   double drift_range(double dt, std::size_t begin, std::size_t end);
   // Fills motion_ for grains [begin, end) from their current velocities.
   void record_motion(std::size_t begin, std::size_t end);
@@ -206,6 +222,8 @@ class Engine {
   int shared_team_ = 0;
   std::uint64_t shared_rebuild_ = ~std::uint64_t{0};
   std::vector<double> thread_result_;           // per thread: the drift's or the kick's check
+  std::vector<std::uint8_t> thread_bad_kick_;   // per thread: a kicked velocity was not finite
+  bool kick_pending_ = false;  // the last step's second half kick is not yet applied
   std::size_t batch_contacts_ = 0;              // the most list entries of any chunk
   double time_ = 0.0;
   std::uint64_t step_ = 0;
