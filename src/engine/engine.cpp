@@ -78,12 +78,17 @@ Engine<Law>::Engine(Particles particles, Domain domain, std::vector<Body> bodies
 template <class Law>
 void Engine<Law>::rebuild_lists() {
   if (lists_valid_) {
-    memory_.remember(particles_, lists_, pair_history_, body_history_);
-    // Remembered: the old springs and owner bytes are freed before the new lists are built, so
+    memory_.remember(particles_, near_entries(), pair_history_, lists_, body_history_);
+    // Remembered: the old springs and near lists are freed before the new lists are built, so
     // that the build's scratch does not add to the peak memory (at 1e6 grains it is the peak).
     release_storage(pair_history_);
     release_storage(owner_in_chunk_);
   }
+  for (NearList* near : {&near_, &spare_near_}) {
+    release_storage(near->offsets);
+    release_storage(near->other);
+  }
+  release_storage(spare_history_);
   release_storage(motion_);  // stale once the grains are re-sorted; freed so as not to add to the peak
   // A grain added after construction may be larger than any before.
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
@@ -91,31 +96,18 @@ void Engine<Law>::rebuild_lists() {
   const Particles& p = particles_;
   packed_position_.resize(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) packed_position_[i] = {p.x[i], p.y[i], p.z[i], p.radius[i]};
+  build_near_list<StoredHistory>(p, domain_, lists_, near_gap_m(), team_size(), nullptr, nullptr, near_, pair_history_);
+  near_travel_m_ = 0.0;
   if (lists_valid_ || memory_pending_) {
-    memory_.restore(particles_, lists_, pair_history_, body_history_);
+    memory_.restore(particles_, near_entries(), pair_history_, lists_, body_history_);
     memory_ = ContactMemory<History>{};  // 8 B per grain and 28 per contact, not needed until the next rebuild
     memory_pending_ = false;
   } else {
-    pair_history_.assign(lists_.pair_other.size(), StoredHistory{});
     body_history_.assign(lists_.body_index.size(), History{});
   }
   slab_loads_.assign(lists_.n_slabs, std::vector<BodyLoad>(bodies_.size()));
   slab_deep_.assign(lists_.n_slabs, 0);
-  batch_contacts_ = 0;
-  owner_in_chunk_.resize(lists_.pair_other.size());
-  for (int s = 0; s < lists_.n_slabs; ++s) {
-    const std::uint32_t slab_end = lists_.slab_begin[s + 1];
-    for (std::uint32_t c = lists_.slab_begin[s]; c < slab_end; c += ContactBatch<History>::kChunkGrains) {
-      const std::uint32_t chunk_end = std::min(slab_end, c + ContactBatch<History>::kChunkGrains);
-      batch_contacts_ = std::max<std::size_t>(batch_contacts_, lists_.pair_offsets[chunk_end] - lists_.pair_offsets[c]);
-      for (std::uint32_t i = c; i < chunk_end; ++i) {
-        for (std::uint32_t k = lists_.pair_offsets[i]; k < lists_.pair_offsets[i + 1]; ++k) {
-          owner_in_chunk_[k] = static_cast<std::uint8_t>(i - c);
-        }
-      }
-    }
-  }
-  for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_ + kScreenSlack);
+  index_near_list();
   lists_valid_ = true;
   motion_fresh_ = false;
   if (reads_motion()) motion_.resize(p.size());
@@ -123,11 +115,52 @@ void Engine<Law>::rebuild_lists() {
 }
 
 template <class Law>
+void Engine<Law>::rebuild_near_list() {
+  build_near_list<StoredHistory>(particles_, domain_, lists_, near_gap_m(), team_size(), &near_, &pair_history_,
+                                 spare_near_, spare_history_);
+  std::swap(near_, spare_near_);
+  std::swap(pair_history_, spare_history_);
+  near_travel_m_ = 0.0;
+  index_near_list();
+  ++near_rebuilds_;
+}
+
+template <class Law>
+void Engine<Law>::index_near_list() {
+  // Chunks start at each slab's first grain, every ContactBatch::kChunkGrains grains.
+  constexpr std::uint32_t kChunk = ContactBatch<History>::kChunkGrains;
+  const std::uint32_t* offsets = near_.offsets.data();
+  owner_in_chunk_.resize(near_.size());
+  std::uint8_t* owner_in_chunk = owner_in_chunk_.data();
+  std::size_t most = 0;
+  const int n_slabs = lists_.n_slabs;
+#pragma omp parallel for schedule(static) reduction(max : most) num_threads(team_size()) if (team_size() > 1)
+  for (int s = 0; s < n_slabs; ++s) {
+    const std::uint32_t slab_end = lists_.slab_begin[s + 1];
+    for (std::uint32_t c = lists_.slab_begin[s]; c < slab_end; c += kChunk) {
+      const std::uint32_t chunk_end = std::min(slab_end, c + kChunk);
+      most = std::max<std::size_t>(most, offsets[chunk_end] - offsets[c]);
+      for (std::uint32_t i = c; i < chunk_end; ++i) {
+        std::fill(owner_in_chunk + offsets[i], owner_in_chunk + offsets[i + 1], static_cast<std::uint8_t>(i - c));
+      }
+    }
+  }
+  // The batches only grow, so a near-list build rarely allocates.
+  if (most > batch_contacts_) {
+    batch_contacts_ = most;
+    for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_ + kScreenSlack);
+  }
+}
+
+template <class Law>
 Particles Engine<Law>::release_particles() {
   Particles out = std::move(particles_);
   particles_ = Particles{};
   lists_ = NeighborLists{};
+  near_ = NearList{};
+  spare_near_ = NearList{};
   release_storage(pair_history_);
+  release_storage(spare_history_);
   release_storage(body_history_);
   memory_ = ContactMemory<History>{};
   release_storage(packed_position_);
@@ -261,8 +294,8 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   double* __restrict tx = p.tx.data();
   double* __restrict ty = p.ty.data();
   double* __restrict tz = p.tz.data();
-  const std::uint32_t* __restrict offsets = lists_.pair_offsets.data();
-  const std::uint32_t* __restrict other = lists_.pair_other.data();
+  const std::uint32_t* __restrict offsets = near_.offsets.data();
+  const std::uint32_t* __restrict other = near_.other.data();
   const std::uint32_t* __restrict body_offsets = lists_.body_offsets.data();
   const std::uint16_t* __restrict body_index = lists_.body_index.data();
   StoredHistory* __restrict history = pair_history_.data();
@@ -468,11 +501,14 @@ template <class Law>
 void Engine<Law>::prepare_forces() {
   const bool stale = drift_known_ ? drift_stale_ : neighbor_lists_stale(particles_, bodies_, lists_, settings_.skin_m);
   const bool bodies_stale = drift_known_ && bodies_stale_;
+  // Without the drift's speeds the travel since the near list's build is not known.
+  const bool near_stale = !drift_known_ || near_travel_m_ > 0.5 * near_gap_m();
   drift_known_ = false;
   if (!lists_valid_ || stale) {
     rebuild_lists();
-  } else if (bodies_stale) {
-    rebuild_body_lists_only();
+  } else {
+    if (bodies_stale) rebuild_body_lists_only();
+    if (near_stale) rebuild_near_list();
   }
   if (!motion_fresh_ && reads_motion()) {
     motion_.resize(particles_.size());
@@ -607,7 +643,7 @@ void Engine<Law>::record_motion(std::size_t begin, std::size_t end) {
 }
 
 template <class Law>
-double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end) {
+double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end, double& speed2) {
   Particles& p = particles_;
   double* __restrict x = p.x.data();
   double* __restrict y = p.y.data();
@@ -627,7 +663,7 @@ double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end) {
   const double loy = c.bounded[1] ? c.lo.y : -INFINITY, hiy = c.bounded[1] ? c.hi.y : INFINITY;
   const double loz = c.bounded[2] ? c.lo.z : -INFINITY, hiz = c.bounded[2] ? c.hi.z : INFINITY;
   const double r2 = c.radius > 0.0 ? c.radius * c.radius : INFINITY, cx = c.axis_x, cy = c.axis_y;
-  double local = 0.0, finite = 0.0;
+  double local = 0.0, finite = 0.0, fastest = 0.0;
   unsigned outside = 0;
   PositionRadius* __restrict packed = packed_position_.data();
   const bool have_packed = packed_position_.size() == p.size();
@@ -639,11 +675,12 @@ double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end) {
                                  (z[i] > hiz) | (ax * ax + ay * ay > r2));
   };
   if (have_origin) {
-#pragma omp simd reduction(max : local) reduction(+ : finite) reduction(| : outside)
+#pragma omp simd reduction(max : local, fastest) reduction(+ : finite) reduction(| : outside)
     for (std::size_t i = begin; i < end; ++i) {
       x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
       const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
       local = std::max(local, dx * dx + dy * dy + dz * dz);
+      fastest = std::max(fastest, vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
       guard(i, finite, outside);
     }
   } else {
@@ -660,6 +697,7 @@ double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end) {
       packed[i].x = x[i]; packed[i].y = y[i]; packed[i].z = z[i];
     }
   }
+  speed2 = std::max(speed2, fastest);
   return std::isfinite(finite) && outside == 0 ? local : INFINITY;
 }
 
@@ -678,6 +716,7 @@ void Engine<Law>::advance() {
   // works on the same grains throughout.
   const int team = team_size();
   thread_result_.resize(static_cast<std::size_t>(team));
+  thread_speed2_.resize(static_cast<std::size_t>(team));
   thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
   const bool have_origin = lists_valid_ && lists_.x0.size() == particles_.size();
   const bool record = reads_motion() && motion_.size() == particles_.size();
@@ -688,14 +727,15 @@ void Engine<Law>::advance() {
     const auto [begin, end] = thread_grains(t, team);
     // Kick and drift block by block, so the drift finds the kicked velocities in L1.
     constexpr std::size_t kBlock = 512;
-    double largest = 0.0;
+    double largest = 0.0, speed2 = 0.0;
     bool finite = true;
     for (std::size_t b = begin; b < end; b += kBlock) {
       const std::size_t block_end = std::min(end, b + kBlock);
       finite &= kick_range(0.5 * dt, b, block_end, kicks);
-      largest = std::max(largest, drift_range(dt, b, block_end));
+      largest = std::max(largest, drift_range(dt, b, block_end, speed2));
     }
     thread_result_[static_cast<std::size_t>(t)] = largest;
+    thread_speed2_[static_cast<std::size_t>(t)] = speed2;
     thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
   }
   kick_pending_ = false;
@@ -703,8 +743,10 @@ void Engine<Law>::advance() {
   for (std::uint8_t bad : thread_bad_kick_) {
     if (bad) report_bad_grain("velocity");
   }
-  double max2 = 0.0;
+  double max2 = 0.0, speed2 = 0.0;
   for (double r : thread_result_) max2 = std::max(max2, r);
+  for (double v2 : thread_speed2_) speed2 = std::max(speed2, v2);
+  near_travel_m_ += dt * std::sqrt(speed2);
   for (Body& b : bodies_) b.origin += b.velocity * dt;
   motion_fresh_ = record;
   drift_known_ = have_origin;
@@ -766,8 +808,8 @@ void Engine<Law>::report_deep_overlap() const {
   GrainId a = 0;
   std::int64_t b = 0;  // grain id, or -1 - body index
   for (std::uint32_t i = 0; i < p.size(); ++i) {
-    for (std::uint32_t k = lists_.pair_offsets[i]; k < lists_.pair_offsets[i + 1]; ++k) {
-      const std::uint32_t j = lists_.pair_other[k];
+    for (std::uint32_t k = near_.offsets[i]; k < near_.offsets[i + 1]; ++k) {
+      const std::uint32_t j = near_.other[k];
       const double r = norm(domain_.displacement(p.position(i), p.position(j)));
       const double sum = p.radius[i] + p.radius[j];
       const double f = (sum - r) / sum;
@@ -814,10 +856,10 @@ SavedContacts<typename Law::History> Engine<Law>::saved_contacts() const {
   if (!lists_valid_) return out;
   const Particles& p = particles_;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    for (std::uint32_t k = lists_.pair_offsets[i]; k < lists_.pair_offsets[i + 1]; ++k) {
+    for (std::uint32_t k = near_.offsets[i]; k < near_.offsets[i + 1]; ++k) {
       const History h = widen_history<History>(pair_history_[k]);
       if (!h.active()) continue;
-      const GrainId a = p.id[i], b = p.id[lists_.pair_other[k]];
+      const GrainId a = p.id[i], b = p.id[near_.other[k]];
       out.pair_low.push_back(std::min(a, b));
       out.pair_high.push_back(std::max(a, b));
       out.pair_history.push_back(a < b ? h : h.reversed());

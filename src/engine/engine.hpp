@@ -24,6 +24,7 @@
 #include "geometry/body.hpp"
 #include "geometry/domain.hpp"
 #include "neighbor/contact_memory.hpp"
+#include "neighbor/near_list.hpp"
 #include "neighbor/neighbor_lists.hpp"
 
 namespace intrude {
@@ -81,7 +82,7 @@ class Engine {
     drift_known_ = false;
     motion_fresh_ = false;
     if (lists_valid_) {
-      memory_.remember(particles_, lists_, pair_history_, body_history_);
+      memory_.remember(particles_, near_entries(), pair_history_, lists_, body_history_);
       memory_pending_ = true;
     }
     lists_valid_ = false;
@@ -104,6 +105,7 @@ class Engine {
   std::uint64_t step_count() const { return step_; }
   std::uint64_t rebuild_count() const { return rebuilds_; }
   std::uint64_t body_rebuild_count() const { return body_rebuilds_; }
+  std::uint64_t near_rebuild_count() const { return near_rebuilds_; }
   StateView view() const { return {&complete_grains, this, bodies_, body_loads_, time_, step_}; }
 
   // Visits every touching contact of the current configuration (positions and velocities as
@@ -134,6 +136,15 @@ class Engine {
  private:
   void rebuild_lists();
   void rebuild_body_lists_only();
+  // The near list (neighbor/near_list.hpp) rebuilt from the Verlet list, histories carried over,
+  // and the force loop's index of it (owner_in_chunk_, batch_contacts_).
+  void rebuild_near_list();
+  void index_near_list();
+  PairEntries near_entries() const { return {near_.offsets, near_.other}; }
+  double near_gap_m() const { return kNearGapPerSkin * settings_.skin_m; }
+  // The near list's gap as a fraction of the skin. In-process A/B on the 104k bed against the
+  // Verlet list alone: see docs/performance.md.
+  static constexpr double kNearGapPerSkin = 0.125;
   // A step that leaves its second half kick pending (kick_pending_), and the kick applied.
   void advance();
   void complete_kick();
@@ -167,7 +178,8 @@ class Engine {
     bool twice = false, check = false, record = false;
   };
   bool kick_range(double half_dt, std::size_t begin, std::size_t end, KickPass pass);
-  double drift_range(double dt, std::size_t begin, std::size_t end);
+  // speed2: the largest squared speed of the drift, for the near list's travel bound.
+  double drift_range(double dt, std::size_t begin, std::size_t end, double& speed2);
   // Fills motion_ for grains [begin, end) from their current velocities.
   void record_motion(std::size_t begin, std::size_t end);
   // Whether the law has a vectorised form (evaluate_components), which runs for one material
@@ -195,7 +207,14 @@ class Engine {
   NeighborLists lists_;
   bool lists_valid_ = false;
   using StoredHistory = typename Law::StoredHistory;
-  std::vector<StoredHistory> pair_history_;  // per pair-list entry (zero if the pair does not touch)
+  // The pairs the force loop screens, with their histories (zero if the pair does not touch),
+  // and the arrays of the previous build, kept for the next one.
+  NearList near_, spare_near_;
+  std::vector<StoredHistory> pair_history_, spare_history_;
+  // How far any grain can have moved since the near list's build: the drift's largest speed
+  // times the time step, summed over the steps (so no per-grain origin is read each step).
+  double near_travel_m_ = 0.0;
+  std::uint64_t near_rebuilds_ = 0;
   std::vector<History> body_history_;
   ContactMemory<History> memory_;
   bool memory_pending_ = false;  // remembered by mutable_particles(), to restore at the rebuild
@@ -210,7 +229,7 @@ class Engine {
   // the first half kick of each step; fresh from then until the second half kick.
   std::vector<GrainMotion> motion_;
   bool motion_fresh_ = false;
-  // Per pair-list entry: its owner's place in its chunk of ContactBatch::kChunkGrains grains,
+  // Per near-list entry: its owner's place in its chunk of ContactBatch::kChunkGrains grains,
   // so the force loop can walk a chunk's entries in one flat loop.
   std::vector<std::uint8_t> owner_in_chunk_;
   std::vector<ContactBatch<History>> batches_;  // one per thread
@@ -222,6 +241,7 @@ class Engine {
   int shared_team_ = 0;
   std::uint64_t shared_rebuild_ = ~std::uint64_t{0};
   std::vector<double> thread_result_;           // per thread: the drift's or the kick's check
+  std::vector<double> thread_speed2_;           // per thread: the drift's largest squared speed
   std::vector<std::uint8_t> thread_bad_kick_;   // per thread: a kicked velocity was not finite
   bool kick_pending_ = false;  // the last step's second half kick is not yet applied
   std::size_t batch_contacts_ = 0;              // the most list entries of any chunk
@@ -244,8 +264,8 @@ template <class Visitor>
 void Engine<Law>::for_each_contact(Visitor&& visit) const {
   const std::size_t n = particles_.size();
   for (std::uint32_t i = 0; i < n; ++i) {
-    for (std::uint32_t k = lists_.pair_offsets[i]; k < lists_.pair_offsets[i + 1]; ++k) {
-      const std::uint32_t j = lists_.pair_other[k];
+    for (std::uint32_t k = near_.offsets[i]; k < near_.offsets[i + 1]; ++k) {
+      const std::uint32_t j = near_.other[k];
       const Vec3 d = domain_.displacement(particles_.position(i), particles_.position(j));
       const double r = norm(d);
       if (r >= particles_.radius[i] + particles_.radius[j]) continue;

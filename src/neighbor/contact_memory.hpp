@@ -4,6 +4,7 @@
 // it); after the rebuild each new entry looks its history up again. History types provide
 // active() and reversed() (the history seen from the other grain).
 #include <cstdint>
+#include <span>
 #include <type_traits>
 #include <vector>
 
@@ -26,6 +27,13 @@ Stored narrow_history(const History& h) {
   else return Stored::from(h);
 }
 
+// A list of grain pairs in CSR form: the Verlet list's (NeighborLists) or the near list's.
+struct PairEntries {
+  std::span<const std::uint32_t> offsets;  // n + 1
+  std::span<const std::uint32_t> other;
+  static PairEntries of(const NeighborLists& lists) { return {lists.pair_offsets, lists.pair_other}; }
+};
+
 template <class History>
 class ContactMemory {
  public:
@@ -44,9 +52,15 @@ class ContactMemory {
     }
   }
 
+  // pair_history is per entry of `pairs`, body_history per entry of the lists' body lists.
   template <class PairStored>
   void remember(const Particles& p, const NeighborLists& lists, const std::vector<PairStored>& pair_history,
                 const std::vector<History>& body_history) {
+    remember(p, PairEntries::of(lists), pair_history, lists, body_history);
+  }
+  template <class PairStored>
+  void remember(const Particles& p, PairEntries pairs, const std::vector<PairStored>& pair_history,
+                const NeighborLists& lists, const std::vector<History>& body_history) {
     const std::size_t n = p.size();
     GrainId max_id = 0;
     for (GrainId g : p.id) max_id = std::max(max_id, g);
@@ -56,10 +70,10 @@ class ContactMemory {
     bodies_.reset(slots);
     for (int pass = 0; pass < 2; ++pass) {
       for (std::size_t i = 0; i < n; ++i) {
-        for (std::uint32_t k = lists.pair_offsets[i]; k < lists.pair_offsets[i + 1]; ++k) {
+        for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
           const History h = widen_history<History>(pair_history[k]);
           if (!h.active()) continue;
-          const GrainId a = p.id[i], b = p.id[lists.pair_other[k]];
+          const GrainId a = p.id[i], b = p.id[pairs.other[k]];
           if (a < b) pairs_.put(pass, a, b, h);
           else pairs_.put(pass, b, a, h.reversed());
         }
@@ -75,12 +89,17 @@ class ContactMemory {
   template <class PairStored>
   void restore(const Particles& p, const NeighborLists& lists, std::vector<PairStored>& pair_history,
                std::vector<History>& body_history) const {
-    pair_history.assign(lists.pair_other.size(), PairStored{});
+    restore(p, PairEntries::of(lists), pair_history, lists, body_history);
+  }
+  template <class PairStored>
+  void restore(const Particles& p, PairEntries pairs, std::vector<PairStored>& pair_history, const NeighborLists& lists,
+               std::vector<History>& body_history) const {
+    pair_history.assign(pairs.other.size(), PairStored{});
     body_history.assign(lists.body_index.size(), History{});
     if (pairs_.empty() && bodies_.empty()) return;
     for (std::size_t i = 0; i < p.size(); ++i) {
-      for (std::uint32_t k = lists.pair_offsets[i]; k < lists.pair_offsets[i + 1]; ++k) {
-        const GrainId a = p.id[i], b = p.id[lists.pair_other[k]];
+      for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
+        const GrainId a = p.id[i], b = p.id[pairs.other[k]];
         if (a < b) {
           if (const History* h = pairs_.find(a, b)) pair_history[k] = narrow_history<PairStored>(*h);
         } else if (const History* h = pairs_.find(b, a)) {
