@@ -54,6 +54,20 @@ Bed make_setup(std::uint64_t seed) {
   return s;
 }
 
+// The grains' records as the builder reads them.
+struct Record {
+  double x, y, z, radius;
+};
+
+// Builds with the test's records of the grains as they are now.
+void build(const Bed& s, int threads, const NearList* previous, const std::vector<Tag>* previous_history, NearList& out,
+           std::vector<Tag>& history) {
+  std::vector<Record> records;
+  for (std::size_t i = 0; i < s.p.size(); ++i) records.push_back({s.p.x[i], s.p.y[i], s.p.z[i], s.p.radius[i]});
+  std::vector<std::uint8_t> scratch;
+  build_near_list<Tag, Record>(records, s.domain, s.verlet, gap, threads, previous, previous_history, out, history, scratch);
+}
+
 // The Verlet entries of owner i closer than r_i + r_j + gap, in list order, by a direct check.
 std::vector<std::uint32_t> expected_near(const Bed& s, std::uint32_t i) {
   std::vector<std::uint32_t> out;
@@ -92,7 +106,7 @@ TEST(NearList, HoldsExactlyTheVerletEntriesWithinTheGapInListOrder) {
   for (int threads : {1, 2}) {
     NearList near;
     std::vector<Tag> history;
-    build_near_list<Tag>(s.p, s.domain, s.verlet, gap, threads, nullptr, nullptr, near, history);
+    build(s, threads, nullptr, nullptr, near, history);
     expect_exact(s, near);
     // A real selection: fewer entries than the Verlet list, and some.
     EXPECT_LT(near.size(), s.verlet.pair_other.size());
@@ -103,8 +117,8 @@ TEST(NearList, HoldsExactlyTheVerletEntriesWithinTheGapInListOrder) {
   jostle(s, 6e-5, 11);
   NearList one, two;
   std::vector<Tag> h1, h2;
-  build_near_list<Tag>(s.p, s.domain, s.verlet, gap, 1, nullptr, nullptr, one, h1);
-  build_near_list<Tag>(s.p, s.domain, s.verlet, gap, 2, nullptr, nullptr, two, h2);
+  build(s, 1, nullptr, nullptr, one, h1);
+  build(s, 2, nullptr, nullptr, two, h2);
   expect_exact(s, one);
   EXPECT_EQ(one.offsets, two.offsets);
   EXPECT_EQ(one.other, two.other);
@@ -114,7 +128,7 @@ TEST(NearList, RebuildCarriesEachPairsHistoryAndStartsNewPairsEmpty) {
   Bed s = make_setup(8);
   NearList first;
   std::vector<Tag> first_history;
-  build_near_list<Tag>(s.p, s.domain, s.verlet, gap, 1, nullptr, nullptr, first, first_history);
+  build(s, 1, nullptr, nullptr, first, first_history);
   // Every second entry gets its pair's tag (the others are pairs without history).
   std::set<std::uint64_t> tagged;
   std::size_t e = 0;
@@ -130,7 +144,7 @@ TEST(NearList, RebuildCarriesEachPairsHistoryAndStartsNewPairsEmpty) {
   for (int threads : {1, 2}) {
     NearList second;
     std::vector<Tag> second_history;
-    build_near_list<Tag>(s.p, s.domain, s.verlet, gap, threads, &first, &first_history, second, second_history);
+    build(s, threads, &first, &first_history, second, second_history);
     expect_exact(s, second);
     std::size_t carried = 0, entered = 0;
     std::set<std::uint64_t> first_pairs;

@@ -89,6 +89,7 @@ void Engine<Law>::rebuild_lists() {
     release_storage(near->other);
   }
   release_storage(spare_history_);
+  release_storage(near_scratch_);
   release_storage(motion_);  // stale once the grains are re-sorted; freed so as not to add to the peak
   // A grain added after construction may be larger than any before.
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
@@ -96,7 +97,8 @@ void Engine<Law>::rebuild_lists() {
   const Particles& p = particles_;
   packed_position_.resize(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) packed_position_[i] = {p.x[i], p.y[i], p.z[i], p.radius[i]};
-  build_near_list<StoredHistory>(p, domain_, lists_, near_gap_m(), team_size(), nullptr, nullptr, near_, pair_history_);
+  build_near_list<StoredHistory, PositionRadius>(packed_position_, domain_, lists_, near_gap_m(), team_size(), nullptr,
+                                                 nullptr, near_, pair_history_, near_scratch_);
   near_travel_m_ = 0.0;
   if (lists_valid_ || memory_pending_) {
     memory_.restore(particles_, near_entries(), pair_history_, lists_, body_history_);
@@ -116,8 +118,8 @@ void Engine<Law>::rebuild_lists() {
 
 template <class Law>
 void Engine<Law>::rebuild_near_list() {
-  build_near_list<StoredHistory>(particles_, domain_, lists_, near_gap_m(), team_size(), &near_, &pair_history_,
-                                 spare_near_, spare_history_);
+  build_near_list<StoredHistory, PositionRadius>(packed_position_, domain_, lists_, near_gap_m(), team_size(), &near_,
+                                                 &pair_history_, spare_near_, spare_history_, near_scratch_);
   std::swap(near_, spare_near_);
   std::swap(pair_history_, spare_history_);
   near_travel_m_ = 0.0;
@@ -161,6 +163,7 @@ Particles Engine<Law>::release_particles() {
   spare_near_ = NearList{};
   release_storage(pair_history_);
   release_storage(spare_history_);
+  release_storage(near_scratch_);
   release_storage(body_history_);
   memory_ = ContactMemory<History>{};
   release_storage(packed_position_);
@@ -603,19 +606,7 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end,
   auto check_one = [&](std::size_t i) {
     sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
   };
-  if (pass.record) {
-    // The law's records written in the same pass (1.5 % faster than a pass of their own).
-    const double* __restrict radius = p.radius.data();
-    const double* __restrict mass = p.mass.data();
-    GrainMotion* __restrict motion = motion_.data();
-    for (std::size_t i = begin; i < end; ++i) {
-      if (pass.twice) kick_one(i);
-      kick_one(i);
-      if (pass.check) check_one(i);
-      const double r = radius[i];
-      motion[i] = {vx[i], vy[i], vz[i], wx[i] * r, wy[i] * r, wz[i] * r, r, mass[i]};
-    }
-  } else if (pass.twice) {
+  if (pass.twice) {
 #pragma omp simd reduction(+ : sum)
     for (std::size_t i = begin; i < end; ++i) {
       kick_one(i);
@@ -627,6 +618,18 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end,
     for (std::size_t i = begin; i < end; ++i) {
       kick_one(i);
       if (pass.check) check_one(i);
+    }
+  }
+  if (pass.record) {
+    // The law's records from the kicked velocities, still in L1 (the caller kicks blocks of a
+    // few hundred grains); in a loop of their own, as their strided stores keep a loop from
+    // vectorising.
+    const double* __restrict radius = p.radius.data();
+    const double* __restrict mass = p.mass.data();
+    GrainMotion* __restrict motion = motion_.data();
+    for (std::size_t i = begin; i < end; ++i) {
+      const double r = radius[i];
+      motion[i] = {vx[i], vy[i], vz[i], wx[i] * r, wy[i] * r, wz[i] * r, r, mass[i]};
     }
   }
   return std::isfinite(sum);

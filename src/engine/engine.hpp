@@ -211,6 +211,7 @@ class Engine {
   // and the arrays of the previous build, kept for the next one.
   NearList near_, spare_near_;
   std::vector<StoredHistory> pair_history_, spare_history_;
+  std::vector<std::uint8_t> near_scratch_;  // a byte per Verlet entry for the near list's build
   // How far any grain can have moved since the near list's build: the drift's largest speed
   // times the time step, summed over the steps (so no per-grain origin is read each step).
   double near_travel_m_ = 0.0;

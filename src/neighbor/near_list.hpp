@@ -17,7 +17,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/particles.hpp"
+#include <span>
+
 #include "geometry/domain.hpp"
 #include "neighbor/neighbor_lists.hpp"
 
@@ -29,43 +30,50 @@ struct NearList {
   std::size_t size() const { return other.size(); }
 };
 
-// Builds `out` from the Verlet list for the grains as they are, with each entry's history taken
-// from `previous` (the near list of the same grains in the same order, and its histories) or
-// empty where it had none; previous may be null (after a re-sort). Runs on `threads` threads;
+// Builds `out` from the Verlet list for the grains as they are (one record per grain with x, y,
+// z and radius: the force loop's packed records, one cache line per partner), with each
+// entry's history taken from `previous` (the near list of the same grains in the same order,
+// and its histories) or empty where it had none; previous may be null (after a re-sort).
+// `scratch` holds a byte per Verlet entry between the two passes. Runs on `threads` threads;
 // the result does not depend on them.
-template <class Stored>
-void build_near_list(const Particles& p, const Domain& domain, const NeighborLists& verlet, double gap_m, int threads,
-                     const NearList* previous, const std::vector<Stored>* previous_history, NearList& out,
-                     std::vector<Stored>& history) {
-  const std::size_t n = p.size();
-  const double* __restrict x = p.x.data();
-  const double* __restrict y = p.y.data();
-  const double* __restrict z = p.z.data();
-  const double* __restrict radius = p.radius.data();
+template <class Stored, class Record>
+void build_near_list(std::span<const Record> grains, const Domain& domain, const NeighborLists& verlet, double gap_m,
+                     int threads, const NearList* previous, const std::vector<Stored>* previous_history, NearList& out,
+                     std::vector<Stored>& history, std::vector<std::uint8_t>& scratch) {
+  const std::size_t n = grains.size();
+  const Record* __restrict g = grains.data();
   const std::uint32_t* __restrict v_offsets = verlet.pair_offsets.data();
   const std::uint32_t* __restrict v_other = verlet.pair_other.data();
   const Vec3 l = domain.length();
   const double lx = domain.periodic[0] ? l.x : 0.0, inv_lx = domain.periodic[0] ? 1.0 / l.x : 0.0;
   const double ly = domain.periodic[1] ? l.y : 0.0, inv_ly = domain.periodic[1] ? 1.0 / l.y : 0.0;
   const double lz = domain.periodic[2] ? l.z : 0.0, inv_lz = domain.periodic[2] ? 1.0 / l.z : 0.0;
-  auto near = [=](std::uint32_t i, std::uint32_t j) {
-    double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+  auto near = [=](const Record& a, const Record& b) {
+    double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
     dx -= lx * std::rint(dx * inv_lx);
     dy -= ly * std::rint(dy * inv_ly);
     dz -= lz * std::rint(dz * inv_lz);
-    const double reach = radius[i] + radius[j] + gap_m;
+    const double reach = a.radius + b.radius + gap_m;
     return dx * dx + dy * dy + dz * dz < reach * reach;
   };
   const std::int64_t n_signed = static_cast<std::int64_t>(n);
   out.offsets.resize(n + 1);
   out.offsets[0] = 0;
   std::uint32_t* __restrict offsets = out.offsets.data();
-  // Two passes, counting then filling, so that the entries land in place on any thread count.
+  // Two passes, marking and counting then filling, so that the entries land in place on any
+  // thread count.
+  scratch.resize(verlet.pair_other.size());
+  std::uint8_t* __restrict is_near = scratch.data();
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (std::int64_t s = 0; s < n_signed; ++s) {
     const auto i = static_cast<std::uint32_t>(s);
+    const Record gi = g[i];
     std::uint32_t count = 0;
-    for (std::uint32_t k = v_offsets[i]; k < v_offsets[i + 1]; ++k) count += near(i, v_other[k]) ? 1u : 0u;
+    for (std::uint32_t k = v_offsets[i]; k < v_offsets[i + 1]; ++k) {
+      const bool yes = near(gi, g[v_other[k]]);
+      is_near[k] = yes ? 1 : 0;
+      count += yes ? 1u : 0u;
+    }
     offsets[i + 1] = count;
   }
   for (std::size_t i = 0; i < n; ++i) offsets[i + 1] += offsets[i];
@@ -82,7 +90,7 @@ void build_near_list(const Particles& p, const Domain& domain, const NeighborLis
     for (std::uint32_t k = v_offsets[i]; k < v_offsets[i + 1]; ++k) {
       const std::uint32_t j = v_other[k];
       const bool had = o < o_end && previous->other[o] == j;
-      if (near(i, j)) {
+      if (is_near[k]) {
         other[w] = j;
         h[w] = had ? (*previous_history)[o] : Stored{};
         ++w;
