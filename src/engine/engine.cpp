@@ -422,24 +422,6 @@ void Engine<Law>::forces_of_thread(int thread, int team) {
   // Called by every thread of a team (or alone, with team = 1). Two colours of slabs: a slab
   // writes its own grains and the next slab's, so slabs of one parity never write the same
   // grain, and every grain receives its contributions in the same order for any team.
-  Particles& p = particles_;
-  const Vec3 g = settings_.gravity;
-  const auto [begin, end] = thread_grains(thread, team);
-  {
-    // Restrict pointers, or the compiler assumes the arrays may overlap and does not vectorise.
-    double* __restrict fx = p.fx.data();
-    double* __restrict fy = p.fy.data();
-    double* __restrict fz = p.fz.data();
-    double* __restrict tx = p.tx.data();
-    double* __restrict ty = p.ty.data();
-    double* __restrict tz = p.tz.data();
-    const double* __restrict mass = p.mass.data();
-#pragma omp simd
-    for (std::size_t i = begin; i < end; ++i) {
-      fx[i] = mass[i] * g.x; fy[i] = mass[i] * g.y; fz[i] = mass[i] * g.z;
-      tx[i] = 0.0; ty[i] = 0.0; tz[i] = 0.0;
-    }
-  }
   ContactBatch<History>& batch = batches_[static_cast<std::size_t>(thread)];
   const std::size_t me = static_cast<std::size_t>(thread);
   for (int colour = 0; colour < 2; ++colour) {
@@ -454,6 +436,12 @@ void Engine<Law>::forces_of_thread(int thread, int team) {
     std::vector<SlabClaims>& claims = claims_[colour];
     auto compute = [&](std::size_t k) {
       const int s = slabs[k];
+      // Each sum starts from the weight, set just before the slab that adds to it first: an
+      // even slab's own, and for an odd slab the even one below it, which writes into it (the
+      // lines then stay in cache for the sums, where a pass of its own sent them to memory).
+      if (colour == 0) {
+        reset_forces(lists_.slab_begin[s], lists_.slab_begin[std::min(s + 2, lists_.n_slabs)]);
+      }
       force_slab(s, slab_loads_[s], slab_deep_[static_cast<std::size_t>(s)], batch);
     };
     for (std::size_t k; claims[me].take_front(k);) compute(k);
@@ -463,6 +451,25 @@ void Engine<Law>::forces_of_thread(int thread, int team) {
     }
   }
 #pragma omp barrier
+}
+
+template <class Law>
+void Engine<Law>::reset_forces(std::size_t begin, std::size_t end) {
+  // Restrict pointers, or the compiler assumes the arrays may overlap and does not vectorise.
+  Particles& p = particles_;
+  const Vec3 g = settings_.gravity;
+  double* __restrict fx = p.fx.data();
+  double* __restrict fy = p.fy.data();
+  double* __restrict fz = p.fz.data();
+  double* __restrict tx = p.tx.data();
+  double* __restrict ty = p.ty.data();
+  double* __restrict tz = p.tz.data();
+  const double* __restrict mass = p.mass.data();
+#pragma omp simd
+  for (std::size_t i = begin; i < end; ++i) {
+    fx[i] = mass[i] * g.x; fy[i] = mass[i] * g.y; fz[i] = mass[i] * g.z;
+    tx[i] = 0.0; ty[i] = 0.0; tz[i] = 0.0;
+  }
 }
 
 template <class Law>

@@ -166,6 +166,7 @@ class Engine {
   void prepare_forces();  // renews stale lists (serially) and sizes the per-thread scratch
   void forces_of_thread(int thread, int team);
   void share_slabs(int team);  // which slabs of each colour each thread computes
+  void reset_forces(std::size_t begin, std::size_t end);  // grains [begin, end) to their weights
   void finish_forces();   // sums the body loads and checks the overlap guard
   // Forces in one parallel region.
   void evaluate_forces();
