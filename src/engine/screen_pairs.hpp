@@ -6,8 +6,8 @@
 //
 // Two implementations that give identical batches: one with AVX-512 that screens eight entries
 // at a time and compacts them with compress instructions, and a portable one. The force loop
-// spends most of its time here, screening near misses: the side-by-side bed has 4.6 list
-// entries per grain and 0.5-1.5 contacts.
+// spends much of its time here, screening near misses: the side-by-side bed has 3.3 near-list
+// entries per grain (4.7 in the Verlet list) and 0.5-1.5 contacts.
 #include <cmath>
 #include <cstdint>
 
