@@ -627,28 +627,27 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end,
       if (pass.check) check_one(i);
     }
   }
-  if (pass.record) {
-    // The law's records from the kicked velocities, still in L1 (the caller kicks blocks of a
-    // few hundred grains); in a loop of their own, as their strided stores keep a loop from
-    // vectorising.
-    const double* __restrict radius = p.radius.data();
-    const double* __restrict mass = p.mass.data();
-    GrainMotion* __restrict motion = motion_.data();
-    for (std::size_t i = begin; i < end; ++i) {
-      const double r = radius[i];
-      motion[i] = {vx[i], vy[i], vz[i], wx[i] * r, wy[i] * r, wz[i] * r, r, mass[i]};
-    }
-  }
+  // The law's records from the kicked velocities, still in L1 (the caller kicks blocks of a few
+  // hundred grains); in a loop of their own, as their strided stores keep a loop from vectorising.
+  if (pass.record) record_motion(begin, end);
   return std::isfinite(sum);
 }
 
 template <class Law>
 void Engine<Law>::record_motion(std::size_t begin, std::size_t end) {
   const Particles& p = particles_;
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict wx = p.wx.data();
+  const double* __restrict wy = p.wy.data();
+  const double* __restrict wz = p.wz.data();
+  const double* __restrict radius = p.radius.data();
+  const double* __restrict mass = p.mass.data();
   GrainMotion* __restrict motion = motion_.data();
   for (std::size_t i = begin; i < end; ++i) {
-    const double r = p.radius[i];
-    motion[i] = {p.vx[i], p.vy[i], p.vz[i], p.wx[i] * r, p.wy[i] * r, p.wz[i] * r, r, p.mass[i]};
+    const double r = radius[i];
+    motion[i] = {vx[i], vy[i], vz[i], wx[i] * r, wy[i] * r, wz[i] * r, r, mass[i]};
   }
 }
 
