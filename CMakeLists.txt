@@ -34,7 +34,10 @@ if(INTRUDE_NATIVE)
   target_compile_options(intrude_lib PUBLIC -march=native)
 endif()
 
-add_executable(intrude src/cli/main.cpp)
+# Large blocks on transparent huge pages (src/cli/huge_page_allocation.cpp): linked into the
+# programs, not the library, so that other programs using the library keep their allocator.
+set(INTRUDE_ALLOCATION_SOURCE ${PROJECT_SOURCE_DIR}/src/cli/huge_page_allocation.cpp)
+add_executable(intrude src/cli/main.cpp ${INTRUDE_ALLOCATION_SOURCE})
 target_compile_options(intrude PRIVATE ${INTRUDE_WARNINGS})
 target_link_libraries(intrude PRIVATE intrude_lib)
 

@@ -1,6 +1,6 @@
 find_package(GTest REQUIRED)
 file(GLOB INTRUDE_TEST_SOURCES CONFIGURE_DEPENDS *.cpp)
-add_executable(intrude_tests ${INTRUDE_TEST_SOURCES})
+add_executable(intrude_tests ${INTRUDE_TEST_SOURCES} ${INTRUDE_ALLOCATION_SOURCE})
 target_compile_options(intrude_tests PRIVATE ${INTRUDE_WARNINGS})
 target_compile_definitions(intrude_tests PRIVATE
   INTRUDE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

@@ -1,0 +1,44 @@
+// Large blocks on transparent huge pages, for every allocation through operator new in the
+// programs that link this file (intrude, its step benchmark and its tests).
+//
+// At 1e6 grains the engine's arrays are 8-40 MB each, and several are freed and allocated
+// again at every neighbour-list rebuild so that the peak memory stays low. On 4 KiB pages a
+// rebuild then costs about 10^5 page faults, and the force loop's reads of partners a slab
+// away miss the TLB. Debian's kernels run transparent huge pages in "madvise" mode, so the
+// kernel backs a block with 2 MiB pages only if asked: blocks of kLargeBlock bytes and more
+// are allocated on a 2 MiB boundary and marked MADV_HUGEPAGE. Smaller ones go to malloc as
+// before. Where the kernel has huge pages off, the advice is ignored and nothing changes.
+//
+// Measured on the 1e6-grain scaling bed, 2 threads (docs/performance.md, item 36): page faults
+// 2.0e6 -> 3.4e5 per run, a step 70.6 -> 50.2 ms.
+#include <sys/mman.h>
+
+#include <cstdlib>
+#include <new>
+
+namespace {
+
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+constexpr std::size_t kLargeBlock = std::size_t{4} << 20;
+
+void* allocate(std::size_t bytes) {
+  if (bytes < kLargeBlock) return std::malloc(bytes == 0 ? 1 : bytes);
+  void* block = nullptr;
+  if (posix_memalign(&block, kHugePage, bytes) != 0) return nullptr;
+  // Advice only: a kernel without transparent huge pages refuses it, and the block is as good.
+  (void)madvise(block, bytes, MADV_HUGEPAGE);
+  return block;
+}
+
+}  // namespace
+
+void* operator new(std::size_t bytes) {
+  if (void* block = allocate(bytes)) return block;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t bytes) { return operator new(bytes); }
+// Both come from malloc or posix_memalign, so free releases either.
+void operator delete(void* block) noexcept { std::free(block); }
+void operator delete[](void* block) noexcept { std::free(block); }
+void operator delete(void* block, std::size_t) noexcept { std::free(block); }
+void operator delete[](void* block, std::size_t) noexcept { std::free(block); }
