@@ -90,7 +90,6 @@ void Engine<Law>::rebuild_lists() {
   }
   release_storage(spare_history_);
   release_storage(near_scratch_);
-  release_storage(motion_);  // stale once the grains are re-sorted; freed so as not to add to the peak
   // A grain added after construction may be larger than any before.
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
   rebuild_neighbor_lists(particles_, domain_, bodies_, {settings_.skin_m, max_radius_, team_size()}, lists_);

@@ -94,12 +94,18 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
             const std::uint32_t c = grid.index({ix, iy, iz});
             if (cell_start[c] == cell_start[c + 1]) continue;
             grid.stencil({ix, iy, iz}, stencil);
+            // Only the cells that can hold a partner i owns (owns_pair): the grains are sorted
+            // by cell, so within the slab those are i's own cell (after i) and the cells after
+            // it, and outside it the next slab's. The rest would be screened out pair by pair.
+            std::erase_if(stencil, [&](const CellGrid::StencilCell& nc) {
+              return nc.slab == si ? nc.index < c : !owns_pair(si, nc.slab, 0, 0, n_slabs, domain.periodic[0]);
+            });
             for (std::uint32_t i = cell_start[c]; i < cell_start[c + 1]; ++i) {
               const Vec3 xi = p.position(i);
               const std::size_t before = pairs.size();
               for (const CellGrid::StencilCell& nc : stencil) {
-                for (std::uint32_t j = cell_start[nc.index]; j < cell_start[nc.index + 1]; ++j) {
-                  if (j == i || !owns_pair(si, nc.slab, i, j, n_slabs, domain.periodic[0])) continue;
+                const std::uint32_t first = nc.index == c ? i + 1 : cell_start[nc.index];
+                for (std::uint32_t j = first; j < cell_start[nc.index + 1]; ++j) {
                   const double reach = p.radius[i] + p.radius[j] + skin;
                   if (norm2(domain.displacement(xi, p.position(j))) < reach * reach) pairs.push_back(j);
                 }
