@@ -77,29 +77,39 @@ Engine<Law>::Engine(Particles particles, Domain domain, std::vector<Body> bodies
 
 template <class Law>
 void Engine<Law>::rebuild_lists() {
-  if (lists_valid_) {
-    memory_.remember(particles_, near_entries(), pair_history_, lists_, body_history_);
-    // Remembered: the old springs and near lists are freed before the new lists are built, so
-    // that the build's scratch does not add to the peak memory (at 1e6 grains it is the peak).
-    release_storage(pair_history_);
-    release_storage(owner_in_chunk_);
+  // A rebuild between steps carries the springs over itself (carry_histories), from the old
+  // near list and body lists kept until then; after edits or a restore, memory_ holds them
+  // under the grains' ids.
+  const bool carry = lists_valid_ && !memory_pending_;
+  release_storage(owner_in_chunk_);
+  if (carry) {
+    std::swap(spare_near_, near_);
+    std::swap(spare_history_, pair_history_);
+    std::swap(old_body_offsets_, lists_.body_offsets);
+    std::swap(old_body_index_, lists_.body_index);
+    std::swap(old_body_history_, body_history_);
+  } else {
+    release_storage(spare_near_.offsets);
+    release_storage(spare_near_.other);
+    release_storage(spare_history_);
   }
-  for (NearList* near : {&near_, &spare_near_}) {
-    release_storage(near->offsets);
-    release_storage(near->other);
-  }
-  release_storage(spare_history_);
-  release_storage(near_scratch_);
+  release_storage(near_.offsets);
+  release_storage(near_.other);
+  release_storage(pair_history_);
   // A grain added after construction may be larger than any before.
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
-  rebuild_neighbor_lists(particles_, domain_, bodies_, {settings_.skin_m, max_radius_, team_size()}, lists_);
+  const std::vector<std::uint32_t> order =
+      rebuild_neighbor_lists(particles_, domain_, bodies_, {settings_.skin_m, max_radius_, team_size()}, lists_);
   const Particles& p = particles_;
   packed_position_.resize(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) packed_position_[i] = {p.x[i], p.y[i], p.z[i], p.radius[i]};
   build_near_list<StoredHistory, PositionRadius>(packed_position_, domain_, lists_, near_gap_m(), team_size(), nullptr,
                                                  nullptr, near_, pair_history_, near_scratch_);
   near_travel_m_ = 0.0;
-  if (lists_valid_ || memory_pending_) {
+  if (carry) {
+    body_history_.assign(lists_.body_index.size(), History{});
+    carry_histories(order);
+  } else if (memory_pending_) {
     memory_.restore(particles_, near_entries(), pair_history_, lists_, body_history_);
     memory_ = ContactMemory<History>{};  // 8 B per grain and 28 per contact, not needed until the next rebuild
     memory_pending_ = false;
@@ -113,6 +123,45 @@ void Engine<Law>::rebuild_lists() {
   motion_fresh_ = false;
   if (reads_motion()) motion_.resize(p.size());
   ++rebuilds_;
+}
+
+template <class Law>
+void Engine<Law>::carry_histories(std::span<const std::uint32_t> order) {
+  // New grain k was old grain order[k]. A pair's spring comes from the old entry of either of
+  // its grains, reversed if the other grain owned it, and an inactive one is dropped: what
+  // ContactMemory's round trip through the ids gives, to the bit (reversing only negates), without
+  // its buckets. The old lists are those swapped aside by rebuild_lists; they stay as the near
+  // list's spare arrays for its next build.
+  const std::uint32_t* __restrict old_offsets = spare_near_.offsets.data();
+  const std::uint32_t* __restrict old_other = spare_near_.other.data();
+  const StoredHistory* __restrict old_history = spare_history_.data();
+  const std::int64_t n = static_cast<std::int64_t>(particles_.size());
+#pragma omp parallel for schedule(static) num_threads(team_size()) if (team_size() > 1)
+  for (std::int64_t s = 0; s < n; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    const std::uint32_t was = order[i];
+    for (std::uint32_t k = near_.offsets[i]; k < near_.offsets[i + 1]; ++k) {
+      const std::uint32_t partner_was = order[near_.other[k]];
+      bool seen = false;
+      for (std::uint32_t m = old_offsets[was]; m < old_offsets[was + 1] && !seen; ++m) {
+        if (old_other[m] != partner_was) continue;
+        seen = true;
+        const History h = widen_history<History>(old_history[m]);
+        if (h.active()) pair_history_[k] = narrow_history<StoredHistory>(h);
+      }
+      for (std::uint32_t m = old_offsets[partner_was]; m < old_offsets[partner_was + 1] && !seen; ++m) {
+        if (old_other[m] != was) continue;
+        seen = true;
+        const History h = widen_history<History>(old_history[m]);
+        if (h.active()) pair_history_[k] = narrow_history<StoredHistory>(h.reversed());
+      }
+    }
+    for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
+      for (std::uint32_t m = old_body_offsets_[was]; m < old_body_offsets_[was + 1]; ++m) {
+        if (old_body_index_[m] == lists_.body_index[k] && old_body_history_[m].active()) body_history_[k] = old_body_history_[m];
+      }
+    }
+  }
 }
 
 template <class Law>

@@ -139,6 +139,9 @@ class Engine {
   // The near list (neighbor/near_list.hpp) rebuilt from the Verlet list, histories carried over,
   // and the force loop's index of it (owner_in_chunk_, batch_contacts_).
   void rebuild_near_list();
+  // After a re-sort (order as rebuild_neighbor_lists returns it), the springs of the new near and
+  // body lists from the old ones.
+  void carry_histories(std::span<const std::uint32_t> order);
   void index_near_list();
   PairEntries near_entries() const { return {near_.offsets, near_.other}; }
   double near_gap_m() const { return kNearGapPerSkin * settings_.skin_m; }
