@@ -16,6 +16,17 @@
 #include <cstdlib>
 #include <new>
 
+// A sanitizer brings its own operator new, which must stay in charge; it knows nothing of huge
+// pages, and needs not.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define INTRUDE_SANITIZER_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define INTRUDE_SANITIZER_ALLOCATOR 1
+#endif
+#endif
+
+#ifndef INTRUDE_SANITIZER_ALLOCATOR
 namespace {
 
 constexpr std::size_t kHugePage = std::size_t{2} << 20;
@@ -42,3 +53,4 @@ void operator delete(void* block) noexcept { std::free(block); }
 void operator delete[](void* block) noexcept { std::free(block); }
 void operator delete(void* block, std::size_t) noexcept { std::free(block); }
 void operator delete[](void* block, std::size_t) noexcept { std::free(block); }
+#endif  // INTRUDE_SANITIZER_ALLOCATOR
