@@ -1,8 +1,10 @@
 #pragma once
-// Carries contact history across list rebuilds and re-sorts. Before a rebuild the active
-// entries are remembered under the grains' stable ids (a pair under its lower id, oriented from
-// it); after the rebuild each new entry looks its history up again. History types provide
-// active() and reversed() (the history seen from the other grain).
+// Carries contact history across changes the lists cannot follow by index: edits to the grains
+// between steps and checkpoint restores (a rebuild between steps carries it through the
+// re-sort's order instead, Engine::carry_histories, to the same bits). The active entries are
+// remembered under the grains' stable ids (a pair under its lower id, oriented from it); after
+// the rebuild each new entry looks its history up again. History types provide active() and
+// reversed() (the history seen from the other grain).
 #include <cstdint>
 #include <span>
 #include <type_traits>
