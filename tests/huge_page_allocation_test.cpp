@@ -2,30 +2,18 @@
 // boundary and carry the kernel's huge-page advice; small ones come from malloc as before.
 #include <gtest/gtest.h>
 
+#include "cli/huge_page_allocation.hpp"
+
 #include <cstdint>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
-// Under a sanitizer the programs keep the sanitizer's operator new (see the source).
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define INTRUDE_SANITIZER_ALLOCATOR 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
-#define INTRUDE_SANITIZER_ALLOCATOR 1
-#endif
-#endif
-
 namespace {
 
-#ifdef INTRUDE_SANITIZER_ALLOCATOR
-constexpr bool kOwnAllocator = false;
-#else
-constexpr bool kOwnAllocator = true;
-#endif
-
-constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
+using intrude::kOwnOperatorNew;
+constexpr auto kHugePage = static_cast<std::uintptr_t>(intrude::kHugePage);
 
 // The VmFlags of the mapping holding `address` in /proc/self/smaps ("" if not found).
 std::string vm_flags_of(const void* address) {
@@ -56,7 +44,7 @@ std::string transparent_huge_pages_mode() {
 }
 
 TEST(HugePageAllocation, LargeBlocksStartOnAHugePageWithTheAdvice) {
-  if (!kOwnAllocator) GTEST_SKIP() << "built with a sanitizer, which keeps its own operator new";
+  if (!kOwnOperatorNew) GTEST_SKIP() << "built with a sanitizer, which keeps its own operator new";
   std::vector<double> large(std::size_t{1} << 20, 1.0);  // 8 MiB
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(large.data()) % kHugePage, 0u);
   double sum = 0.0;
@@ -71,7 +59,7 @@ TEST(HugePageAllocation, LargeBlocksStartOnAHugePageWithTheAdvice) {
 }
 
 TEST(HugePageAllocation, SmallBlocksAndArraysAreOrdinary) {
-  if (!kOwnAllocator) GTEST_SKIP() << "built with a sanitizer, which keeps its own operator new";
+  if (!kOwnOperatorNew) GTEST_SKIP() << "built with a sanitizer, which keeps its own operator new";
   std::vector<int> empty;
   empty.reserve(0);
   auto* small = new int[3]{1, 2, 3};

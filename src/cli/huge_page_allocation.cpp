@@ -11,26 +11,18 @@
 //
 // Measured on the 1e6-grain scaling bed, 2 threads (docs/performance.md, item 36): page faults
 // 2.0e6 -> 3.4e5 per run, a step 70.6 -> 50.2 ms.
+#include "cli/huge_page_allocation.hpp"
+
 #include <sys/mman.h>
 
 #include <cstdlib>
 #include <new>
 
-// A sanitizer brings its own operator new, which must stay in charge; it knows nothing of huge
-// pages, and needs not.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define INTRUDE_SANITIZER_ALLOCATOR 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
-#define INTRUDE_SANITIZER_ALLOCATOR 1
-#endif
-#endif
-
 #ifndef INTRUDE_SANITIZER_ALLOCATOR
 namespace {
 
-constexpr std::size_t kHugePage = std::size_t{2} << 20;
-constexpr std::size_t kLargeBlock = std::size_t{4} << 20;
+using intrude::kHugePage;
+using intrude::kLargeBlock;
 
 void* allocate(std::size_t bytes) {
   if (bytes < kLargeBlock) return std::malloc(bytes == 0 ? 1 : bytes);
