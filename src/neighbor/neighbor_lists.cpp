@@ -20,12 +20,9 @@ void wrap_periodic(Particles& p, const Domain& domain) {
   if (domain.periodic[2]) wrap(p.z, domain.lo.z, l.z);
 }
 
-// Does the pair (i in slab si, j in slab sj) belong to i?
-bool owns_pair(int si, int sj, std::uint32_t i, std::uint32_t j, int n_slabs, bool periodic_x) {
-  if (si == sj) return i < j;
-  const int next = periodic_x ? (si + 1) % n_slabs : si + 1;
-  return sj == next;
-}
+// A pair belongs to the grain in the lower slab (the last slab's across a periodic x seam),
+// and within a slab to the lower index: slab si's grains own pairs into the slab after it.
+int next_slab(int si, int n_slabs, bool periodic_x) { return periodic_x ? (si + 1) % n_slabs : si + 1; }
 
 }  // namespace
 
@@ -94,11 +91,11 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
             const std::uint32_t c = grid.index({ix, iy, iz});
             if (cell_start[c] == cell_start[c + 1]) continue;
             grid.stencil({ix, iy, iz}, stencil);
-            // Only the cells that can hold a partner i owns (owns_pair): the grains are sorted
-            // by cell, so within the slab those are i's own cell (after i) and the cells after
-            // it, and outside it the next slab's. The rest would be screened out pair by pair.
+            // Only the cells that can hold a partner i owns: the grains are sorted by cell, so
+            // within the slab those are i's own cell (after i) and the cells after it, and
+            // outside it the next slab's.
             std::erase_if(stencil, [&](const CellGrid::StencilCell& nc) {
-              return nc.slab == si ? nc.index < c : !owns_pair(si, nc.slab, 0, 0, n_slabs, domain.periodic[0]);
+              return nc.slab == si ? nc.index < c : nc.slab != next_slab(si, n_slabs, domain.periodic[0]);
             });
             for (std::uint32_t i = cell_start[c]; i < cell_start[c + 1]; ++i) {
               const Vec3 xi = p.position(i);
