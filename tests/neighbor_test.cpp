@@ -54,12 +54,12 @@ int slab_of(const NeighborLists& l, std::uint32_t i) {
   return static_cast<int>(it - l.slab_begin.begin()) - 1;
 }
 
+// `lists` is what the build starts from: by default none, as for a first build.
 void check_lists(Particles p, const Domain& domain, const std::vector<Body>& bodies, const char* label,
-                 int threads = 1) {
+                 int threads = 1, NeighborLists lists = {}) {
   SCOPED_TRACE(label);
   SCOPED_TRACE(threads);
   const Particles before = p;
-  NeighborLists lists;
   const std::vector<std::uint32_t> order =
       rebuild_neighbor_lists(p, domain, bodies, {skin, max_radius(p), threads}, lists);
   const std::size_t n = p.size();
@@ -168,6 +168,24 @@ TEST(NeighborLists, HalfListPeriodicXY) {
   // holds for the parallel build as well.
   for (int threads : {1, 2}) {
     check_lists(random_grains(700, d, 3e-3, 1), d, bodies, "periodic x, y; non-periodic z with grains outside", threads);
+  }
+}
+
+TEST(NeighborLists, BuildIntoTheLastListsShares) {
+  // A build writes each slab's entries into a share of the pair list sized from the last
+  // build's entries per grain; a slab beyond its share keeps the rest aside. Last lists of 100
+  // entries per grain give shares that hold every slab; last lists with none give every slab a
+  // share of a few entries, which it outgrows. Both must give the brute-force lists.
+  const Domain d{{0.0, 0.0, 0.0}, {20e-3, 16e-3, 12e-3}, {true, true, false}};
+  const Particles grains = random_grains(700, d, 3e-3, 5);
+  for (std::size_t last_per_grain : {std::size_t{100}, std::size_t{0}}) {
+    SCOPED_TRACE(last_per_grain);
+    for (int threads : {1, 2}) {
+      NeighborLists last;
+      last.pair_offsets.assign(grains.size() + 1, 0);
+      last.pair_other.assign(grains.size() * last_per_grain, 7u);
+      check_lists(grains, d, {}, "rebuild into the last lists", threads, last);
+    }
   }
 }
 

@@ -24,6 +24,12 @@ void wrap_periodic(Particles& p, const Domain& domain) {
 // and within a slab to the lower index: slab si's grains own pairs into the slab after it.
 int next_slab(int si, int n_slabs, bool periodic_x) { return periodic_x ? (si + 1) % n_slabs : si + 1; }
 
+// A slab's share of the pair list: the last build's entries per grain times this, plus the
+// slack. The entries per grain of a slab and of the whole bed differed by a few per cent on the
+// beds measured; a slab beyond its share costs a copy of the list, not a wrong one.
+constexpr double kShareMargin = 1.1;
+constexpr std::size_t kShareSlack = 64;
+
 }  // namespace
 
 std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& domain,
@@ -64,23 +70,37 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
   for (int s = 0; s <= lists.n_slabs; ++s) lists.slab_begin[s] = cell_start[grid.slab_first_cell(s)];
 
   // The pairs, walking the cells in index order (so the grains in theirs). Slabs are
-  // independent: each collects its own entries, and they are joined in slab order, so the
-  // lists do not depend on the thread count.
+  // independent: each writes its entries into its own share of pair_other, and the shares are
+  // then closed up in slab order, so the lists do not depend on the thread count. A share is
+  // sized from the last build's entries per grain, with a margin; a slab that outgrows it keeps
+  // the rest aside. (Entries gathered in vectors of their own per slab, then joined, held the
+  // list twice at the join, and their allocation and page faults took a quarter of the search.)
+  const std::size_t old_grains = lists.pair_offsets.size() > 1 ? lists.pair_offsets.size() - 1 : 0;
+  const double entries_per_grain = old_grains > 0 ? static_cast<double>(lists.pair_other.size()) / static_cast<double>(old_grains) : 0.0;
+  const int n_slabs = lists.n_slabs;
+  std::vector<std::size_t> share_begin(static_cast<std::size_t>(n_slabs) + 1, 0);
+  for (int si = 0; si < n_slabs; ++si) {
+    const std::size_t grains = lists.slab_begin[si + 1] - lists.slab_begin[si];
+    share_begin[si + 1] = share_begin[si] + static_cast<std::size_t>(kShareMargin * entries_per_grain * static_cast<double>(grains)) + kShareSlack;
+  }
+  // Storage large enough is reused as it is; the old entries need not survive.
+  if (lists.pair_other.capacity() < share_begin[n_slabs]) release_storage(lists.pair_other);
+  lists.pair_other.resize(share_begin[n_slabs]);
+  std::vector<std::size_t> slab_entries(static_cast<std::size_t>(n_slabs), 0);
+  std::vector<std::vector<std::uint32_t>> overflow(static_cast<std::size_t>(n_slabs));
   lists.pair_offsets.assign(n + 1, 0);
   const double skin = settings.skin;
   const auto dims = grid.dims();
-  const int n_slabs = lists.n_slabs;
-  // Freed on return rather than kept between builds: at 1e6 grains the peak memory matters
-  // more than one allocation per slab and build.
-  std::vector<std::vector<std::uint32_t>> slab_pairs(static_cast<std::size_t>(n_slabs));
 #pragma omp parallel num_threads(std::max(settings.threads, 1)) if (settings.threads > 1)
   {
     std::vector<CellGrid::StencilCell> stencil;
     std::vector<int> layers;
 #pragma omp for schedule(dynamic, 1)
     for (int si = 0; si < n_slabs; ++si) {
-      std::vector<std::uint32_t>& pairs = slab_pairs[static_cast<std::size_t>(si)];
-      pairs.clear();
+      std::uint32_t* const share = lists.pair_other.data() + share_begin[si];
+      const std::size_t share_size = share_begin[si + 1] - share_begin[si];
+      std::vector<std::uint32_t>& rest = overflow[static_cast<std::size_t>(si)];
+      std::size_t written = 0;
       layers.clear();
       for (int ix = 0; ix < dims[0]; ++ix) {
         if (grid.slab_of_layer(ix) == si) layers.push_back(ix);
@@ -99,27 +119,50 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
             });
             for (std::uint32_t i = cell_start[c]; i < cell_start[c + 1]; ++i) {
               const Vec3 xi = p.position(i);
-              const std::size_t before = pairs.size();
+              const std::size_t before = written + rest.size();
               for (const CellGrid::StencilCell& nc : stencil) {
                 const std::uint32_t first = nc.index == c ? i + 1 : cell_start[nc.index];
                 for (std::uint32_t j = first; j < cell_start[nc.index + 1]; ++j) {
                   const double reach = p.radius[i] + p.radius[j] + skin;
-                  if (norm2(domain.displacement(xi, p.position(j))) < reach * reach) pairs.push_back(j);
+                  if (norm2(domain.displacement(xi, p.position(j))) < reach * reach) {
+                    if (written < share_size) {
+                      share[written++] = j;
+                    } else {
+                      rest.push_back(j);
+                    }
+                  }
                 }
               }
-              lists.pair_offsets[i + 1] = static_cast<std::uint32_t>(pairs.size() - before);
+              lists.pair_offsets[i + 1] = static_cast<std::uint32_t>(written + rest.size() - before);
             }
           }
         }
       }
+      slab_entries[static_cast<std::size_t>(si)] = written + rest.size();
     }
   }
   for (std::size_t i = 0; i < n; ++i) lists.pair_offsets[i + 1] += lists.pair_offsets[i];
-  lists.pair_other.resize(lists.pair_offsets[n]);
-  for (int si = 0; si < n_slabs; ++si) {
-    const std::vector<std::uint32_t>& pairs = slab_pairs[static_cast<std::size_t>(si)];
-    std::copy(pairs.begin(), pairs.end(), lists.pair_other.begin() + lists.pair_offsets[lists.slab_begin[si]]);
-    release_storage(slab_pairs[static_cast<std::size_t>(si)]);
+  const std::size_t total = lists.pair_offsets[n];
+  const bool overflowed = std::any_of(overflow.begin(), overflow.end(), [](const auto& v) { return !v.empty(); });
+  if (!overflowed) {
+    // Every share held its slab, so no slab starts after its share did and the shares close up
+    // in slab order without overwriting one not yet moved.
+    for (int si = 0; si < n_slabs; ++si) {
+      const std::uint32_t* from = lists.pair_other.data() + share_begin[si];
+      std::uint32_t* to = lists.pair_other.data() + lists.pair_offsets[lists.slab_begin[si]];
+      if (to != from) std::copy(from, from + slab_entries[static_cast<std::size_t>(si)], to);
+    }
+    lists.pair_other.resize(total);
+  } else {
+    std::vector<std::uint32_t> joined(total);
+    for (int si = 0; si < n_slabs; ++si) {
+      const std::vector<std::uint32_t>& rest = overflow[static_cast<std::size_t>(si)];
+      const std::size_t in_share = slab_entries[static_cast<std::size_t>(si)] - rest.size();
+      const std::uint32_t* from = lists.pair_other.data() + share_begin[si];
+      std::uint32_t* to = joined.data() + lists.pair_offsets[lists.slab_begin[si]];
+      std::copy(rest.begin(), rest.end(), std::copy(from, from + in_share, to));
+    }
+    lists.pair_other.swap(joined);
   }
 
   rebuild_body_lists(p, bodies, skin, lists);
