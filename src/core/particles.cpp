@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace intrude {
 
@@ -23,23 +24,25 @@ GrainId Particles::add(const GrainInit& g) {
 
 namespace {
 template <class T>
-void apply_order(std::vector<T>& a, std::span<const std::uint32_t> order, std::vector<T>& scratch) {
+void apply_order(std::vector<T>& a, std::span<const std::uint32_t> order, std::vector<T>& scratch, int threads) {
   scratch.resize(a.size());
-  for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = a[order[k]];
+  const std::int64_t n = static_cast<std::int64_t>(order.size());
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  for (std::int64_t k = 0; k < n; ++k) scratch[static_cast<std::size_t>(k)] = a[order[static_cast<std::size_t>(k)]];
   a.swap(scratch);
 }
 }  // namespace
 
-void Particles::permute(std::span<const std::uint32_t> order) {
+void Particles::permute(std::span<const std::uint32_t> order, int threads) {
   std::vector<double> scratch;
   for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz,
                   &radius, &mass, &inv_mass, &inv_inertia}) {
-    apply_order(*a, order, scratch);
+    apply_order(*a, order, scratch, threads);
   }
   std::vector<GrainId> id_scratch;
-  apply_order(id, order, id_scratch);
+  apply_order(id, order, id_scratch, threads);
   std::vector<std::uint8_t> material_scratch;
-  apply_order(material, order, material_scratch);
+  apply_order(material, order, material_scratch, threads);
 }
 
 std::size_t Particles::index_of(GrainId grain_id) const {

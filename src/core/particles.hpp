@@ -44,8 +44,9 @@ class Particles {
   // Appends a solid sphere; its id is the next free one.
   GrainId add(const GrainInit& g);
 
-  // Reorders every array so that new index k holds the grain that was at order[k].
-  void permute(std::span<const std::uint32_t> order);
+  // Reorders every array so that new index k holds the grain that was at order[k], on
+  // `threads` threads (the result does not depend on them).
+  void permute(std::span<const std::uint32_t> order, int threads = 1);
 
   Vec3 position(std::size_t i) const { return {x[i], y[i], z[i]}; }
   Vec3 velocity(std::size_t i) const { return {vx[i], vy[i], vz[i]}; }

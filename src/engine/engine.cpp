@@ -101,7 +101,12 @@ void Engine<Law>::rebuild_lists() {
       rebuild_neighbor_lists(particles_, domain_, bodies_, {settings_.skin_m, max_radius_, team_size()}, lists_);
   const Particles& p = particles_;
   packed_position_.resize(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) packed_position_[i] = {p.x[i], p.y[i], p.z[i], p.radius[i]};
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for schedule(static) num_threads(team_size()) if (team_size() > 1)
+  for (std::int64_t s = 0; s < n; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    packed_position_[i] = {p.x[i], p.y[i], p.z[i], p.radius[i]};
+  }
   build_near_list<StoredHistory, PositionRadius>(packed_position_, domain_, lists_, near_gap_m(), team_size(), nullptr,
                                                  nullptr, near_, pair_history_, near_scratch_);
   near_travel_m_ = 0.0;

@@ -50,19 +50,23 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
   const std::size_t n = p.size();
 
   // Counting sort by cell, stable in the current index order.
+  const int threads = std::max(settings.threads, 1);
   std::vector<std::uint32_t> cell_of(n);
-  std::vector<std::uint32_t> cell_start(grid.n_cells() + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
+  const std::int64_t n_signed = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  for (std::int64_t s = 0; s < n_signed; ++s) {
+    const auto i = static_cast<std::size_t>(s);
     cell_of[i] = grid.index(grid.coords(p.x[i], p.y[i], p.z[i]));
-    ++cell_start[cell_of[i] + 1];
   }
+  std::vector<std::uint32_t> cell_start(grid.n_cells() + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++cell_start[cell_of[i] + 1];
   for (std::size_t c = 0; c < grid.n_cells(); ++c) cell_start[c + 1] += cell_start[c];
   std::vector<std::uint32_t> order(n);
   {
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) order[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
   }
-  p.permute(order);
+  p.permute(order, threads);
 
   // Slab ranges: the cells of a slab are numbered together (cell_grid.hpp).
   lists.n_slabs = grid.n_slabs();
@@ -91,7 +95,7 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
   lists.pair_offsets.assign(n + 1, 0);
   const double skin = settings.skin;
   const auto dims = grid.dims();
-#pragma omp parallel num_threads(std::max(settings.threads, 1)) if (settings.threads > 1)
+#pragma omp parallel num_threads(threads) if (threads > 1)
   {
     std::vector<CellGrid::StencilCell> stencil;
     std::vector<int> layers;
@@ -167,9 +171,16 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
 
   rebuild_body_lists(p, bodies, skin, lists);
 
-  lists.x0 = p.x;
-  lists.y0 = p.y;
-  lists.z0 = p.z;
+  lists.x0.resize(n);
+  lists.y0.resize(n);
+  lists.z0.resize(n);
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  for (std::int64_t s = 0; s < n_signed; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    lists.x0[i] = p.x[i];
+    lists.y0[i] = p.y[i];
+    lists.z0[i] = p.z[i];
+  }
   return order;
 }
 
