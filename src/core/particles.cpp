@@ -24,7 +24,7 @@ GrainId Particles::add(const GrainInit& g) {
 
 namespace {
 template <class T>
-void apply_order(std::vector<T>& a, std::span<const std::uint32_t> order, std::vector<T>& scratch, int threads) {
+void apply_order(std::vector<T>& a, std::span<const std::uint32_t> order, std::vector<T>& scratch, [[maybe_unused]] int threads) {
   scratch.resize(a.size());
   const std::int64_t n = static_cast<std::int64_t>(order.size());
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
