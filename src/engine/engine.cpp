@@ -93,8 +93,8 @@ void Engine<Law>::rebuild_lists() {
     release_storage(spare_near_.other);
     release_storage(spare_history_);
   }
-  // near_ keeps its storage for the build below (a fresh allocation's page faults made that
-  // build 6 times slower than one into storage already touched).
+  // near_ keeps its storage for the build below: into freshly allocated storage that build
+  // took 6 times as long as into storage already used.
   // A grain added after construction may be larger than any before.
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
   const std::vector<std::uint32_t> order =
