@@ -95,6 +95,7 @@ void Engine<Law>::rebuild_lists() {
   }
   // near_ keeps its storage for the build below: into freshly allocated storage that build
   // took 6 times as long as into storage already used.
+
   // A grain added after construction may be larger than any before.
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
   const std::vector<std::uint32_t> order =
@@ -144,21 +145,20 @@ void Engine<Law>::carry_histories(std::span<const std::uint32_t> order) {
   for (std::int64_t s = 0; s < n; ++s) {
     const auto i = static_cast<std::size_t>(s);
     const std::uint32_t was = order[i];
+    // The old entry of `owner` for `partner`, if there was one, into `spring` (reversed when the
+    // pair's owner has changed).
+    auto carry_from = [&](std::uint32_t owner, std::uint32_t partner, bool reverse, StoredHistory& spring) {
+      for (std::uint32_t m = old_offsets[owner]; m < old_offsets[owner + 1]; ++m) {
+        if (old_other[m] != partner) continue;
+        const History h = widen_history<History>(old_history[m]);
+        if (h.active()) spring = narrow_history<StoredHistory>(reverse ? h.reversed() : h);
+        return true;
+      }
+      return false;
+    };
     for (std::uint32_t k = near_.offsets[i]; k < near_.offsets[i + 1]; ++k) {
       const std::uint32_t partner_was = order[near_.other[k]];
-      bool seen = false;
-      for (std::uint32_t m = old_offsets[was]; m < old_offsets[was + 1] && !seen; ++m) {
-        if (old_other[m] != partner_was) continue;
-        seen = true;
-        const History h = widen_history<History>(old_history[m]);
-        if (h.active()) pair_history_[k] = narrow_history<StoredHistory>(h);
-      }
-      for (std::uint32_t m = old_offsets[partner_was]; m < old_offsets[partner_was + 1] && !seen; ++m) {
-        if (old_other[m] != was) continue;
-        seen = true;
-        const History h = widen_history<History>(old_history[m]);
-        if (h.active()) pair_history_[k] = narrow_history<StoredHistory>(h.reversed());
-      }
+      if (!carry_from(was, partner_was, false, pair_history_[k])) carry_from(partner_was, was, true, pair_history_[k]);
     }
     for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
       for (std::uint32_t m = old_body_offsets_[was]; m < old_body_offsets_[was + 1]; ++m) {

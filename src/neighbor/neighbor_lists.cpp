@@ -91,7 +91,6 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
   // Storage large enough is reused as it is; the old entries need not survive.
   if (lists.pair_other.capacity() < share_begin[n_slabs]) release_storage(lists.pair_other);
   lists.pair_other.resize(share_begin[n_slabs]);
-  std::vector<std::size_t> slab_entries(static_cast<std::size_t>(n_slabs), 0);
   std::vector<std::vector<std::uint32_t>> overflow(static_cast<std::size_t>(n_slabs));
   lists.pair_offsets.assign(n + 1, 0);
   const double skin = settings.skin;
@@ -143,11 +142,11 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
           }
         }
       }
-      slab_entries[static_cast<std::size_t>(si)] = written + rest.size();
     }
   }
   for (std::size_t i = 0; i < n; ++i) lists.pair_offsets[i + 1] += lists.pair_offsets[i];
   const std::size_t total = lists.pair_offsets[n];
+  auto slab_entries = [&](int si) { return lists.pair_offsets[lists.slab_begin[si + 1]] - lists.pair_offsets[lists.slab_begin[si]]; };
   const bool overflowed = std::any_of(overflow.begin(), overflow.end(), [](const auto& v) { return !v.empty(); });
   if (!overflowed) {
     // Every share held its slab, so no slab starts after its share did and the shares close up
@@ -155,14 +154,14 @@ std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& p, const Domain& do
     for (int si = 0; si < n_slabs; ++si) {
       const std::uint32_t* from = lists.pair_other.data() + share_begin[si];
       std::uint32_t* to = lists.pair_other.data() + lists.pair_offsets[lists.slab_begin[si]];
-      if (to != from) std::copy(from, from + slab_entries[static_cast<std::size_t>(si)], to);
+      if (to != from) std::copy(from, from + slab_entries(si), to);
     }
     lists.pair_other.resize(total);
   } else {
     std::vector<std::uint32_t> joined(total);
     for (int si = 0; si < n_slabs; ++si) {
       const std::vector<std::uint32_t>& rest = overflow[static_cast<std::size_t>(si)];
-      const std::size_t in_share = slab_entries[static_cast<std::size_t>(si)] - rest.size();
+      const std::size_t in_share = slab_entries(si) - rest.size();
       const std::uint32_t* from = lists.pair_other.data() + share_begin[si];
       std::uint32_t* to = joined.data() + lists.pair_offsets[lists.slab_begin[si]];
       std::copy(rest.begin(), rest.end(), std::copy(from, from + in_share, to));
