@@ -76,16 +76,20 @@ TEST(AnalyzeCli, SyntheticStudyFillsTheTable) {
   EXPECT_NEAR(alpha, 35.0, 3.0 * alpha_unc);
   EXPECT_NEAR(s["crossover_t_tilde"]["value"].get<double>(), 1.0, 3.0 * s["crossover_t_tilde"]["uncertainty"].get<double>());
   EXPECT_NEAR(s["peak_law"]["exponent"].get<double>(), 2.0, 3.0 * s["peak_law"]["exponent_uncertainty"].get<double>());
-  ASSERT_EQ(s["table"].size(), 6u);
+  // alpha, the peak exponent, the crossover over the speeds and at each of them, phi0, the
+  // moving-mass slope.
+  ASSERT_EQ(s["table"].size(), 5u + s["speeds"].size());
   for (const auto& row : s["table"]) {
     SCOPED_TRACE(row["quantity"].get<std::string>());
-    if (row["quantity"] == "moving_mass_slope" || row["quantity"] == "v_c") continue;  // no statistics here; v_c checked below
+    if (row["quantity"] == "moving_mass_slope") continue;  // no statistics here
+    // 2 m/s ends at t~ = 1.1 within the 10 cm: no crossover of its own.
+    if (row["quantity"] == "crossover_t_tilde_speed" && row["v0_m_s"].get<double>() > 1.7) continue;
     EXPECT_TRUE(row["ours"].is_number());
     EXPECT_TRUE(row["pass"].is_boolean());
   }
   for (const char* file : {"force_curves.csv", "peak_morphology.csv"}) EXPECT_TRUE(fs::exists(dir / "analysis" / file)) << file;
-  // The synthetic peak law 10 v^2 meets 35 mu rho g D^2 d at v = 0.157 m/s.
-  EXPECT_NEAR(s["v_c_m_s"]["value"].get<double>(), 0.157, 0.015);
+  // v_c is the paper's definition, sqrt(2 g d).
+  EXPECT_NEAR(s["v_c_m_s"].get<double>(), std::sqrt(2.0 * 9.81 * 0.002), 1e-12);
 }
 
 TEST(AnalyzeCli, MissingOrCorruptFilesExitTwoNamingTheFile) {
@@ -200,7 +204,7 @@ TEST(RunReport, RunWritesAnalysisAndReport) {
     EXPECT_TRUE(is_png(out / "report" / f)) << f;
   }
   const nlohmann::json s = read_json(out / "analysis" / "summary.json");
-  EXPECT_EQ(s["table"].size(), 6u);
+  EXPECT_EQ(s["table"].size(), 5u + s["speeds"].size());
   EXPECT_TRUE(s["inputs"]["phi0"].is_number());
   // The saved snapshot is coarse-grained after the fact on the in-situ grid: inside the bed,
   // away from the rod, the packing is the bed's.

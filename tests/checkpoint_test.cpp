@@ -25,9 +25,10 @@ length_y = 0.016
 height = 0.04
 [preparation]
 bed_height = 0.008
+method = "lattice"
 insertion_packing = 0.35
 max_time = 1.0
-settled_kinetic_energy = 1e-5
+settled_speed = 6e-4
 [intruder]
 diameter = 0.004
 max_depth = 0.001

@@ -21,6 +21,7 @@ ForceAnalysisSettings paper_settings() {
   s.peak_search_depth_m = 0.005;
   s.peak_exclusion_m = 0.004;
   s.peak_fit_min_speed_m_s = 0.4;
+  s.bed_depth_m = 0.14;  // alpha's window ends 2 D above the floor: at 0.1 m, the curves' end
   return s;
 }
 
@@ -94,8 +95,11 @@ TEST(SyntheticStudy, RecoversAlphaExponentAndCrossoverWithinTheirUncertainty) {
     const ForceAnalysis a = analyze_forces(traces, s);
 
     ASSERT_TRUE(a.alpha);
-    EXPECT_LT(a.alpha->uncertainty, 2.0);
-    alpha.add(a.alpha->value, truth.alpha, a.alpha->uncertainty);
+    EXPECT_EQ(a.alpha_speed_m_s, 0.3);
+    EXPECT_LT(a.alpha->alpha.uncertainty, 2.0);
+    alpha.add(a.alpha->alpha.value, truth.alpha, a.alpha->alpha.uncertainty);
+    // A line through the origin: the free fit finds no intercept beyond its uncertainty's reach.
+    EXPECT_LT(std::abs(a.alpha->intercept_N.value), 4.0 * a.alpha->intercept_N.uncertainty + 0.05);
     ASSERT_TRUE(a.peak_law);
     const double n_unc = std::sqrt(a.peak_law->var_exponent);
     EXPECT_LT(n_unc, 0.15);
@@ -107,9 +111,9 @@ TEST(SyntheticStudy, RecoversAlphaExponentAndCrossoverWithinTheirUncertainty) {
       if (sp.v0_m_s >= s.peak_fit_min_speed_m_s) {
         EXPECT_NEAR(sp.peak_depth_m, truth.peak_depth_m, 0.3e-3);
       }
-      // 2 m/s ends at t~ = 1.1 within the 10 cm: no quasi-static part, no crossover.
+      // 2 m/s ends at t~ = 1.1 within the 10 cm: no quasi-static part of its own, no crossover.
       if (sp.v0_m_s > 1.7) {
-        EXPECT_FALSE(sp.alpha);
+        EXPECT_FALSE(sp.alpha_late);
         continue;
       }
       ASSERT_TRUE(sp.crossover);
@@ -136,15 +140,80 @@ TEST(SyntheticStudy, RecoversAlphaExponentAndCrossoverWithinTheirUncertainty) {
   EXPECT_NEAR(first_reach_sum / first_reach_count, truth.crossover_t_tilde, 0.1);
 }
 
-TEST(ForceAnalysis, CurveWithoutLevellingOffHasNoCrossoverOrAlpha) {
+TEST(ForceAnalysis, CurveWithoutLevellingOffHasNoCrossover) {
   const ForceAnalysisSettings s = paper_settings();
   test::SyntheticTruth truth;
+  const ForceTrace slow = test::synthetic_trace(truth, s, 0.3, 8);  // alpha comes from the slowest speed
   truth.max_depth_m = 0.05;  // at 2 m/s this ends at t~ = 0.55
-  const ForceTrace traces[] = {test::synthetic_trace(truth, s, 2.0, 7)};
+  const ForceTrace traces[] = {slow, test::synthetic_trace(truth, s, 2.0, 7)};
   const ForceAnalysis a = analyze_forces(traces, s);
-  EXPECT_FALSE(a.alpha);
-  EXPECT_FALSE(a.speeds[0].crossover);
-  EXPECT_FALSE(a.crossover_t_tilde);
+  ASSERT_TRUE(a.alpha);
+  EXPECT_FALSE(a.speeds[1].alpha_late);
+  EXPECT_FALSE(a.speeds[1].crossover);
+}
+
+TEST(ForceAnalysis, AlphaWindowStopsTwoRodDiametersAboveTheFloor) {
+  ForceAnalysisSettings s = paper_settings();
+  s.bed_depth_m = 0.09;  // the floor 9 cm below the surface: the window ends at 5 cm
+  const test::SyntheticTruth truth;
+  const ForceTrace traces[] = {test::synthetic_trace(truth, s, 0.3, 11)};
+  const ForceAnalysis a = analyze_forces(traces, s);
+  ASSERT_TRUE(a.alpha);
+  EXPECT_LE(a.alpha->window_m.second, 0.05);
+  EXPECT_GT(a.alpha->window_m.second, 0.0495);
+  // It starts past the peak region: the peak's depth plus the exclusion, the next row.
+  EXPECT_GT(a.alpha->window_m.first, a.speeds[0].peak_depth_m + s.peak_exclusion_m);
+  EXPECT_LT(a.alpha->window_m.first, a.speeds[0].peak_depth_m + s.peak_exclusion_m + 1.5 * truth.row_depth_m);
+}
+
+// Realizations of each speed (noise of their own, rows at other depths) are averaged before
+// the peak is read, and their scatter gives the uncertainties: over many studies the peak
+// exponent and alpha come out within them at the calibrated rate.
+TEST(SyntheticStudy, RealizationsAverageAndTheirScatterIsTheUncertainty) {
+  const ForceAnalysisSettings s = paper_settings();
+  test::SyntheticTruth truth;
+  truth.noise_N = 0.6;  // noisier rows, as in a small bed
+  Pulls alpha, exponent;
+  for (unsigned seed = 1; seed <= 24; ++seed) {
+    SCOPED_TRACE(seed);
+    std::vector<ForceTrace> traces;
+    for (double v0 : {0.3, 0.6, 1.0, 1.6, 2.0}) {
+      for (unsigned r = 0; r < 4; ++r) {
+        traces.push_back(test::synthetic_trace(truth, s, v0, 1000 * seed + 10 * r + static_cast<unsigned>(traces.size()),
+                                               -3e-5 * r));
+      }
+    }
+    const ForceAnalysis a = analyze_forces(traces, s);
+    ASSERT_EQ(a.speeds.size(), 5u);
+    EXPECT_EQ(a.speeds[0].realizations, 4);
+    ASSERT_TRUE(a.alpha);
+    ASSERT_EQ(a.speeds[0].realization_alpha.size(), 4u);
+    alpha.add(a.alpha->alpha.value, truth.alpha, a.alpha->alpha.uncertainty);
+    ASSERT_TRUE(a.peak_law);
+    exponent.add(a.peak_law->exponent, truth.peak_exponent, std::sqrt(a.peak_law->var_exponent));
+  }
+  // Four realizations give a scatter-based uncertainty that is itself uncertain (3 degrees of
+  // freedom): the pulls follow Student's t, whose rms is sqrt(3), and fewer lie within 2.
+  for (const Pulls* p : {&alpha, &exponent}) {
+    ASSERT_GE(p->values.size(), 20u);
+    EXPECT_GE(p->within(2.0), 0.75);
+    EXPECT_LT(p->rms(), 2.2);
+    EXPECT_GT(p->rms(), 0.5);
+  }
+  std::printf("realizations: pulls rms alpha %.2f, exponent %.2f\n", alpha.rms(), exponent.rms());
+}
+
+TEST(CurveFits, LineWithInterceptAndMeanWithError) {
+  const std::vector<double> x{0, 1, 2, 3, 4}, y{1, 3, 5, 7, 9};
+  const LineFit f = fit_line(x, y);
+  EXPECT_NEAR(f.slope.value, 2.0, 1e-12);
+  EXPECT_NEAR(f.intercept.value, 1.0, 1e-12);
+  EXPECT_NEAR(f.slope.uncertainty, 0.0, 1e-12);
+  const std::vector<double> v{1.0, 2.0, 3.0, 6.0};
+  const Estimate m = mean_and_error(v);
+  EXPECT_DOUBLE_EQ(m.value, 3.0);
+  // sample standard deviation sqrt(14/3), over sqrt(4)
+  EXPECT_NEAR(m.uncertainty, std::sqrt(14.0 / 3.0) / 2.0, 1e-12);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Instability guards (issue 5): a time step 10x above the safe one, a stiffness lowered 1000x and
-// a NaN injected into a velocity each stop tiny_run with exit code 1 and one line naming the step,
-// the time, a grain and what to change; the last good checkpoint stays, whole.
+// a NaN injected into a velocity each stop tiny_run's lattice pour with exit code 1 and one line
+// naming the step, the time, a grain and what to change; the last good checkpoint stays, whole.
+// A NaN injected while it rains stops the rain the same way.
 #include <gtest/gtest.h>
 
 #include <regex>
@@ -18,20 +19,24 @@ struct Stopped {
   fs::path dir;
 };
 
-Stopped run_unstable(const std::string& name, std::vector<std::string> sets) {
+Stopped run_unstable(const std::string& name, std::vector<std::string> sets, bool rain = false) {
   const fs::path dir = fs::temp_directory_path() / ("intrude_unstable_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   std::vector<std::string> args{"--out", dir.string(), "--set", "run.checkpoint_interval=0.001"};
+  if (!rain) {
+    args.push_back("--set");
+    args.push_back("preparation.method=\"lattice\"");
+  }
   for (auto& s : sets) { args.push_back("--set"); args.push_back(s); }
   return {run_intrude(args, dir.string() + ".err"), dir};
 }
 
-void expect_stopped(const Stopped& s, const std::string& hint_key) {
+void expect_stopped(const Stopped& s, const std::string& hint_key, const std::string& step_key = "run.timestep") {
   EXPECT_EQ(s.run.exit_code, 1) << s.run.err;
   EXPECT_EQ(std::count(s.run.err.begin(), s.run.err.end(), '\n'), 1) << s.run.err;
   EXPECT_TRUE(std::regex_search(s.run.err, std::regex(R"(unstable at step [0-9]+ \(t = [0-9.e-]+ s\): .*grains? [0-9]+)")))
       << s.run.err;
-  EXPECT_NE(s.run.err.find("hint: reduce run.timestep (now "), std::string::npos) << s.run.err;
+  EXPECT_NE(s.run.err.find("hint: reduce " + step_key + " (now "), std::string::npos) << s.run.err;
   EXPECT_NE(s.run.err.find("t_c/10 = "), std::string::npos) << s.run.err;
   EXPECT_NE(s.run.err.find(hint_key), std::string::npos) << s.run.err;
   // The last good checkpoint is kept and reads back.
@@ -63,6 +68,13 @@ TEST(Instability, NanInAVelocityStopsWithinOneStep) {
   EXPECT_NE(s.run.err.find("unstable at step 2001 "), std::string::npos) << s.run.err;
   EXPECT_NE(s.run.err.find("grain 0 has a non-finite position or velocity"), std::string::npos) << s.run.err;
   expect_stopped(s, "contact.kn");
+}
+
+TEST(Instability, NanInAVelocityWhileRainingStopsWithinOneStep) {
+  const Stopped s = run_unstable("nan_rain", {"run.inject_nan_at_step=2000"}, true);
+  EXPECT_NE(s.run.err.find("unstable at step 2001 "), std::string::npos) << s.run.err;
+  EXPECT_NE(s.run.err.find("grain 0 has a non-finite position or velocity"), std::string::npos) << s.run.err;
+  expect_stopped(s, "preparation.stiffness_factor", "preparation.timestep");
 }
 
 TEST(Instability, OverlapLimitIsAKeyWithARange) {

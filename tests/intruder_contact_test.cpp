@@ -59,6 +59,7 @@ sides = "walls"
 height = 0.05
 [preparation]
 bed_height = 0.01
+method = "lattice"
 insertion_packing = 0.35
 [intruder]
 diameter = 0.005

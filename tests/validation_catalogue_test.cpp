@@ -74,8 +74,9 @@ length_y = 0.01
 height = 0.03
 [preparation]
 bed_height = 0.008
+method = "lattice"
 insertion_packing = 0.35
-settled_kinetic_energy = 1e-3
+settled_speed = 6e-3
 [intruder]
 diameter = 0.004
 speeds = [0.5, 1.0]
@@ -83,6 +84,13 @@ max_depth = 0.001
 [run]
 timestep = 2.5e-6
 )";
+
+// The same bed prepared by rain, in a container tall enough for the insertion layer; keys for
+// [preparation] follow.
+const std::string kRain = replace(replace(kScenario, "height = 0.03", "height = 0.06"),
+                                  "method = \"lattice\"\ninsertion_packing = 0.35\n", "method = \"rain\"\n");
+
+std::string rain_with(const std::string& line) { return replace(kRain, "method = \"rain\"\n", "method = \"rain\"\n" + line + "\n"); }
 
 // The scenario with `line` added to [table] (a new table if the scenario has none).
 std::string scenario_with(const std::string& table, const std::string& line) {
@@ -183,8 +191,28 @@ std::vector<Case> scenario_cases() {
       scenario("guess_packing_too_high", scenario_with("preparation", "guess_packing = 0.9"), "preparation.guess_packing"),
       scenario("insertion_packing_too_high", replace(kScenario, "insertion_packing = 0.35", "insertion_packing = 0.5"),
                "preparation.insertion_packing"),
-      scenario("settle_threshold_zero", replace(kScenario, "settled_kinetic_energy = 1e-3", "settled_kinetic_energy = 0"),
+      scenario("settle_threshold_zero", replace(kScenario, "settled_speed = 6e-3", "settled_speed = 0"),
+               "preparation.settled_speed"),
+      scenario("old_settle_key", replace(kScenario, "settled_speed = 6e-3", "settled_kinetic_energy = 1e-3"),
                "preparation.settled_kinetic_energy"),
+      scenario("preparation_method_unknown", replace(kScenario, "method = \"lattice\"", "method = \"pour\""),
+               "preparation.method"),
+      scenario("rain_key_with_lattice", replace(kScenario, "method = \"lattice\"", "method = \"lattice\"\nrain_flux = 0.05"),
+               "preparation.rain_flux"),
+      scenario("lattice_key_with_rain", replace(kScenario, "method = \"lattice\"", "method = \"rain\""),
+               "preparation.insertion_packing"),
+      scenario("rain_flux_zero", rain_with("rain_flux = 0"), "preparation.rain_flux"),
+      scenario("rain_flux_too_high", rain_with("rain_flux = 5"), "preparation.rain_flux"),
+      scenario("rain_fall_height_negative", rain_with("rain_fall_height = -0.01"), "preparation.rain_fall_height"),
+      scenario("rain_speed_negative", rain_with("rain_speed = -1"), "preparation.rain_speed"),
+      scenario("rain_friction_negative", rain_with("friction = -0.1"), "preparation.friction"),
+      scenario("rain_stiffness_factor_above_one", rain_with("stiffness_factor = 2"), "preparation.stiffness_factor"),
+      scenario("rain_stiffness_factor_zero", rain_with("stiffness_factor = 0"), "preparation.stiffness_factor"),
+      scenario("rain_timestep_too_large", rain_with("timestep = 1e-3"), "preparation.timestep"),
+      scenario("rain_stiffen_time_zero", rain_with("stiffen_time = 0"), "preparation.stiffen_time"),
+      scenario("rain_quench_time_negative", rain_with("quench_time = -1"), "preparation.quench_time"),
+      scenario("rain_relax_time_zero", rain_with("relax_time = 0"), "preparation.relax_time"),
+      scenario("rain_layer_above_the_container", rain_with("rain_fall_height = 0.5"), "container.height"),
       scenario("max_time_negative", scenario_with("preparation", "max_time = -1"), "preparation.max_time"),
       scenario("bed_file_missing", scenario_with("preparation", "bed_file = \"no-such-bed.data\""), "preparation.bed_file",
                "cannot be"),

@@ -58,6 +58,49 @@ Estimate fit_through_origin(std::span<const double> x, std::span<const double> y
   return {k, std::sqrt(variance * correlation_time(residuals) / sxx)};
 }
 
+LineFit fit_line(std::span<const double> x, std::span<const double> y) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t n = std::min(x.size(), y.size());
+  if (n < 3) return {{nan, nan}, {nan, nan}};
+  double mx = 0.0, my = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    mx += x[i];
+    my += y[i];
+  }
+  mx /= static_cast<double>(n);
+  my /= static_cast<double>(n);
+  double sxx = 0.0, sxy = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sxx += (x[i] - mx) * (x[i] - mx);
+    sxy += (x[i] - mx) * (y[i] - my);
+  }
+  if (sxx <= 0.0) return {{nan, nan}, {nan, nan}};
+  const double b = sxy / sxx, a = my - b * mx;
+  std::vector<double> residuals(n);
+  double ss = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    residuals[i] = y[i] - a - b * x[i];
+    ss += residuals[i] * residuals[i];
+  }
+  const double variance = ss / static_cast<double>(n - 2) * correlation_time(residuals);
+  const double var_b = variance / sxx;
+  const double var_a = variance * (1.0 / static_cast<double>(n) + mx * mx / sxx);
+  return {{a, std::sqrt(var_a)}, {b, std::sqrt(var_b)}};
+}
+
+Estimate mean_and_error(std::span<const double> values) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (values.empty()) return {nan, nan};
+  double mean = 0.0;
+  for (double v : values) mean += v;
+  mean /= static_cast<double>(values.size());
+  if (values.size() < 2) return {mean, nan};
+  double ss = 0.0;
+  for (double v : values) ss += (v - mean) * (v - mean);
+  const double n = static_cast<double>(values.size());
+  return {mean, std::sqrt(ss / (n - 1.0) / n)};
+}
+
 double PowerLawFit::prefactor() const { return std::exp(log_prefactor); }
 
 std::optional<PowerLawFit> fit_power_law(std::span<const double> x, std::span<const double> y, std::span<const double> dy) {

@@ -24,6 +24,15 @@ double correlation_time(std::span<const double> residuals);
 // y = k x by least squares.
 Estimate fit_through_origin(std::span<const double> x, std::span<const double> y);
 
+// y = a + b x by least squares, uncertainties as for fit_through_origin.
+struct LineFit {
+  Estimate intercept, slope;
+};
+LineFit fit_line(std::span<const double> x, std::span<const double> y);
+
+// Mean and standard error of the mean (nan uncertainty for a single value).
+Estimate mean_and_error(std::span<const double> values);
+
 // log y = log A + n log x, weighted by the relative uncertainties of y (equal weights where
 // they are missing); with more than two points the covariance is scaled by chi^2/dof when
 // that exceeds 1.

@@ -36,6 +36,8 @@ void row_noise(const std::vector<double>& force, std::size_t half, double& sigma
   tau = correlation_time(r);
 }
 
+// The lightly smoothed maximum above peak_search_depth; its uncertainty is the row noise over
+// the number of independent rows in the light window (one realization).
 void find_peak(const ForceTrace& trace, const ForceAnalysisSettings& s, double spacing, SpeedAnalysis& out) {
   const std::size_t light_half = half_window(s.peak_smoothing_depth_m, spacing);
   const std::vector<double> light = moving_average(trace.force_N, light_half);
@@ -51,8 +53,6 @@ void find_peak(const ForceTrace& trace, const ForceAnalysisSettings& s, double s
     out.peak_depth_m = kNaN;
     return;
   }
-  // The lightly smoothed maximum, as uncertain as a mean of its window's rows: the row noise
-  // over the number of independent rows in the window.
   double sigma = 0.0, tau = 1.0;
   row_noise(trace.force_N, half_window(s.smoothing_depth_m, spacing), sigma, tau);
   const double rows = static_cast<double>(2 * light_half + 1);
@@ -60,24 +60,85 @@ void find_peak(const ForceTrace& trace, const ForceAnalysisSettings& s, double s
   out.peak_depth_m = trace.depth_m[best];
 }
 
-void fit_alpha(const ForceTrace& trace, const ForceAnalysisSettings& s, SpeedAnalysis& out) {
+double interpolate(const std::vector<double>& z, const std::vector<double>& y, double at) {
+  if (z.empty() || !(at >= z.front() && at <= z.back())) return kNaN;
+  const auto it = std::lower_bound(z.begin(), z.end(), at);
+  const std::size_t hi = static_cast<std::size_t>(it - z.begin());
+  if (hi == 0) return y[0];
+  const std::size_t lo = hi - 1;
+  const double u = (at - z[lo]) / (z[hi] - z[lo]);
+  return (1.0 - u) * y[lo] + u * y[hi];
+}
+
+// The realizations' mean on the first one's depths, where every realization reaches.
+ForceTrace mean_trace(std::span<const ForceTrace* const> realizations) {
+  const ForceTrace& base = *realizations.front();
+  if (realizations.size() == 1) return base;
+  ForceTrace mean;
+  mean.v0_m_s = base.v0_m_s;
+  for (std::size_t i = 0; i < base.depth_m.size(); ++i) {
+    const double z = base.depth_m[i];
+    double sum = 0.0;
+    bool covered = true;
+    for (const ForceTrace* r : realizations) {
+      const double f = interpolate(r->depth_m, r->force_N, z);
+      covered = covered && std::isfinite(f);
+      sum += f;
+    }
+    if (!covered) continue;
+    mean.depth_m.push_back(z);
+    mean.time_s.push_back(base.time_s[i]);
+    mean.force_N.push_back(sum / static_cast<double>(realizations.size()));
+  }
+  return mean;
+}
+
+// The study's alpha window on a speed's curve: from the end of its peak region to floor
+// clearance above the floor.
+std::pair<double, double> alpha_window(const SpeedAnalysis& speed, const ForceAnalysisSettings& s) {
+  const double start = std::isfinite(speed.peak_depth_m) ? speed.peak_depth_m + s.peak_exclusion_m : s.peak_exclusion_m;
+  return {start, s.bed_depth_m - s.floor_clearance_m};
+}
+
+std::optional<AlphaFit> fit_alpha_window(const ForceTrace& trace, std::pair<double, double> window, const ForceAnalysisSettings& s) {
   std::vector<double> z, f;
-  const double exclusion = std::isfinite(out.peak_depth_m) ? out.peak_depth_m + s.peak_exclusion_m : 0.0;
   for (std::size_t i = 0; i < trace.depth_m.size(); ++i) {
-    if (out.t_tilde[i] >= s.alpha_min_t_tilde && trace.depth_m[i] > exclusion) {
+    if (trace.depth_m[i] > window.first && trace.depth_m[i] <= window.second) {
       z.push_back(trace.depth_m[i]);
       f.push_back(trace.force_N[i]);
     }
   }
-  if (z.size() < 8 || z.back() - z.front() < s.alpha_min_window_m) return;
+  if (z.size() < 8 || z.back() - z.front() < s.alpha_min_window_m) return std::nullopt;
   const Estimate k = fit_through_origin(z, f);
-  if (!std::isfinite(k.value)) return;
-  out.alpha = Estimate{k.value / s.fz_scale(), k.uncertainty / s.fz_scale()};
-  out.alpha_window_m = std::make_pair(z.front(), z.back());
+  if (!std::isfinite(k.value)) return std::nullopt;
+  const LineFit line = fit_line(z, f);
+  const double scale = s.fz_scale();
+  return AlphaFit{{k.value / scale, k.uncertainty / scale},
+                  {line.slope.value / scale, line.slope.uncertainty / scale},
+                  line.intercept,
+                  {z.front(), z.back()}};
 }
 
-void ratio_to_quasi_static(const ForceTrace& trace, const ForceAnalysisSettings& s, double alpha,
-                           double alpha_relative_uncertainty, SpeedAnalysis& out) {
+// Diagnostic: a speed's own late part, t~ >= alpha_min_t_tilde.
+std::optional<Estimate> fit_alpha_late(const SpeedAnalysis& speed, const ForceAnalysisSettings& s) {
+  std::vector<double> z, f;
+  const double exclusion = std::isfinite(speed.peak_depth_m) ? speed.peak_depth_m + s.peak_exclusion_m : 0.0;
+  const ForceTrace& trace = speed.mean;
+  for (std::size_t i = 0; i < trace.depth_m.size(); ++i) {
+    if (speed.t_tilde[i] >= s.alpha_min_t_tilde && trace.depth_m[i] > exclusion &&
+        trace.depth_m[i] <= s.bed_depth_m - s.floor_clearance_m) {
+      z.push_back(trace.depth_m[i]);
+      f.push_back(trace.force_N[i]);
+    }
+  }
+  if (z.size() < 8 || z.back() - z.front() < s.alpha_min_window_m) return std::nullopt;
+  const Estimate k = fit_through_origin(z, f);
+  if (!std::isfinite(k.value)) return std::nullopt;
+  return Estimate{k.value / s.fz_scale(), k.uncertainty / s.fz_scale()};
+}
+
+void ratio_to_quasi_static(const ForceAnalysisSettings& s, double alpha, double alpha_relative_uncertainty, SpeedAnalysis& out) {
+  const ForceTrace& trace = out.mean;
   const std::size_t n = trace.depth_m.size();
   const double exclusion = std::isfinite(out.peak_depth_m) ? out.peak_depth_m + s.peak_exclusion_m : 0.0;
   out.f_over_fz.assign(n, kNaN);
@@ -120,6 +181,28 @@ void ratio_to_quasi_static(const ForceTrace& trace, const ForceAnalysisSettings&
   }
 }
 
+// One speed from its realizations: the mean curve, its smoothing, and the peak with the
+// realizations' scatter.
+SpeedAnalysis analyze_speed(std::span<const ForceTrace* const> realizations, const ForceAnalysisSettings& s) {
+  SpeedAnalysis a;
+  a.v0_m_s = realizations.front()->v0_m_s;
+  a.realizations = static_cast<int>(realizations.size());
+  a.mean = mean_trace(realizations);
+  const double spacing = row_spacing(a.mean.depth_m);
+  a.force_smoothed_N = moving_average(a.mean.force_N, half_window(s.smoothing_depth_m, spacing));
+  for (double z : a.mean.depth_m) a.t_tilde.push_back(s.t_tilde(z, a.v0_m_s));
+  find_peak(a.mean, s, spacing, a);
+  if (realizations.size() > 1 && std::isfinite(a.peak_depth_m)) {
+    std::vector<double> at_peak;
+    for (const ForceTrace* r : realizations) {
+      const std::vector<double> light = moving_average(r->force_N, half_window(s.peak_smoothing_depth_m, row_spacing(r->depth_m)));
+      at_peak.push_back(interpolate(r->depth_m, light, a.peak_depth_m));
+    }
+    a.peak_force_N.uncertainty = mean_and_error(at_peak).uncertainty;
+  }
+  return a;
+}
+
 }  // namespace
 
 double ForceAnalysisSettings::t_tilde(double depth_m, double v0_m_s) const {
@@ -128,60 +211,61 @@ double ForceAnalysisSettings::t_tilde(double depth_m, double v0_m_s) const {
 
 ForceAnalysis analyze_forces(std::span<const ForceTrace> traces, const ForceAnalysisSettings& s) {
   ForceAnalysis result;
-  std::vector<Estimate> alphas, crossovers;
-  for (const ForceTrace& trace : traces) {
-    SpeedAnalysis a;
-    a.v0_m_s = trace.v0_m_s;
-    const double spacing = row_spacing(trace.depth_m);
-    a.force_smoothed_N = moving_average(trace.force_N, half_window(s.smoothing_depth_m, spacing));
-    for (double z : trace.depth_m) a.t_tilde.push_back(s.t_tilde(z, trace.v0_m_s));
-    find_peak(trace, s, spacing, a);
-    fit_alpha(trace, s, a);
-    if (a.alpha) alphas.push_back(*a.alpha);
-    result.speeds.push_back(std::move(a));
+  result.v_c_m_s = std::sqrt(2.0 * s.gravity_m_s2 * s.grain_diameter_m);
+  std::vector<double> speeds;
+  for (const ForceTrace& t : traces) {
+    if (std::find(speeds.begin(), speeds.end(), t.v0_m_s) == speeds.end()) speeds.push_back(t.v0_m_s);
   }
-  if (!alphas.empty()) result.alpha = weighted_mean(alphas);
-  const double alpha = result.alpha ? result.alpha->value : kNaN;
-  const double alpha_rel = result.alpha ? result.alpha->uncertainty / result.alpha->value : kNaN;
-  for (std::size_t k = 0; k < traces.size(); ++k) {
-    ratio_to_quasi_static(traces[k], s, alpha, alpha_rel, result.speeds[k]);
-    if (result.speeds[k].crossover) crossovers.push_back(result.speeds[k].crossover->crossover);
+  std::sort(speeds.begin(), speeds.end());
+  std::vector<std::vector<const ForceTrace*>> groups(speeds.size());
+  for (const ForceTrace& t : traces) {
+    groups[static_cast<std::size_t>(std::find(speeds.begin(), speeds.end(), t.v0_m_s) - speeds.begin())].push_back(&t);
+  }
+  for (const auto& group : groups) result.speeds.push_back(analyze_speed(group, s));
+  if (result.speeds.empty()) return result;
+
+  // alpha from the slowest speed, where the crossover comes first (z* = v0 sqrt(D / g)).
+  SpeedAnalysis& slowest = result.speeds.front();
+  result.alpha_speed_m_s = slowest.v0_m_s;
+  const std::pair<double, double> window = alpha_window(slowest, s);
+  slowest.alpha_fit = fit_alpha_window(slowest.mean, window, s);
+  if (slowest.alpha_fit) {
+    for (const ForceTrace* r : groups.front()) {
+      if (const auto fit = fit_alpha_window(*r, window, s)) slowest.realization_alpha.push_back(fit->alpha.value);
+    }
+    result.alpha = slowest.alpha_fit;
+    if (slowest.realization_alpha.size() > 1) {
+      result.alpha->alpha.uncertainty = mean_and_error(slowest.realization_alpha).uncertainty;
+    }
+  }
+  const double alpha = result.alpha ? result.alpha->alpha.value : kNaN;
+  const double alpha_rel = result.alpha ? result.alpha->alpha.uncertainty / result.alpha->alpha.value : kNaN;
+  std::vector<Estimate> crossovers;
+  for (SpeedAnalysis& a : result.speeds) {
+    a.alpha_late = fit_alpha_late(a, s);
+    ratio_to_quasi_static(s, alpha, alpha_rel, a);
+    if (a.crossover) crossovers.push_back(a.crossover->crossover);
+    a.peak_quasi_static_N = std::isfinite(alpha) && std::isfinite(a.peak_depth_m)
+                                ? alpha * s.fz_scale() * std::max(0.0, a.peak_depth_m)
+                                : 0.0;
   }
   if (!crossovers.empty()) result.crossover_t_tilde = weighted_mean(crossovers);
 
-  std::vector<double> v, peak, peak_unc;
+  std::vector<double> v, excess, excess_unc;
   for (const SpeedAnalysis& a : result.speeds) {
-    if (a.v0_m_s >= s.peak_fit_min_speed_m_s && std::isfinite(a.peak_force_N.value)) {
+    const double y = a.peak_force_N.value - a.peak_quasi_static_N;
+    if (a.v0_m_s >= s.peak_fit_min_speed_m_s && std::isfinite(y) && y > 0.0) {
       v.push_back(a.v0_m_s);
-      peak.push_back(a.peak_force_N.value);
-      peak_unc.push_back(a.peak_force_N.uncertainty);
+      excess.push_back(y);
+      excess_unc.push_back(a.peak_force_N.uncertainty);
     }
   }
-  result.peak_law = fit_power_law(v, peak, peak_unc);
-  if (result.peak_law && result.alpha && result.peak_law->exponent > 0.0) {
-    // A v_c^n = alpha mu rho g D^2 d: log v_c = (log(alpha S d) - log A) / n.
-    const PowerLawFit& p = *result.peak_law;
-    const double log_fz = std::log(result.alpha->value * s.fz_scale() * s.grain_diameter_m);
-    const double log_vc = (log_fz - p.log_prefactor) / p.exponent;
-    const double d_log_a = -1.0 / p.exponent, d_n = -log_vc / p.exponent, d_alpha = 1.0 / p.exponent;
-    const double rel_alpha = result.alpha->uncertainty / result.alpha->value;
-    const double var = d_log_a * d_log_a * p.var_log_prefactor + d_n * d_n * p.var_exponent + 2.0 * d_log_a * d_n * p.cov +
-                       d_alpha * d_alpha * rel_alpha * rel_alpha;
-    const double vc = std::exp(log_vc);
-    result.v_c_m_s = Estimate{vc, vc * std::sqrt(std::max(0.0, var))};
-  }
+  result.peak_law = fit_power_law(v, excess, excess_unc);
   return result;
 }
 
-double smoothed_force_at(const ForceTrace& trace, const SpeedAnalysis& speed, double depth_m) {
-  const auto& z = trace.depth_m;
-  if (z.empty() || depth_m < z.front() || depth_m > z.back()) return kNaN;
-  const auto it = std::lower_bound(z.begin(), z.end(), depth_m);
-  const std::size_t hi = static_cast<std::size_t>(it - z.begin());
-  if (hi == 0) return speed.force_smoothed_N[0];
-  const std::size_t lo = hi - 1;
-  const double u = (depth_m - z[lo]) / (z[hi] - z[lo]);
-  return (1.0 - u) * speed.force_smoothed_N[lo] + u * speed.force_smoothed_N[hi];
+double smoothed_force_at(const SpeedAnalysis& speed, double depth_m) {
+  return interpolate(speed.mean.depth_m, speed.force_smoothed_N, depth_m);
 }
 
 }  // namespace intrude

@@ -24,25 +24,48 @@ PaperStatistics paper_statistics(const Particles& grains, const Domain& domain, 
     s.annulus_v_z_m_s = s.annulus_phi = nan;
   }
   const double fast = v0 / 10.0, slow_hi = v0 / 80.0, moving = v0 / 320.0;
+  const double far_r = g.far_field_radius_m > 0.0 ? g.far_field_radius_m : 2.0 * D;
+  const double surface_layer_z = g.surface_z_m - 2.0 * d;
   double moving_momentum = 0.0, moving_count = 0.0;
+  double far_surface_mass = 0.0, far_surface_momentum = 0.0;
   for (std::size_t i = 0; i < grains.size(); ++i) {
-    const double speed = std::sqrt(grains.vx[i] * grains.vx[i] + grains.vy[i] * grains.vy[i] + grains.vz[i] * grains.vz[i]);
-    if (speed <= moving) continue;
-    const double m = grains.mass[i];
-    s.moving_mass_kg += m;
+    const double m = grains.mass[i], vz = grains.vz[i], vz_abs = std::abs(vz);
+    const double speed = std::sqrt(grains.vx[i] * grains.vx[i] + grains.vy[i] * grains.vy[i] + vz * vz);
     const Vec3 off = domain.displacement(grains.position(i), {g.axis.x_m, g.axis.y_m, grains.z[i]});
-    if (std::hypot(off.x, off.y) <= 0.5 * D) continue;
-    moving_momentum += m * speed;
-    moving_count += 1.0;
-    if (speed > fast) {
-      s.fast_momentum_kg_m_s += m * speed;
-      s.fast_count += 1.0;
-    } else if (speed <= slow_hi) {
-      s.slow_momentum_kg_m_s += m * speed;
-      s.slow_count += 1.0;
+    const double r = std::hypot(off.x, off.y);
+    if (vz > moving) s.moving_mass_kg += m;
+    if (speed > moving) s.moving_mass_speed_kg += m;
+    if (r > far_r) {
+      if (vz > moving) s.far_moving_mass_kg += m;
+      if (grains.z[i] + grains.radius[i] >= surface_layer_z) {
+        far_surface_mass += m;
+        far_surface_momentum += m * vz;
+      }
+    }
+    if (r <= 0.5 * D) continue;
+    if (vz_abs > moving) {
+      moving_momentum += m * vz_abs;
+      moving_count += 1.0;
+      if (vz_abs > fast) {
+        s.fast_momentum_kg_m_s += m * vz_abs;
+        s.fast_count += 1.0;
+      } else if (vz_abs <= slow_hi) {
+        s.slow_momentum_kg_m_s += m * vz_abs;
+        s.slow_count += 1.0;
+      }
+    }
+    if (speed > moving) {
+      if (speed > fast) {
+        s.fast_momentum_speed_kg_m_s += m * speed;
+        s.fast_count_speed += 1.0;
+      } else if (speed <= slow_hi) {
+        s.slow_momentum_speed_kg_m_s += m * speed;
+        s.slow_count_speed += 1.0;
+      }
     }
   }
   s.mean_moving_momentum_kg_m_s = moving_count > 0.0 ? moving_momentum / moving_count : nan;
+  s.far_surface_v_z_m_s = far_surface_mass > 0.0 ? far_surface_momentum / far_surface_mass : nan;
   return s;
 }
 

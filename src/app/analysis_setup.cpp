@@ -14,6 +14,8 @@ AnalysisGeometry analysis_geometry(const Scenario& sc, const Domain& domain, dou
   AnalysisGeometry g;
   g.statistics = {{0.0, 0.0}, D, d, surface_z, a.kernel_width_m.value_or(0.5 * d)};
   const Vec3 box = domain.length();
+  // The far field: beyond 2 D, or the outer quarter of the half-width in a narrower box.
+  g.statistics.far_field_radius_m = std::min(2.0 * D, 0.375 * std::min(box.x, box.y));
   const double radius = a.field_radius_m.value_or(std::min({2.5 * D, 0.5 * box.x, 0.5 * box.y}));
   const double cell = a.cell_size_m.value_or(0.5 * d);
   const double z_hi = surface_z + 2.0 * d;
@@ -27,6 +29,7 @@ AnalysisGeometry analysis_geometry(const Scenario& sc, const Domain& domain, dou
 
 nlohmann::json geometry_json(const AnalysisGeometry& g, const Domain& d) {
   return {{"axis_m", {g.statistics.axis.x_m, g.statistics.axis.y_m}},
+          {"far_field_radius_m", g.statistics.far_field_radius_m},
           {"kernel_width_m", g.statistics.kernel_width_m},
           {"surface_z_m", g.statistics.surface_z_m},
           {"cell_size_m", g.grid.cell_r_m},
@@ -77,11 +80,12 @@ ForceAnalysisSettings grain_scaled_settings(double rod_diameter_m, double grain_
   s.peak_search_depth_m = 2.5 * d;  // the top layer or two (the paper: the peak comes as the rod enters the top layer)
   s.peak_exclusion_m = 2.0 * d;
   s.alpha_min_window_m = 5.0 * d;
+  s.floor_clearance_m = 2.0 * rod_diameter_m;
   s.peak_fit_min_speed_m_s = 2.0 * std::sqrt(2.0 * gravity_m_s2 * d);
   return s;
 }
 
-ForceAnalysisSettings force_analysis_settings(const Scenario& sc) {
+ForceAnalysisSettings force_analysis_settings(const Scenario& sc, double surface_z_m) {
   const AnalysisSpec& a = sc.analysis;
   ForceAnalysisSettings s = grain_scaled_settings(sc.intruder.diameter_m, sc.grains.diameter_m, sc.grains.density_kg_m3,
                                                   sc.contact.friction, sc.gravity_m_s2);
@@ -89,6 +93,8 @@ ForceAnalysisSettings force_analysis_settings(const Scenario& sc) {
   s.alpha_min_t_tilde = a.alpha_min_t_tilde;
   s.alpha_min_window_m = a.alpha_min_window_m.value_or(s.alpha_min_window_m);
   s.peak_fit_min_speed_m_s = a.peak_fit_min_speed_m_s.value_or(s.peak_fit_min_speed_m_s);
+  s.floor_clearance_m = a.floor_clearance_m.value_or(s.floor_clearance_m);
+  s.bed_depth_m = surface_z_m;
   return s;
 }
 
@@ -108,6 +114,8 @@ constexpr std::pair<const char*, SettingMember> kSettingKeys[] = {
     {"peak_exclusion_m", &ForceAnalysisSettings::peak_exclusion_m},
     {"alpha_min_t_tilde", &ForceAnalysisSettings::alpha_min_t_tilde},
     {"alpha_min_window_m", &ForceAnalysisSettings::alpha_min_window_m},
+    {"bed_depth_m", &ForceAnalysisSettings::bed_depth_m},
+    {"floor_clearance_m", &ForceAnalysisSettings::floor_clearance_m},
     {"peak_fit_min_speed_m_s", &ForceAnalysisSettings::peak_fit_min_speed_m_s},
 };
 
@@ -122,6 +130,9 @@ nlohmann::json settings_json(const ForceAnalysisSettings& s) {
 ForceAnalysisSettings settings_from_json(const nlohmann::json& j, const std::string& file) {
   ForceAnalysisSettings s;
   for (const auto& [key, member] : kSettingKeys) {
+    // A study of measured traces may not know its bed: alpha's window then runs to the end.
+    const std::string_view name = key;
+    if ((name == "bed_depth_m" || name == "floor_clearance_m") && (!j.contains(key) || j[key].is_null())) continue;
     if (!j.contains(key) || !j[key].is_number()) {
       throw InputError(file, std::string("analysis_settings.") + key, "must hold a number (rerun intrude run to rewrite it)");
     }

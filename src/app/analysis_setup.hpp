@@ -35,8 +35,9 @@ SnapshotGeometry geometry_from_json(const nlohmann::json& json, const std::strin
 // and grains given directly (a measured trace) ...
 ForceAnalysisSettings grain_scaled_settings(double rod_diameter_m, double grain_diameter_m, double grain_density_kg_m3,
                                             double friction, double gravity_m_s2);
-// ... or by a scenario, whose [analysis] keys override them.
-ForceAnalysisSettings force_analysis_settings(const Scenario& scenario);
+// ... or by a scenario, whose [analysis] keys override them, for a bed whose surface (the
+// floor's depth below it) is at surface_z_m.
+ForceAnalysisSettings force_analysis_settings(const Scenario& scenario, double surface_z_m);
 nlohmann::json settings_json(const ForceAnalysisSettings& settings);
 // Throws InputError naming `file` for a missing or malformed entry.
 ForceAnalysisSettings settings_from_json(const nlohmann::json& json, const std::string& file);

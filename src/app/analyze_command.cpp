@@ -88,26 +88,27 @@ ForceTrace read_force_trace(const fs::path& path, double v0) {
   return trace;
 }
 
-void write_force_curves(const fs::path& out, std::span<const ForceTrace> traces, const ForceAnalysis& a) {
-  std::string curves = "v0_m_s,depth_m,time_s,t_tilde,force_z_N,force_smoothed_N,force_over_v0sq_N_s2_m2,f_over_fz,peak_excluded\n";
-  for (std::size_t k = 0; k < traces.size(); ++k) {
-    const ForceTrace& t = traces[k];
-    const SpeedAnalysis& s = a.speeds[k];
+void write_force_curves(const fs::path& out, const ForceAnalysis& a) {
+  std::string curves =
+      "v0_m_s,depth_m,time_s,t_tilde,force_z_N,force_smoothed_N,force_over_v0sq_N_s2_m2,f_over_fz,peak_excluded,realizations\n";
+  for (const SpeedAnalysis& s : a.speeds) {
+    const ForceTrace& t = s.mean;
     for (std::size_t i = 0; i < t.depth_m.size(); ++i) {
-      curves += fmt::format("{:g},{},{},{},{},{},{},{},{}\n", t.v0_m_s, csv_number(t.depth_m[i]), csv_number(t.time_s[i]),
+      curves += fmt::format("{:g},{},{},{},{},{},{},{},{},{}\n", t.v0_m_s, csv_number(t.depth_m[i]), csv_number(t.time_s[i]),
                             csv_number(s.t_tilde[i]), csv_number(t.force_N[i]), csv_number(s.force_smoothed_N[i]),
                             csv_number(s.force_smoothed_N[i] / (t.v0_m_s * t.v0_m_s)), csv_number(s.f_over_fz[i]),
-                            s.peak_excluded[i] ? 1 : 0);
+                            s.peak_excluded[i] ? 1 : 0, s.realizations);
     }
   }
   write_file_atomically((out / "force_curves.csv").string(), curves);
 }
 
 // The rows from first contact (the first non-zero force: the rod meets grains standing above
-// the mean surface before depth 0) down to depth D/2.
-void write_peak_morphology(const fs::path& out, std::span<const ForceTrace> traces, double rod_diameter) {
+// the mean surface before depth 0) down to depth D/2, of each speed's mean curve.
+void write_peak_morphology(const fs::path& out, const ForceAnalysis& a, double rod_diameter) {
   std::string text = "v0_m_s,time_after_contact_s,depth_m,force_z_N\n";
-  for (const ForceTrace& t : traces) {
+  for (const SpeedAnalysis& s : a.speeds) {
+    const ForceTrace& t = s.mean;
     std::size_t first = 0;
     while (first < t.force_N.size() && t.force_N[first] == 0.0) ++first;
     for (std::size_t i = first; i < t.depth_m.size() && t.depth_m[i] <= 0.5 * rod_diameter; ++i) {
@@ -119,20 +120,32 @@ void write_peak_morphology(const fs::path& out, std::span<const ForceTrace> trac
   write_file_atomically((out / "peak_morphology.csv").string(), text);
 }
 
+json estimate_pair(const Estimate& e) { return {{"value", number_or_null(e.value)}, {"uncertainty", number_or_null(e.uncertainty)}}; }
+
+json alpha_fit_json(const std::optional<AlphaFit>& f) {
+  if (!f) return nullptr;
+  return {{"alpha", estimate_pair(f->alpha)},
+          {"alpha_free", estimate_pair(f->alpha_free)},
+          {"intercept_N", estimate_pair(f->intercept_N)},
+          {"window_m", json::array({f->window_m.first, f->window_m.second})}};
+}
+
 json speeds_json(const ForceAnalysis& a) {
   json speeds = json::array();
   for (const SpeedAnalysis& s : a.speeds) {
-    json w = nullptr;
-    if (s.alpha_window_m) w = json::array({s.alpha_window_m->first, s.alpha_window_m->second});
     speeds.push_back({{"v0_m_s", s.v0_m_s},
+                      {"realizations", s.realizations},
                       {"peak_force_N", number_or_null(s.peak_force_N.value)},
                       {"peak_force_uncertainty_N", number_or_null(s.peak_force_N.uncertainty)},
                       {"peak_depth_m", number_or_null(s.peak_depth_m)},
-                      {"alpha", s.alpha ? number_or_null(s.alpha->value) : json(nullptr)},
-                      {"alpha_uncertainty", s.alpha ? number_or_null(s.alpha->uncertainty) : json(nullptr)},
-                      {"alpha_window_m", w},
+                      {"peak_quasi_static_N", number_or_null(s.peak_quasi_static_N)},
+                      {"alpha_fit", alpha_fit_json(s.alpha_fit)},
+                      {"realization_alpha", s.realization_alpha},
+                      {"alpha_late", s.alpha_late ? number_or_null(s.alpha_late->value) : json(nullptr)},
+                      {"alpha_late_uncertainty", s.alpha_late ? number_or_null(s.alpha_late->uncertainty) : json(nullptr)},
                       {"crossover_t_tilde", s.crossover ? number_or_null(s.crossover->crossover.value) : json(nullptr)},
                       {"crossover_t_tilde_uncertainty", s.crossover ? number_or_null(s.crossover->crossover.uncertainty) : json(nullptr)},
+                      {"max_t_tilde", s.t_tilde.empty() ? json(nullptr) : number_or_null(s.t_tilde.back())},
                       {"first_reach_t_tilde", s.first_reach_t_tilde ? json(*s.first_reach_t_tilde) : json(nullptr)}});
   }
   return speeds;
@@ -150,56 +163,76 @@ std::optional<Estimate> exponent_estimate(const ForceAnalysis& a) {
   return Estimate{a.peak_law->exponent, std::sqrt(a.peak_law->var_exponent)};
 }
 
-// The in-situ statistics of every run, joined with the smoothed force at each sample depth.
-std::optional<Estimate> write_statistics(const fs::path& dir, const fs::path& out, const json& runs,
-                                         std::span<const ForceTrace> traces, const ForceAnalysis& a,
-                                         const ForceAnalysisSettings& s, double phi0) {
+const SpeedAnalysis& speed_of(const ForceAnalysis& a, double v0) {
+  for (const SpeedAnalysis& s : a.speeds) {
+    if (s.v0_m_s == v0) return s;
+  }
+  throw RunError(fmt::format("no analysis for v0 = {:g} m/s", v0));
+}
+
+struct MovingMassFit {
+  std::optional<Estimate> slope;
+  double max_moving_mass_kg = 0.0;  // the largest M_moving of any sample
+  double max_far_fraction = 0.0;    // the largest share of M_moving in the far field
+};
+
+// The in-situ statistics of every run, joined with its speed's smoothed mean force at each
+// sample depth, and the slope of F against mu g M_moving below the peak.
+MovingMassFit write_statistics(const fs::path& dir, const fs::path& out, const json& runs, std::span<const ForceTrace> traces,
+                               const ForceAnalysis& a, const ForceAnalysisSettings& s, double phi0) {
   const double v_c = std::sqrt(2.0 * s.gravity_m_s2 * s.grain_diameter_m);
   std::string text =
-      "v0_m_s,time_s,depth_m,t_tilde,phi_center,phi_edge,annulus_v_z_m_s,annulus_phi,annulus_dphi,annulus_dphi_over_v0_vc,"
-      "fast_momentum_kg_m_s,fast_count,slow_momentum_kg_m_s,slow_count,mean_moving_momentum_kg_m_s,moving_mass_kg,"
-      "mu_g_moving_mass_N,force_z_N\n";
+      "v0_m_s,realization,time_s,depth_m,t_tilde,phi_center,phi_edge,annulus_v_z_m_s,annulus_phi,annulus_dphi,"
+      "annulus_dphi_over_v0_vc,fast_momentum_kg_m_s,fast_count,slow_momentum_kg_m_s,slow_count,mean_moving_momentum_kg_m_s,"
+      "moving_mass_kg,mu_g_moving_mass_N,fast_momentum_speed_kg_m_s,fast_count_speed,slow_momentum_speed_kg_m_s,"
+      "slow_count_speed,moving_mass_speed_kg,far_surface_v_z_m_s,far_moving_mass_kg,force_z_N\n";
   std::vector<double> weight, force;
+  MovingMassFit fit;
   bool any = false;
   for (std::size_t k = 0; k < traces.size(); ++k) {
     if (!runs[k].contains("statistics_csv")) continue;
     const CsvTable t = CsvTable::read((dir / runs[k]["statistics_csv"].get<std::string>()).string());
     any = true;
     const double v0 = traces[k].v0_m_s;
-    const double exclusion = a.speeds[k].peak_depth_m + s.peak_exclusion_m;
-    const auto& time = t.column("time_s");
-    const auto& depth = t.column("depth_m");
-    const auto& tt = t.column("t_tilde");
-    const auto& pc = t.column("phi_center");
-    const auto& pe = t.column("phi_edge");
-    const auto& avz = t.column("annulus_v_z_m_s");
-    const auto& aphi = t.column("annulus_phi");
-    const auto& fm = t.column("fast_momentum_kg_m_s");
-    const auto& fc = t.column("fast_count");
-    const auto& sm = t.column("slow_momentum_kg_m_s");
-    const auto& sc = t.column("slow_count");
-    const auto& mm = t.column("mean_moving_momentum_kg_m_s");
-    const auto& mass = t.column("moving_mass_kg");
+    const int realization = runs[k].contains("realization") && runs[k]["realization"].is_number_integer()
+                                ? runs[k]["realization"].get<int>() : 0;
+    const SpeedAnalysis& speed = speed_of(a, v0);
+    const double exclusion = speed.peak_depth_m + s.peak_exclusion_m;
+    const char* names[] = {"time_s", "depth_m", "t_tilde", "phi_center", "phi_edge", "annulus_v_z_m_s", "annulus_phi",
+                           "fast_momentum_kg_m_s", "fast_count", "slow_momentum_kg_m_s", "slow_count",
+                           "mean_moving_momentum_kg_m_s", "moving_mass_kg", "fast_momentum_speed_kg_m_s", "fast_count_speed",
+                           "slow_momentum_speed_kg_m_s", "slow_count_speed", "moving_mass_speed_kg", "far_surface_v_z_m_s",
+                           "far_moving_mass_kg"};
+    std::vector<const std::vector<double>*> c;
+    for (const char* name : names) c.push_back(&t.column(name));
+    const auto& depth = *c[1];
+    const auto& aphi = *c[6];
+    const auto& mass = *c[12];
+    const auto& far_mass = *c[19];
     for (std::size_t i = 0; i < t.rows(); ++i) {
       const double dphi = aphi[i] - phi0;
       const double mu_g_m = s.friction * s.gravity_m_s2 * mass[i];
-      const double f = smoothed_force_at(traces[k], a.speeds[k], depth[i]);
-      text += fmt::format("{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", v0, csv_number(time[i]), csv_number(depth[i]),
-                          csv_number(tt[i]), csv_number(pc[i]), csv_number(pe[i]), csv_number(avz[i]), csv_number(aphi[i]),
-                          csv_number(dphi), csv_number(dphi / (v0 / v_c)), csv_number(fm[i]), csv_number(fc[i]),
-                          csv_number(sm[i]), csv_number(sc[i]), csv_number(mm[i]), csv_number(mass[i]), csv_number(mu_g_m),
-                          csv_number(f));
+      const double f = smoothed_force_at(speed, depth[i]);
+      std::string row = fmt::format("{:g},{},{},{},{},{},{},{},{},{},{}", v0, realization, csv_number((*c[0])[i]), csv_number(depth[i]),
+                                    csv_number((*c[2])[i]), csv_number((*c[3])[i]), csv_number((*c[4])[i]),
+                                    csv_number((*c[5])[i]), csv_number(aphi[i]), csv_number(dphi), csv_number(dphi / (v0 / v_c)));
+      for (std::size_t col = 7; col <= 12; ++col) row.append(",").append(csv_number((*c[col])[i]));
+      row.append(",").append(csv_number(mu_g_m));
+      for (std::size_t col = 13; col < c.size(); ++col) row.append(",").append(csv_number((*c[col])[i]));
+      text.append(row).append(",").append(csv_number(f)).append("\n");
+      if (std::isfinite(mass[i])) fit.max_moving_mass_kg = std::max(fit.max_moving_mass_kg, mass[i]);
+      if (mass[i] > 0.0 && std::isfinite(far_mass[i])) fit.max_far_fraction = std::max(fit.max_far_fraction, far_mass[i] / mass[i]);
       if (depth[i] > exclusion && std::isfinite(f) && std::isfinite(mu_g_m)) {
         weight.push_back(mu_g_m);
         force.push_back(f);
       }
     }
   }
-  if (!any) return std::nullopt;
+  if (!any) return fit;
   write_file_atomically((out / "statistics.csv").string(), text);
   const Estimate slope = fit_through_origin(weight, force);
-  if (!std::isfinite(slope.value)) return std::nullopt;
-  return slope;
+  if (std::isfinite(slope.value)) fit.slope = slope;
+  return fit;
 }
 
 // Fields and slices of every run, copied under names that carry the speed, with v_z(depth)
@@ -309,33 +342,60 @@ json inputs_json(const ForceAnalysisSettings& s, double phi0, double phi0_unc, c
 }
 
 json analysis_summary(const ForceAnalysis& a, const ForceAnalysisSettings& s, double phi0, double phi0_unc,
-                      const std::optional<Estimate>& moving_slope, const char* source) {
+                      const MovingMassFit& moving, const char* source) {
   json table = json::array();
-  table.push_back(table_row("alpha", "α in F_z = α μ ρ_g g D² z", a.alpha, 35.0, 5.0, "35 ± 5",
-                            a.alpha ? fmt::format("weighted over the speeds with t̃ ≥ {:g} for at least {:g} mm", s.alpha_min_t_tilde,
-                                                  1e3 * s.alpha_min_window_m)
-                                    : std::string("no speed reaches a long enough quasi-static part")));
-  table.push_back(table_row("peak_exponent", "exponent n of peak force ∝ v0ⁿ", exponent_estimate(a), 2.0, 0.1,
+  std::optional<Estimate> alpha;
+  if (a.alpha) alpha = a.alpha->alpha;
+  table.push_back(table_row(
+      "alpha", "α in F_z = α μ ρ_g g D² z (through the origin)", alpha, 35.0, 5.0, "35 ± 5",
+      a.alpha ? fmt::format("the slowest speed ({:g} m/s), {:.1f}–{:.1f} mm: past its peak, 2 D above the floor; free line: "
+                            "α = {:.1f} ± {:.1f}, intercept {:.2f} ± {:.2f} N",
+                            a.alpha_speed_m_s, 1e3 * a.alpha->window_m.first, 1e3 * a.alpha->window_m.second,
+                            a.alpha->alpha_free.value, a.alpha->alpha_free.uncertainty, a.alpha->intercept_N.value,
+                            a.alpha->intercept_N.uncertainty)
+              : std::string("the slowest speed has no long enough part past its peak and above the floor")));
+  std::string peak_speeds;
+  int realizations = 0;
+  for (const SpeedAnalysis& sp : a.speeds) {
+    if (sp.v0_m_s >= s.peak_fit_min_speed_m_s) peak_speeds += fmt::format("{}{:g}", peak_speeds.empty() ? "" : ", ", sp.v0_m_s);
+    realizations = std::max(realizations, sp.realizations);
+  }
+  table.push_back(table_row("peak_exponent", "exponent n of F_peak − F_qs ∝ v0ⁿ", exponent_estimate(a), 2.0, 0.1,
                             "2 (read from the paper's figure: ± 0.1)",
-                            fmt::format("speeds ≥ {:.3g} m/s", s.peak_fit_min_speed_m_s)));
+                            fmt::format("speeds {} m/s, up to {} realizations each", peak_speeds, realizations)));
   table.push_back(table_row("crossover_t_tilde", "crossover t̃ where F/F_z joins 1", a.crossover_t_tilde, 1.0, 0.1,
                             "1 (read from the paper's figure: ± 0.1)", "hinge fit of F/F_z, weighted over the speeds"));
+  for (const SpeedAnalysis& sp : a.speeds) {
+    std::optional<Estimate> c;
+    if (sp.crossover) c = sp.crossover->crossover;
+    table.push_back(table_row("crossover_t_tilde_speed", "", c, 1.0, 0.1, "1",
+                              fmt::format("v0 = {:g} m/s, reaches t̃ = {:.2f}", sp.v0_m_s, sp.t_tilde.empty() ? 0.0 : sp.t_tilde.back())));
+    table.back()["label"] = fmt::format("crossover t̃ at v0 = {:g} m/s", sp.v0_m_s);
+    table.back()["v0_m_s"] = sp.v0_m_s;
+  }
   std::optional<Estimate> phi;
   if (std::isfinite(phi0)) phi = Estimate{phi0, std::isfinite(phi0_unc) ? phi0_unc : 0.0};
   table.push_back(table_row("phi0", "bed packing fraction φ0", phi, 0.61, 0.01, "≈ 0.61", "bulk of the settled bed"));
-  table.push_back(table_row("v_c", "v_c (m/s): speed where the peak law meets F_z at one grain depth", a.v_c_m_s, 0.20, 0.05,
-                            "≈ 20 cm/s", "paper: v_c = √(2 g d)"));
-  table.push_back(table_row("moving_mass_slope", "slope of F against μ g M_moving", moving_slope, 1.0, 0.1,
-                            "1:1 (read from the paper's figure: ± 0.1)", "all samples below the peak, every speed"));
+  table.push_back(table_row("moving_mass_slope", "slope of F against μ g M_moving", moving.slope, 1.0, 0.1,
+                            "1:1 (read from the paper's figure: ± 0.1)",
+                            fmt::format("M_moving: v_z > v0/320; all samples below the peak, every speed; largest M_moving "
+                                        "{:.3g} kg, of which up to {:.0f}% in the far field",
+                                        moving.max_moving_mass_kg, 100.0 * moving.max_far_fraction)));
+  json alpha_json = alpha_fit_json(a.alpha);
+  if (a.alpha) {
+    alpha_json["value"] = number_or_null(a.alpha->alpha.value);
+    alpha_json["uncertainty"] = number_or_null(a.alpha->alpha.uncertainty);
+    alpha_json["speed_m_s"] = a.alpha_speed_m_s;
+  }
   return {{"inputs", inputs_json(s, phi0, phi0_unc, source)},
           {"speeds", speeds_json(a)},
-          {"alpha", {{"value", a.alpha ? number_or_null(a.alpha->value) : json(nullptr)},
-                     {"uncertainty", a.alpha ? number_or_null(a.alpha->uncertainty) : json(nullptr)},
-                     {"n_speeds", std::count_if(a.speeds.begin(), a.speeds.end(), [](const SpeedAnalysis& x) { return x.alpha.has_value(); })}}},
+          {"alpha", alpha_json},
           {"peak_law", peak_law_json(a)},
           {"crossover_t_tilde", estimate_json(a.crossover_t_tilde)},
-          {"v_c_m_s", estimate_json(a.v_c_m_s)},
-          {"moving_mass_slope", estimate_json(moving_slope)},
+          {"v_c_m_s", a.v_c_m_s},
+          {"moving_mass_slope", estimate_json(moving.slope)},
+          {"moving_mass_max_kg", moving.max_moving_mass_kg},
+          {"moving_mass_far_fraction_max", moving.max_far_fraction},
           {"settings", settings_json(s)},
           {"table", table}};
 }
@@ -375,14 +435,14 @@ void analyze_study(const std::string& dir_name) {
   }
   const ForceAnalysis a = analyze_forces(traces, settings);
   const fs::path out = analysis_dir(dir);
-  write_force_curves(out, traces, a);
-  write_peak_morphology(out, traces, settings.rod_diameter_m);
-  const std::optional<Estimate> moving_slope = write_statistics(dir, out, runs, traces, a, settings, phi0);
+  write_force_curves(out, a);
+  write_peak_morphology(out, a, settings.rod_diameter_m);
+  const MovingMassFit moving = write_statistics(dir, out, runs, traces, a, settings, phi0);
   std::optional<SnapshotGeometry> geometry;
   if (summary.contains("analysis_geometry")) geometry = geometry_from_json(summary["analysis_geometry"], summary_path.string());
   write_fields(dir, out, runs, traces, settings, geometry);
   write_file_atomically((out / "summary.json").string(),
-                        analysis_summary(a, settings, phi0, phi0_unc, moving_slope, "simulation").dump(2) + "\n");
+                        analysis_summary(a, settings, phi0, phi0_unc, moving, "simulation").dump(2) + "\n");
 }
 
 void analyze_trace(const TraceOptions& o) {
@@ -424,10 +484,10 @@ void analyze_trace(const TraceOptions& o) {
   const ForceTrace traces[] = {trace};
   const ForceAnalysis a = analyze_forces(traces, s);
   const fs::path out = analysis_dir(o.out_dir);
-  write_force_curves(out, traces, a);
-  write_peak_morphology(out, traces, s.rod_diameter_m);
+  write_force_curves(out, a);
+  write_peak_morphology(out, a, s.rod_diameter_m);
   write_file_atomically((out / "summary.json").string(),
-                        analysis_summary(a, s, o.phi0.value_or(kNaN), kNaN, std::nullopt, "measured trace").dump(2) + "\n");
+                        analysis_summary(a, s, o.phi0.value_or(kNaN), kNaN, MovingMassFit{}, "measured trace").dump(2) + "\n");
 }
 
 }  // namespace intrude

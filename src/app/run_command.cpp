@@ -34,6 +34,7 @@
 #include "protocol/laws.hpp"
 #include "protocol/bed_file.hpp"
 #include "protocol/pour.hpp"
+#include "protocol/rain.hpp"
 
 namespace intrude {
 
@@ -146,6 +147,45 @@ SettleState decode_settle_state(const std::string& payload, const std::string& n
   st.energy.peak_kinetic_J = r.value<double>();
   wall_s = r.value<double>();
   if (!r.at_end()) r.fail("its preparation state has trailing bytes");
+  return st;
+}
+
+std::string encode_rain_state(const RainState& st, double wall_s) {
+  ByteWriter w;
+  w.value(static_cast<std::uint8_t>(st.stage));
+  w.value(st.batches);
+  w.value(st.engine_start_s);
+  w.value(st.stage_start_s);
+  w.value(st.phase.stiffness_factor);
+  w.value(st.phase.friction);
+  w.value(st.phase.timestep_s);
+  w.value(st.energy.min_energy_J);
+  w.value(st.energy.peak_kinetic_J);
+  w.value(st.relax_peak_rms_m_s);
+  w.value(wall_s);
+  return w.out;
+}
+
+RainState decode_rain_state(const std::string& payload, const std::string& name, double& wall_s) {
+  ByteReader r(payload, name);
+  RainState st;
+  const auto stage = r.value<std::uint8_t>();
+  if (stage > static_cast<std::uint8_t>(RainStage::settle)) r.fail("its rain stage is unknown");
+  st.stage = static_cast<RainStage>(stage);
+  st.batches = r.value<std::uint64_t>();
+  st.engine_start_s = r.value<double>();
+  st.stage_start_s = r.value<double>();
+  st.phase.stiffness_factor = r.value<double>();
+  st.phase.friction = r.value<double>();
+  st.phase.timestep_s = r.value<double>();
+  st.energy.min_energy_J = r.value<double>();
+  st.energy.peak_kinetic_J = r.value<double>();
+  st.relax_peak_rms_m_s = r.value<double>();
+  wall_s = r.value<double>();
+  if (!r.at_end()) r.fail("its preparation state has trailing bytes");
+  if (!(st.phase.timestep_s > 0.0 && st.phase.stiffness_factor > 0.0 && st.phase.stiffness_factor <= 1.0)) {
+    r.fail("its preparation phase is inconsistent");
+  }
   return st;
 }
 
@@ -320,6 +360,52 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     checkpoint = bed_checkpoint(fp.bed, std::move(bed), 0.0);
     write_bed_outputs(profile, prep_wall, nlohmann::json{{"bed_file", sc.preparation.bed_file},
                                                              {"replicate", {sc.preparation.replicate_x, sc.preparation.replicate_y}}});
+  } else if (sc.preparation.method == PreparationMethod::rain) {
+    const auto t_prep = Clock::now();
+    double wall_before = 0.0;
+    std::optional<Engine<Law>> engine;
+    RainState state;
+    if (prepare_resume) {
+      state = decode_rain_state(prepare_resume->payload, prepare_path.string(), wall_before);
+      check_materials(prepare_resume->particles);
+      engine.emplace(rain_engine<Law>(sc, container, prepare_resume->bodies, std::move(prepare_resume->particles),
+                                      prepare_resume->contacts, prepare_resume->step, state.phase));
+      prepare_resume.reset();
+      line.show(fmt::format("prepare: resuming the rain at t = {:.3f} s from {}", state.engine_start_s + engine->time(),
+                            prepare_path.string()), true);
+      line.done();
+    } else {
+      auto [fresh, fresh_state] = start_rain<Law>(sc, container, bodies);
+      engine.emplace(std::move(fresh));
+      state = fresh_state;
+    }
+    CheckpointClock clock(sc.run, state.engine_start_s + engine->time());
+    const RainBoundary<Law> at_boundary = [&](const Engine<Law>& e, const RainState& st) {
+      const double elapsed = st.engine_start_s + e.time();
+      if (!clock.due(elapsed)) return;
+      const std::vector<Body> now(e.bodies().begin(), e.bodies().end());
+      write_run_checkpoint<History>(prepare_path.string(),
+                                    {RunStage::prepare, fp.bed, 0.0, e.step_count(), e.particles(), e.saved_contacts(), now,
+                                     encode_rain_state(st, wall_before + seconds_since(t_prep))});
+      clock.taken(elapsed);
+    };
+    const std::size_t n_total = bed_grain_count(sc);
+    const double settled = settled_speed_m_s(sc);
+    SettledBed<Law> bed = rain_and_settle(std::move(*engine), state, sc, container, [&](const SettleProgress& p) {
+      line.show(fmt::format("prepare ({}): t = {:.3f} s, {} of {} grains, rms speed {:.2e} m/s (target {:.1e}), {:.0f} s",
+                            p.stage, p.time_s, p.n_grains, n_total, p.rms_speed_m_s, settled, seconds_since(t_prep)));
+    }, at_boundary);
+    engine.reset();
+    const double prep_wall = wall_before + seconds_since(t_prep);
+    line.show(fmt::format("prepare: settled after {:.3f} s simulated, {:.0f} s wall", bed.simulated_s, prep_wall), true);
+    line.done();
+    const BedProfile profile = bed.profile;
+    const double rms = bed.rms_speed_m_s, relax_peak = bed.relax_peak_rms_m_s;
+    const double settle_time = bed.simulated_s;
+    checkpoint = bed_checkpoint(fp.bed, std::move(bed), settle_time);
+    checkpoint.step = 0;  // the preparation's engines ran other time steps: the intrusion's clock starts at 0
+    write_bed_outputs(profile, prep_wall, nlohmann::json{{"method", "rain"}, {"rms_speed_m_s", rms}, {"settled_speed_m_s", settled},
+                                                         {"relax_peak_rms_speed_m_s", relax_peak}});
   } else {
     const auto t_prep = Clock::now();
     double wall_before = 0.0;
@@ -345,9 +431,10 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
                                      encode_settle_state(st, wall_before + seconds_since(t_prep))});
       clock.taken(e.time());
     };
+    const double settled = settled_speed_m_s(sc);
     SettledBed<Law> bed = settle(std::move(*engine), state, sc, [&](const SettleProgress& p) {
-      line.show(fmt::format("prepare: t = {:.3f} s, kinetic energy {:.2e} m g d per grain (target {:.0e}), {:.0f} s",
-                            p.time_s, p.kinetic_energy_per_grain, sc.preparation.settled_kinetic_energy, seconds_since(t_prep)));
+      line.show(fmt::format("prepare (lattice): t = {:.3f} s, rms speed {:.2e} m/s (target {:.1e}), {:.0f} s", p.time_s,
+                            p.rms_speed_m_s, settled, seconds_since(t_prep)));
     }, at_boundary);
     engine.reset();
     const double prep_wall = wall_before + seconds_since(t_prep);
@@ -355,8 +442,9 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     line.done();
     const BedProfile profile = bed.profile;
     const double settle_time = bed.engine.time();
+    const double rms = bed.rms_speed_m_s;
     checkpoint = bed_checkpoint(fp.bed, std::move(bed), settle_time);
-    write_bed_outputs(profile, prep_wall, nlohmann::json::object());
+    write_bed_outputs(profile, prep_wall, nlohmann::json{{"method", "lattice"}, {"rms_speed_m_s", rms}, {"settled_speed_m_s", settled}});
   }
   const std::size_t n_grains = checkpoint.particles.size();
   const double surface_z = checkpoint.surface_z_m;
@@ -494,7 +582,7 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
                                   {"phi0", checkpoint.phi0},
                                   {"surface_z_m", surface_z},
                                   {"bed_json", "bed.json"},
-                                  {"analysis_settings", settings_json(force_analysis_settings(sc))},
+                                  {"analysis_settings", settings_json(force_analysis_settings(sc, surface_z))},
                                   {"analysis_geometry", geometry_json(analysis_geometry(sc, container.domain, surface_z), container.domain)},
                                   {"runs", runs}};
   write_file_atomically((out / "summary.json").string(), summary.dump(2) + "\n");

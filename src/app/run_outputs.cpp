@@ -20,13 +20,18 @@ std::string force_csv(const std::vector<ForceSample>& samples) {
 std::string statistics_csv(const std::vector<StatisticsRow>& rows) {
   std::string out =
       "time_s,depth_m,t_tilde,phi_center,phi_edge,annulus_v_z_m_s,annulus_phi,fast_momentum_kg_m_s,fast_count,"
-      "slow_momentum_kg_m_s,slow_count,mean_moving_momentum_kg_m_s,moving_mass_kg\n";
+      "slow_momentum_kg_m_s,slow_count,mean_moving_momentum_kg_m_s,moving_mass_kg,fast_momentum_speed_kg_m_s,"
+      "fast_count_speed,slow_momentum_speed_kg_m_s,slow_count_speed,moving_mass_speed_kg,far_surface_v_z_m_s,"
+      "far_moving_mass_kg\n";
   for (const auto& r : rows) {
     const PaperStatistics& s = r.statistics;
-    out += fmt::format("{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:g},{:.6g},{:g},{:.6g},{:.6g}\n", r.time_s,
-                       r.depth_m, r.t_tilde, s.phi_center, s.phi_edge, s.annulus_v_z_m_s, s.annulus_phi,
+    out += fmt::format("{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:g},{:.6g},{:g},{:.6g},{:.6g},{:.6g},{:g},{:.6g},"
+                       "{:g},{:.6g},{:.6g},{:.6g}\n",
+                       r.time_s, r.depth_m, r.t_tilde, s.phi_center, s.phi_edge, s.annulus_v_z_m_s, s.annulus_phi,
                        s.fast_momentum_kg_m_s, s.fast_count, s.slow_momentum_kg_m_s, s.slow_count,
-                       s.mean_moving_momentum_kg_m_s, s.moving_mass_kg);
+                       s.mean_moving_momentum_kg_m_s, s.moving_mass_kg, s.fast_momentum_speed_kg_m_s, s.fast_count_speed,
+                       s.slow_momentum_speed_kg_m_s, s.slow_count_speed, s.moving_mass_speed_kg, s.far_surface_v_z_m_s,
+                       s.far_moving_mass_kg);
   }
   return out;
 }

@@ -207,6 +207,36 @@ void Engine<Law>::index_near_list() {
 }
 
 template <class Law>
+void Engine<Law>::add_free_grains(std::span<const GrainInit> grains) {
+  complete_kick();
+  if (lists_valid_) {
+    memory_.remember(particles_, near_entries(), pair_history_, lists_, body_history_);
+    memory_pending_ = true;
+  }
+  lists_valid_ = false;
+  drift_known_ = false;
+  motion_fresh_ = false;
+  const Vec3 g = settings_.gravity;
+  for (const GrainInit& grain : grains) {
+    particles_.add(grain);
+    const std::size_t i = particles_.size() - 1;
+    particles_.fx[i] = particles_.mass[i] * g.x;
+    particles_.fy[i] = particles_.mass[i] * g.y;
+    particles_.fz[i] = particles_.mass[i] * g.z;
+  }
+}
+
+template <class Law>
+void Engine<Law>::scale_velocities(double factor) {
+  complete_kick();
+  motion_fresh_ = false;
+  Particles& p = particles_;
+  for (auto* a : {&p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) {
+    for (double& v : *a) v *= factor;
+  }
+}
+
+template <class Law>
 Particles Engine<Law>::release_particles() {
   Particles out = std::move(particles_);
   particles_ = Particles{};

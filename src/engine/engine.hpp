@@ -33,6 +33,10 @@ struct EngineSettings {
   double timestep_s = 1e-6;
   Vec3 gravity{0.0, 0.0, -9.81};  // m/s^2
   double skin_m = 4e-4;
+  // The near list's gap as a fraction of the skin. In-process A/B on the 104k bed against the
+  // Verlet list alone: see docs/performance.md. Grains raining onto a bed cross a small gap in
+  // a few steps, so a preparation takes a wider one.
+  double near_gap_per_skin = 0.125;
   int threads = 1;              // 0 = all cores
   // The largest relative speed a contact is expected to see; with it the engine refuses a
   // time step above t_c/10 (InputError on "timestep"). 0 skips the check.
@@ -89,6 +93,14 @@ class Engine {
     forces_valid_ = false;
     return particles_;
   }
+  // Appends grains that touch nothing yet (the caller keeps them clear of every grain and
+  // body, as a rain's insertion does). Their force is their weight, so the other grains' forces
+  // stay those of the last evaluation and no spring advances twice; the lists are rebuilt
+  // before the next step, histories kept.
+  void add_free_grains(std::span<const GrainInit> grains);
+  // Multiplies every grain's velocity and spin by `factor` (a preparation's quench), keeping
+  // the lists and the forces of the last evaluation.
+  void scale_velocities(double factor);
   // Hands the grains over and frees every other per-grain array: for a caller that keeps the
   // grains and drops the engine, without a copy. The engine cannot step afterwards.
   Particles release_particles();
@@ -144,10 +156,7 @@ class Engine {
   void carry_histories(std::span<const std::uint32_t> order);
   void index_near_list();
   PairEntries near_entries() const { return {near_.offsets, near_.other}; }
-  double near_gap_m() const { return kNearGapPerSkin * settings_.skin_m; }
-  // The near list's gap as a fraction of the skin. In-process A/B on the 104k bed against the
-  // Verlet list alone: see docs/performance.md.
-  static constexpr double kNearGapPerSkin = 0.125;
+  double near_gap_m() const { return settings_.near_gap_per_skin * settings_.skin_m; }
   // A step that leaves its second half kick pending (kick_pending_), and the kick applied.
   void advance();
   void complete_kick();

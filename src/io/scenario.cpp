@@ -77,14 +77,41 @@ ContainerSpec read_container(TomlSection s) {
 
 PreparationSpec read_preparation(TomlSection s) {
   PreparationSpec p;
+  const std::string method = s.string_or("method", "rain");
+  if (method == "rain") p.method = PreparationMethod::rain;
+  else if (method == "lattice") p.method = PreparationMethod::lattice;
+  else throw InputError(s.path_of("method"), '"' + method + '"', "must be \"rain\" or \"lattice\"");
+  const bool rain = p.method == PreparationMethod::rain;
+  // A key of the other method would be silently unused: refuse it.
+  for (const char* key : {"rain_flux", "rain_fall_height", "rain_speed", "friction", "stiffness_factor", "timestep",
+                          "stiffen_time", "quench_time", "relax_time"}) {
+    if (!rain && s.has(key)) throw InputError(s.path_of(key), "(set)", "is used only with preparation.method = \"rain\"");
+  }
+  if (rain && s.has("insertion_packing")) {
+    throw InputError(s.path_of("insertion_packing"), "(set)", "is used only with preparation.method = \"lattice\"");
+  }
   p.bed_height_m = require_positive(s.path_of("bed_height"), s.number_or("bed_height", p.bed_height_m), "m");
   p.guess_packing = require_in_range(s.path_of("guess_packing"), s.number_or("guess_packing", p.guess_packing), 0.3, 0.74,
                                      "expected settled packing fraction");
-  p.insertion_packing = require_in_range(s.path_of("insertion_packing"), s.number_or("insertion_packing", p.insertion_packing),
-                                         0.01, 0.45, "packing fraction of the loose fill the pour starts from");
-  p.settled_kinetic_energy = require_positive(s.path_of("settled_kinetic_energy"),
-                                              s.number_or("settled_kinetic_energy", p.settled_kinetic_energy),
-                                              "mean kinetic energy per grain in units of m g d");
+  if (!rain) {
+    p.insertion_packing = require_in_range(s.path_of("insertion_packing"), s.number_or("insertion_packing", p.insertion_packing),
+                                           0.01, 0.45, "packing fraction of the loose fill the pour starts from");
+  } else {
+    p.rain_flux_m_s = require_in_range(s.path_of("rain_flux"), s.number_or("rain_flux", p.rain_flux_m_s), 1e-4, 1.0,
+                                       "m/s: solid volume per bed area per time");
+    p.rain_fall_height_m = require_in_range(s.path_of("rain_fall_height"), s.number_or("rain_fall_height", p.rain_fall_height_m),
+                                            0.0, 1.0, "m: from the insertion layer's bottom to the growing surface");
+    p.rain_speed_m_s = require_in_range(s.path_of("rain_speed"), s.number_or("rain_speed", p.rain_speed_m_s), 0.0, 10.0,
+                                        "m/s downward at insertion");
+    if (auto mu = s.optional_number("friction")) p.friction = require_non_negative(s.path_of("friction"), *mu, "Coulomb coefficient while raining");
+    p.stiffness_factor = require_in_range(s.path_of("stiffness_factor"), s.number_or("stiffness_factor", p.stiffness_factor),
+                                          1e-4, 1.0, "the contact stiffness while raining, as a fraction of the real one");
+    if (auto dt = s.optional_number("timestep")) p.timestep_s = require_positive(s.path_of("timestep"), *dt, "s");
+    p.stiffen_time_s = require_positive(s.path_of("stiffen_time"), s.number_or("stiffen_time", p.stiffen_time_s), "s");
+    p.quench_time_s = require_non_negative(s.path_of("quench_time"), s.number_or("quench_time", p.quench_time_s), "s (0 = no quench)");
+    if (auto t = s.optional_number("relax_time")) p.relax_time_s = require_positive(s.path_of("relax_time"), *t, "s");
+  }
+  if (auto v = s.optional_number("settled_speed")) p.settled_speed_m_s = require_positive(s.path_of("settled_speed"), *v, "m/s (rms grain speed)");
   p.max_time_s = require_positive(s.path_of("max_time"), s.number_or("max_time", p.max_time_s), "s");
   p.bed_file = s.string_or("bed_file", "");
   if (auto copies = s.optional_numbers("replicate")) {
@@ -175,6 +202,7 @@ AnalysisSpec read_analysis(TomlSection s) {
   a.smoothing_depth_m = positive("smoothing_depth", "m");
   a.alpha_min_t_tilde = require_non_negative(s.path_of("alpha_min_t_tilde"), s.number_or("alpha_min_t_tilde", a.alpha_min_t_tilde), "(dimensionless)");
   a.alpha_min_window_m = positive("alpha_min_window", "m");
+  a.floor_clearance_m = positive("floor_clearance", "m");
   a.peak_fit_min_speed_m_s = positive("peak_fit_min_speed", "m/s");
   a.report = s.boolean_or("report", a.report);
   s.finish();
@@ -188,12 +216,6 @@ auto section(TomlSection& root, std::string_view key, Reader read) {
   return read(t ? *t : TomlSection(empty, std::string(key)));
 }
 
-double fastest_impact_m_s(const Scenario& sc) {
-  const double loose_height = sc.preparation.bed_height_m * sc.preparation.guess_packing / sc.preparation.insertion_packing;
-  double v_max = std::sqrt(2.0 * sc.gravity_m_s2 * loose_height);
-  for (double v : sc.intruder.speeds_m_s) v_max = std::max(v_max, v);
-  return v_max;
-}
 
 // Checks that need several sections at once.
 void check_consistency(const Scenario& sc) {
@@ -219,10 +241,30 @@ void check_consistency(const Scenario& sc) {
                      fmt::format("must leave 3 grain diameters above the floor: < {:g} m for a {:g} m bed", deepest,
                                  sc.preparation.bed_height_m));
   }
-  const double loose_height = sc.preparation.bed_height_m * sc.preparation.guess_packing / sc.preparation.insertion_packing;
-  if (loose_height >= sc.container.height_m) {
-    throw InputError("container.height", g(sc.container.height_m),
-                     fmt::format("must hold the loose fill before it settles: > {:g} m", loose_height));
+  const PreparationSpec& prep = sc.preparation;
+  if (prep.method == PreparationMethod::lattice && prep.bed_file.empty()) {
+    const double loose_height = prep.bed_height_m * prep.guess_packing / prep.insertion_packing;
+    if (loose_height >= sc.container.height_m) {
+      throw InputError("container.height", g(sc.container.height_m),
+                       fmt::format("must hold the loose fill before it settles: > {:g} m", loose_height));
+    }
+  }
+  if (prep.method == PreparationMethod::rain && prep.bed_file.empty()) {
+    const RainGeometry rain = rain_geometry(sc);
+    const double top = prep.bed_height_m + prep.rain_fall_height_m + rain.layer_m + sc.grains.diameter_m;
+    if (top >= sc.container.height_m) {
+      throw InputError("container.height", g(sc.container.height_m),
+                       fmt::format("must hold the rain's insertion layer above the full bed: > {:g} m (bed_height + "
+                                   "rain_fall_height + the layer, {:.3g} m, + a grain)", top, rain.layer_m));
+    }
+    const double safe = max_safe_preparation_timestep_s(sc);
+    if (preparation_timestep_s(sc) > safe && !sc.run.allow_unsafe_timestep) {
+      throw InputError(prep.timestep_s ? "preparation.timestep" : "preparation.stiffness_factor",
+                       g(prep.timestep_s ? *prep.timestep_s : prep.stiffness_factor),
+                       fmt::format("gives a time step while raining of {:g} s; it must be <= t_c/10 = {:g} s (Hertz "
+                                   "contact time of the smallest grains at {:g} m/s with the softened contacts)",
+                                   preparation_timestep_s(sc), safe, rain_impact_speed_m_s(sc)));
+    }
   }
   // The pour holds every grain and lattice site in memory at once: refuse a count that would
   // exhaust it rather than fail deep inside the pour.
@@ -248,14 +290,66 @@ void check_consistency(const Scenario& sc) {
 
 }  // namespace
 
-double max_safe_timestep_s(const Scenario& sc) {
+namespace {
+
+double safe_timestep(const Scenario& sc, double stiffness_factor, double impact_speed_m_s) {
   const double r_min = 0.5 * sc.grains.diameter_m * (1.0 - 0.5 * sc.grains.polydispersity);
   const double m_min = 4.0 / 3.0 * M_PI * r_min * r_min * r_min * sc.grains.density_kg_m3;
   const double kn = sc.contact.law == ContactLawKind::hertz_history
                         ? sc.contact.kn_pa
                         : 4.0 / 3.0 * effective_young_modulus({sc.contact.young_modulus_pa, sc.contact.poisson_ratio},
                                                               Material{sc.contact.young_modulus_pa, sc.contact.poisson_ratio});
-  return hertz_contact_time(kn, 0.5 * r_min, 0.5 * m_min, fastest_impact_m_s(sc)) / 10.0;
+  return hertz_contact_time(stiffness_factor * kn, 0.5 * r_min, 0.5 * m_min, impact_speed_m_s) / 10.0;
+}
+
+}  // namespace
+
+double max_safe_timestep_s(const Scenario& sc) { return safe_timestep(sc, 1.0, fastest_impact_m_s(sc)); }
+
+double rain_impact_speed_m_s(const Scenario& sc) {
+  const PreparationSpec& p = sc.preparation;
+  const double drop = p.rain_fall_height_m + rain_geometry(sc).layer_m;
+  return std::sqrt(p.rain_speed_m_s * p.rain_speed_m_s + 2.0 * sc.gravity_m_s2 * drop);
+}
+
+double max_safe_preparation_timestep_s(const Scenario& sc) {
+  return safe_timestep(sc, sc.preparation.stiffness_factor, rain_impact_speed_m_s(sc));
+}
+
+double preparation_timestep_s(const Scenario& sc) {
+  return sc.preparation.timestep_s ? *sc.preparation.timestep_s : max_safe_preparation_timestep_s(sc);
+}
+
+double relaxation_timestep_s(const Scenario& sc) { return safe_timestep(sc, 1.0, rain_impact_speed_m_s(sc)); }
+
+RainGeometry rain_geometry(const Scenario& sc) {
+  const PreparationSpec& p = sc.preparation;
+  // The batch period that leaves a layer at kRainLayerPacking: q tau = phi_l (v tau + g tau^2 / 2);
+  // at least one chunk of the preparation (kPreparationChunk_s).
+  const double q_over_phi = p.rain_flux_m_s / kRainLayerPacking;
+  double period = q_over_phi > p.rain_speed_m_s ? 2.0 * (q_over_phi - p.rain_speed_m_s) / sc.gravity_m_s2 : 0.0;
+  period = std::max(period, kPreparationChunk_s);
+  period = std::round(period / kPreparationChunk_s) * kPreparationChunk_s;
+  const double layer = p.rain_speed_m_s * period + 0.5 * sc.gravity_m_s2 * period * period;
+  return {period, layer};
+}
+
+double fastest_impact_m_s(const Scenario& sc) {
+  const PreparationSpec& p = sc.preparation;
+  double v_max = 0.0;
+  if (p.method == PreparationMethod::lattice) {
+    v_max = std::sqrt(2.0 * sc.gravity_m_s2 * p.bed_height_m * p.guess_packing / p.insertion_packing);
+  } else {
+    v_max = rain_impact_speed_m_s(sc);
+  }
+  for (double v : sc.intruder.speeds_m_s) v_max = std::max(v_max, v);
+  return v_max;
+}
+
+double settled_speed_m_s(const Scenario& sc) {
+  if (sc.preparation.settled_speed_m_s) return *sc.preparation.settled_speed_m_s;
+  const double v_min = *std::min_element(sc.intruder.speeds_m_s.begin(), sc.intruder.speeds_m_s.end());
+  return v_min / 320.0 / 10.0;
 }
 
 Scenario parse_scenario(const toml::table& table) {

@@ -39,13 +39,34 @@ struct ContainerSpec {
   double height_m = 0.2;                         // room above the floor for the pour
 };
 
+enum class PreparationMethod { rain, lattice };
+
 struct PreparationSpec {
+  PreparationMethod method = PreparationMethod::rain;
   double bed_height_m = 0.04;         // target settled height; sets the grain count
   double guess_packing = 0.6;          // phi used to turn bed_height into a grain count
-  double insertion_packing = 0.3;      // loose random fill the pour starts from
-  // Mean kinetic energy per grain, in units of m g d. Without rolling or twisting resistance a few
-  // grains on the floor keep rolling or spinning (a plateau near 2e-6 m g d), so the default sits above it.
-  double settled_kinetic_energy = 1e-5;
+  // lattice: the loose random fill the pour starts from.
+  double insertion_packing = 0.3;
+  // rain (docs/scenario.md): grains inserted in a layer rain_fall_height above the growing
+  // bed, at rain_flux (solid volume per bed area per time), with a downward rain_speed.
+  double rain_flux_m_s = 0.05;
+  double rain_fall_height_m = 0.01;
+  double rain_speed_m_s = 0.0;
+  // The deposition protocol: friction and a contact-stiffness factor used while raining, the
+  // time step then (default: run.timestep scaled with the contact time), and the time over
+  // which the stiffness is ramped back to the real law. unset friction: the real one.
+  std::optional<double> friction;
+  double stiffness_factor = 1.0;
+  std::optional<double> timestep_s;
+  double stiffen_time_s = 0.01;
+  // A quench after the rain: velocities damped with this e-folding time (0 = none), first while
+  // the stiffness is ramped, then until the bed is still; an undamped relaxation follows.
+  double quench_time_s = 1e-3;
+  // The undamped relaxation between the quenches; default sqrt(d / g).
+  std::optional<double> relax_time_s;
+  // Settled: the rms grain speed below this, m/s; default a tenth of v_min/320 (the slowest
+  // motion the analysis counts at the slowest speed).
+  std::optional<double> settled_speed_m_s;
   double max_time_s = 2.0;
   // A settled bed from a LAMMPS data file (atom_style sphere) instead of the pour, copied
   // replicate[0] x replicate[1] times side by side; the container's box must match.
@@ -85,6 +106,33 @@ struct RunSpec {
 // The largest time step the parser accepts: t_c/10 of the smallest grains at the fastest impact.
 struct Scenario;
 double max_safe_timestep_s(const Scenario& scenario);
+// The fastest impact a grain contact sees: the intruder's largest speed, or a grain's fall
+// (through the loose fill, or from the rain's insertion layer).
+double fastest_impact_m_s(const Scenario& scenario);
+// The settle criterion: rms grain speed, m/s.
+double settled_speed_m_s(const Scenario& scenario);
+
+// The preparation runs in chunks of this much simulated time (checks, checkpoints, insertions).
+inline constexpr double kPreparationChunk_s = 1e-3;
+// The rain's insertion layer is filled to this packing fraction by random sequential
+// addition, which jams near 0.38: at about half of that a place is found in a few tries.
+inline constexpr double kRainLayerPacking = 0.2;
+// A batch of grains every period_s, their centres in a layer layer_m thick: the distance the
+// top of a batch falls in one period, so that each batch leaves the layer before the next.
+struct RainGeometry {
+  double period_s;
+  double layer_m;
+};
+RainGeometry rain_geometry(const Scenario& scenario);
+// The fastest impact of a raining grain on the bed: its fall from the top of the layer.
+double rain_impact_speed_m_s(const Scenario& scenario);
+// The time step while raining (preparation.timestep, by default the largest accepted: t_c/10
+// of the smallest grains at the rain's impact with the softened contacts), and the one of the
+// real law after it (t_c/10 at that impact with the real contacts; the intrusion then runs at
+// run.timestep).
+double preparation_timestep_s(const Scenario& scenario);
+double max_safe_preparation_timestep_s(const Scenario& scenario);
+double relaxation_timestep_s(const Scenario& scenario);
 
 // In-situ analysis and the fits of `intrude analyze`. Unset optionals take defaults scaled to
 // the grains and the intruder (see docs/scenario.md).
@@ -95,7 +143,8 @@ struct AnalysisSpec {
   std::optional<double> cell_size_m;                  // field grid spacing; default d/2
   std::optional<double> field_radius_m;               // default 2.5 D, at most half the box
   std::optional<double> smoothing_depth_m;            // force smoothing window; default d
-  double alpha_min_t_tilde = 1.2;                     // the quasi-static fit starts here
+  double alpha_min_t_tilde = 1.2;                     // the per-speed diagnostic alpha starts here
+  std::optional<double> floor_clearance_m;            // alpha's window stops this far above the floor; default 2 D
   std::optional<double> alpha_min_window_m;           // shorter late parts give no alpha; default 5 d
   std::optional<double> peak_fit_min_speed_m_s;       // default 2 v_c
   bool report = true;                                 // intrude run ends with analyze + report

@@ -1,6 +1,7 @@
 #pragma once
 // The scenario's contact law as a law table: one grain material; walls and intruders share
 // the law with the scenario's wall friction (and, for hertz-mindlin, the grains' material).
+#include <cmath>
 #include <cstddef>
 
 #include "contact/hertz_history.hpp"
@@ -36,6 +37,27 @@ inline LawTable<HertzMindlinLaw> grain_laws(const Scenario& s, std::size_t n_bod
   LawTable<HertzMindlinLaw> t = LawTable<HertzMindlinLaw>::uniform(grain, n_bodies);
   t.grain_body.assign(n_bodies, wall);
   return t;
+}
+
+// The contact law while a bed is deposited (protocol/rain.hpp): the contacts softened by
+// `stiffness_factor` and the given friction against grains and walls alike. hertz-history:
+// k_n and k_t times the factor, both dampings times its 3/5 power, which keeps the restitution
+// at every impact speed (the damping's share of the Hertz force scales as gamma k^(-3/5)
+// v^(1/5)); hertz-mindlin: the Young modulus times the factor, its damping recalibrated to the
+// same restitution.
+template <class Law>
+LawTable<Law> preparation_laws(const Scenario& s, std::size_t n_bodies, double stiffness_factor, double friction) {
+  Scenario soft = s;
+  ContactSpec& c = soft.contact;
+  const double damping_factor = std::pow(stiffness_factor, 0.6);
+  c.kn_pa *= stiffness_factor;
+  c.kt_pa *= stiffness_factor;
+  c.gamma_n *= damping_factor;
+  c.gamma_t *= damping_factor;
+  c.young_modulus_pa *= stiffness_factor;
+  c.friction = friction;
+  c.wall_friction = friction;
+  return grain_laws<Law>(soft, n_bodies);
 }
 
 }  // namespace intrude

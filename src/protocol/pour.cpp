@@ -14,15 +14,22 @@
 
 namespace intrude {
 
-namespace {
-
-double mean_cubed_radius(const GrainSpec& g) {
+double mean_grain_volume_m3(const GrainSpec& g) {
   // Uniform radius in [a, b]: <r^3> = (b^4 - a^4) / (4 (b - a)).
   const double r = 0.5 * g.diameter_m, a = r * (1.0 - 0.5 * g.polydispersity), b = r * (1.0 + 0.5 * g.polydispersity);
-  return b > a ? (std::pow(b, 4) - std::pow(a, 4)) / (4.0 * (b - a)) : r * r * r;
+  const double mean_cubed = b > a ? (std::pow(b, 4) - std::pow(a, 4)) / (4.0 * (b - a)) : r * r * r;
+  return 4.0 / 3.0 * M_PI * mean_cubed;
 }
 
-}  // namespace
+std::size_t bed_grain_count(const Scenario& s) {
+  const double area = cross_section_m2(s.container);
+  return static_cast<std::size_t>(
+      std::llround(s.preparation.guess_packing * area * s.preparation.bed_height_m / mean_grain_volume_m3(s.grains)));
+}
+
+double draw_grain_radius(const GrainSpec& g, Rng& rng) {
+  return 0.5 * g.diameter_m * (1.0 + g.polydispersity * (rng.uniform() - 0.5));
+}
 
 Container make_container(const Scenario& s) {
   const ContainerSpec& c = s.container;
@@ -49,9 +56,8 @@ Particles loose_fill(const Scenario& s, const Container& container) {
   const GrainSpec& g = s.grains;
   const double r_mean = 0.5 * g.diameter_m;
   const double r_max = r_mean * (1.0 + 0.5 * g.polydispersity);
-  const double area = cross_section_m2(s.container);
-  const double grain_volume = 4.0 / 3.0 * M_PI * mean_cubed_radius(g);
-  const auto n_grains = static_cast<std::size_t>(std::llround(s.preparation.guess_packing * area * s.preparation.bed_height_m / grain_volume));
+  const double grain_volume = mean_grain_volume_m3(g);
+  const std::size_t n_grains = bed_grain_count(s);
   const double spacing = std::max(std::cbrt(grain_volume / s.preparation.insertion_packing), 2.0 * r_max * 1.02);
   const double jitter = 0.5 * (spacing - 2.0 * r_max);
 
@@ -84,7 +90,7 @@ Particles loose_fill(const Scenario& s, const Container& container) {
   Rng rng(s.seed);
   Particles p;
   for (const Vec3& site : sites) {
-    const double r = r_mean * (1.0 + g.polydispersity * (rng.uniform() - 0.5));
+    const double r = draw_grain_radius(g, rng);
     const Vec3 offset{jitter * (2.0 * rng.uniform() - 1.0), jitter * (2.0 * rng.uniform() - 1.0),
                       jitter * (2.0 * rng.uniform() - 1.0)};
     p.add({site + offset, {}, {}, r, g.density_kg_m3, 0});
@@ -179,7 +185,9 @@ EngineSettings engine_settings(const Scenario& s, const Container& container) {
 template <class Law>
 void run_steps(Engine<Law>& engine, std::uint64_t n, std::span<const ProbeSchedule> probes, std::uint64_t inject) {
   const std::uint64_t now = engine.step_count();
-  if (inject > now && inject <= now + n) {
+  // A fault due after the last step of a chunk goes in at the start of the next one, after
+  // that boundary's checkpoint: a checkpoint holds only states the run reached unharmed.
+  if (inject > 0 && inject >= now && inject < now + n) {
     engine.run(inject - now, probes);
     Particles& p = engine.mutable_particles();
     const std::size_t i = p.index_of(0);
@@ -206,9 +214,6 @@ SettleState initial_settle_state(const Scenario& s, const Engine<Law>& engine) {
   return state;
 }
 
-namespace {
-
-// Kinetic, gravitational and elastic energy of the grains, J.
 template <class Law>
 std::pair<double, double> kinetic_and_total_energy(const Engine<Law>& engine) {
   const Particles& p = engine.particles();
@@ -229,50 +234,64 @@ std::pair<double, double> kinetic_and_total_energy(const Engine<Law>& engine) {
   return {kinetic, kinetic + potential + elastic};
 }
 
-}  // namespace
+template <class Law>
+void watch_energy(const Engine<Law>& engine, EnergyWatch& w, double energy_unit_J, double kinetic_J, double energy_J) {
+  const double n = static_cast<double>(engine.particles().size());
+  w.peak_kinetic_J = std::max(w.peak_kinetic_J, kinetic_J);
+  const double tolerance = EnergyWatch::kRelative * w.peak_kinetic_J + EnergyWatch::kPerGrain * n * energy_unit_J;
+  if (energy_J > w.min_energy_J + tolerance) {
+    // The fastest grain (lowest id among equals) is where to look first.
+    const Particles& p = engine.particles();
+    std::size_t fastest = 0;
+    for (std::size_t i = 1; i < p.size(); ++i) {
+      const double a = norm2(p.velocity(i)), b = norm2(p.velocity(fastest));
+      if (a > b || (a == b && p.id[i] < p.id[fastest])) fastest = i;
+    }
+    throw RunError(fmt::format("unstable at step {} (t = {:.9g} s): the energy grew by {:.3g} J ({:.3g} m g d per grain) "
+                               "above its lowest value with nothing driving the grains (tolerance {:.3g} J); fastest "
+                               "grain {} at {:.3g} m/s; hint: {}",
+                               engine.step_count(), engine.time(), energy_J - w.min_energy_J,
+                               (energy_J - w.min_energy_J) / (n * energy_unit_J), tolerance, p.id[fastest],
+                               norm(p.velocity(fastest)), engine.settings().instability_hint));
+  }
+  w.min_energy_J = std::min(w.min_energy_J, energy_J);
+}
+
+double rms_speed_m_s(const Particles& p) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) sum += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
+  return p.size() > 0 ? std::sqrt(sum / static_cast<double>(p.size())) : 0.0;
+}
+
+double mean_grain_weight_times_diameter_J(const Scenario& s) {
+  return mean_grain_volume_m3(s.grains) * s.grains.density_kg_m3 * s.gravity_m_s2 * s.grains.diameter_m;
+}
 
 template <class Law>
 SettledBed<Law> settle(Engine<Law> engine, SettleState state, const Scenario& s,
                        const std::function<void(const SettleProgress&)>& progress, const SettleBoundary<Law>& at_boundary) {
-  const double mean_mass = 4.0 / 3.0 * M_PI * mean_cubed_radius(s.grains) * s.grains.density_kg_m3;
-  const double energy_unit = mean_mass * s.gravity_m_s2 * s.grains.diameter_m;
-  const std::uint64_t check_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(1e-3 / s.run.timestep_s));
+  const double energy_unit = mean_grain_weight_times_diameter_J(s);
+  const double settled_speed = settled_speed_m_s(s);
+  const std::uint64_t check_every =
+      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(kPreparationChunk_s / s.run.timestep_s));
   for (;;) {
     run_steps(engine, check_every, {}, s.run.inject_nan_at_step);
     const auto [kinetic, energy] = kinetic_and_total_energy(engine);
-    const double n = static_cast<double>(engine.particles().size());
-    EnergyWatch& w = state.energy;
-    w.peak_kinetic_J = std::max(w.peak_kinetic_J, kinetic);
-    const double tolerance = EnergyWatch::kRelative * w.peak_kinetic_J + EnergyWatch::kPerGrain * n * energy_unit;
-    if (energy > w.min_energy_J + tolerance) {
-      // The fastest grain (lowest id among equals) is where to look first.
-      const Particles& p = engine.particles();
-      std::size_t fastest = 0;
-      for (std::size_t i = 1; i < p.size(); ++i) {
-        const double a = norm2(p.velocity(i)), b = norm2(p.velocity(fastest));
-        if (a > b || (a == b && p.id[i] < p.id[fastest])) fastest = i;
-      }
-      throw RunError(fmt::format("unstable at step {} (t = {:.9g} s): the energy grew by {:.3g} J ({:.3g} m g d per grain) "
-                                 "above its lowest value with nothing driving the grains (tolerance {:.3g} J); fastest "
-                                 "grain {} at {:.3g} m/s; hint: {}",
-                                 engine.step_count(), engine.time(), energy - w.min_energy_J,
-                                 (energy - w.min_energy_J) / (n * energy_unit), tolerance, p.id[fastest],
-                                 norm(p.velocity(fastest)), engine.settings().instability_hint));
-    }
-    w.min_energy_J = std::min(w.min_energy_J, energy);
-    const double per_grain = kinetic / n / energy_unit;
-    if (progress) progress({engine.time(), per_grain});
-    if (engine.time() > state.fall_time_s && per_grain < s.preparation.settled_kinetic_energy) break;
+    watch_energy(engine, state.energy, energy_unit, kinetic, energy);
+    const double rms = rms_speed_m_s(engine.particles());
+    if (progress) progress({engine.time(), rms, engine.particles().size(), "settle"});
+    if (engine.time() > state.fall_time_s && rms < settled_speed) break;
     if (engine.time() > s.preparation.max_time_s) {
-      throw RunError(fmt::format("the bed did not settle within preparation.max_time = {:g} s (kinetic energy per "
-                                 "grain {:.3g} m g d, threshold {:g})", s.preparation.max_time_s, per_grain,
-                                 s.preparation.settled_kinetic_energy));
+      throw RunError(fmt::format("the bed did not settle within preparation.max_time = {:g} s (rms grain speed {:.3g} m/s, "
+                                 "preparation.settled_speed {:g} m/s)", s.preparation.max_time_s, rms, settled_speed));
     }
     if (at_boundary) at_boundary(engine, state);
     engine.renew_lists();
   }
   const BedProfile profile = measure_bed(engine.particles(), cross_section_m2(s.container), s.grains.diameter_m);
-  return {std::move(engine), profile};
+  const double rms = rms_speed_m_s(engine.particles());
+  const double simulated = engine.time();
+  return {std::move(engine), profile, rms, simulated};
 }
 
 template <class Law>
@@ -292,7 +311,9 @@ double cross_section_m2(const ContainerSpec& c) {
   template Engine<L> make_pour_engine(const Scenario&, const Container&, std::vector<Body>);                     \
   template SettleState initial_settle_state(const Scenario&, const Engine<L>&);                                 \
   template SettledBed<L> settle(Engine<L>, SettleState, const Scenario&, const std::function<void(const SettleProgress&)>&, \
-                                const SettleBoundary<L>&);
+                                const SettleBoundary<L>&);                                                   \
+  template std::pair<double, double> kinetic_and_total_energy(const Engine<L>&);                                 \
+  template void watch_energy(const Engine<L>&, EnergyWatch&, double, double, double);
 INTRUDE_POUR(HertzHistoryLaw)
 INTRUDE_POUR(HertzMindlinLaw)
 #undef INTRUDE_POUR

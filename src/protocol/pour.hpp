@@ -1,14 +1,18 @@
 #pragma once
-// Bed preparation: fill the container at once with a loose, non-overlapping random packing of
-// polydisperse grains above the floor, let it fall and settle under gravity with the real
-// contact law, and stop when the mean kinetic energy per grain falls below the threshold.
+// Bed preparation by the lattice method: fill the container at once with a loose,
+// non-overlapping random packing of polydisperse grains above the floor, let it fall and settle
+// under gravity with the real contact law, and stop when the rms grain speed falls below the
+// settle criterion. The parts every preparation shares: the container, the grain count and
+// sizes, the bed's profile, the engine settings and the settle checks. The rain: rain.hpp.
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "core/particles.hpp"
+#include "core/rng.hpp"
 #include "engine/engine.hpp"
 #include "geometry/body.hpp"
 #include "geometry/domain.hpp"
@@ -22,6 +26,15 @@ struct Container {
 };
 
 Container make_container(const Scenario& scenario);
+
+double cross_section_m2(const ContainerSpec& container);
+// The mean volume of a grain (radii uniform over the polydisperse range), and the number of
+// grains of a bed: guess_packing x cross-section x bed_height over that volume.
+double mean_grain_volume_m3(const GrainSpec& grains);
+std::size_t bed_grain_count(const Scenario& scenario);
+double draw_grain_radius(const GrainSpec& grains, Rng& rng);
+// m g d of a mean grain: the unit of the settle checks' energies.
+double mean_grain_weight_times_diameter_J(const Scenario& scenario);
 
 // Grains on a jittered cubic lattice at the scenario's insertion packing, radii drawn
 // uniformly from the polydisperse range, in a random (seeded) order; all at rest.
@@ -40,7 +53,9 @@ BedProfile measure_bed(const Particles& p, double cross_section_m2, double mean_
 
 struct SettleProgress {
   double time_s;
-  double kinetic_energy_per_grain;  // in units of m g d
+  double rms_speed_m_s;
+  std::size_t n_grains;
+  const char* stage;
 };
 
 // The engine settings of a scenario: time step, gravity, skin, threads, and the instability
@@ -65,6 +80,16 @@ struct EnergyWatch {
   static constexpr double kPerGrain = 1e-3;  // m g d
 };
 
+// The grains' kinetic energy and their total mechanical energy (kinetic, gravitational and
+// elastic), J.
+template <class Law>
+std::pair<double, double> kinetic_and_total_energy(const Engine<Law>& engine);
+// Throws RunError when the total energy has risen above its lowest value so far by more than
+// the watch's tolerance; otherwise records it.
+template <class Law>
+void watch_energy(const Engine<Law>& engine, EnergyWatch& watch, double energy_unit_J, double kinetic_J, double energy_J);
+double rms_speed_m_s(const Particles& grains);
+
 struct SettleState {
   double fall_time_s = 0.0;  // the loose fill's free-fall time: the bed is not settled before it
   EnergyWatch energy;
@@ -87,6 +112,9 @@ template <class Law>
 struct SettledBed {
   Engine<Law> engine;
   BedProfile profile;
+  double rms_speed_m_s = 0.0;  // at the end of the preparation
+  double simulated_s = 0.0;    // the preparation's simulated time
+  double relax_peak_rms_m_s = 0.0;  // rain: the largest rms grain speed of the undamped relax
 };
 
 // `bodies` are the container's walls followed by any bodies the later stages drive (parked
@@ -101,7 +129,5 @@ SettledBed<Law> pour_and_settle(const Scenario& scenario, const Container& conta
 template <class Law>
 SettledBed<Law> settle(Engine<Law> engine, SettleState state, const Scenario& scenario,
                        const std::function<void(const SettleProgress&)>& progress, const SettleBoundary<Law>& at_boundary);
-
-double cross_section_m2(const ContainerSpec& container);
 
 }  // namespace intrude
