@@ -148,25 +148,23 @@ def speeds_html(summary):
     sp = summary.get("speeds")
     if not isinstance(sp, list) or not sp:
         return ""
-    out = ["<table><tr><th>v<sub>0</sub> (m/s)</th><th>peak force (N)</th><th>peak depth (mm)</th>"
-           "<th>&alpha;</th><th>&alpha; window (mm)</th><th>crossover t&#771;</th>"
-           "<th>first reach t&#771;</th></tr>"]
+    out = ["<table><tr><th>v<sub>0</sub> (m/s)</th><th>realizations</th><th>peak force (N)</th>"
+           "<th>peak depth (mm)</th><th>F<sub>qs</sub> at the peak (N)</th>"
+           "<th>&alpha; from t&#771; &ge; 1.2 alone</th><th>crossover t&#771;</th>"
+           "<th>deepest t&#771;</th></tr>"]
     for s in sp:
         if not isinstance(s, dict):
             continue
-        w = s.get("alpha_window_m")
-        if isinstance(w, list) and len(w) == 2 and all(isinstance(x, (int, float)) for x in w):
-            win = "%.1f &ndash; %.1f" % (w[0] * 1e3, w[1] * 1e3)
-        else:
-            win = "&ndash;"
         pd = num(s, "peak_depth_m")
         out.append("<tr>" + "".join("<td class=num>%s</td>" % c for c in (
             fmt_num(num(s, "v0_m_s")),
+            fmt_num(num(s, "realizations")),
             fmt_pm(num(s, "peak_force_N"), num(s, "peak_force_uncertainty_N")),
             fmt_num(pd * 1e3) if pd is not None else "&ndash;",
-            fmt_pm(num(s, "alpha"), num(s, "alpha_uncertainty")), win,
+            fmt_num(num(s, "peak_quasi_static_N")),
+            fmt_pm(num(s, "alpha_late"), num(s, "alpha_late_uncertainty")),
             fmt_pm(num(s, "crossover_t_tilde"), num(s, "crossover_t_tilde_uncertainty")),
-            fmt_num(num(s, "first_reach_t_tilde")))) + "</tr>")
+            fmt_num(num(s, "max_t_tilde")))) + "</tr>")
     out.append("</table>")
     return "".join(out)
 

@@ -98,13 +98,13 @@ def main(argv=None):
             pm_rows.append((v0, time[i] - t_contact, depth[i], raw[i]))
         ipk = int(np.argmax(np.where(depth < 0.005, raw, -1)))
         crossover = 1.0 + rng.normal(0, 0.05)
-        reach = 1.0 * v0 / SQ
         speed_entries.append({
             "v0_m_s": v0, "peak_force_N": float(raw[ipk]),
             "peak_force_uncertainty_N": float(0.05 * raw[ipk] + 0.1),
             "peak_depth_m": float(depth[ipk]),
-            "alpha": float(ALPHA + rng.normal(0, 2)), "alpha_uncertainty": 3.0,
-            "alpha_window_m": [reach, MAX_DEPTH] if reach < 0.8 * MAX_DEPTH else None,
+            "realizations": 4, "peak_quasi_static_N": 0.05,
+            "alpha_late": float(ALPHA + rng.normal(0, 2)), "alpha_late_uncertainty": 3.0,
+            "max_t_tilde": float(t_tilde(MAX_DEPTH, v0)),
             "crossover_t_tilde": crossover if t_tilde(MAX_DEPTH, v0) > 1.1 else None,
             "crossover_t_tilde_uncertainty": 0.1 if t_tilde(MAX_DEPTH, v0) > 1.1 else None,
             "first_reach_t_tilde": crossover - 0.05 if t_tilde(MAX_DEPTH, v0) > 1.1 else None,
@@ -207,7 +207,7 @@ def main(argv=None):
     pk = np.array([s["peak_force_N"] for s in speed_entries])
     sp = np.array(SPEEDS)
     expo, logc = np.polyfit(np.log(sp), np.log(pk), 1)   # synthetic data: any fit is fine here
-    alphas = [s["alpha"] for s in speed_entries]
+    alphas = [s["alpha_late"] for s in speed_entries]
     summary = {
         "inputs": {"diameter_m": D, "grain_diameter_m": DG, "grain_density_kg_m3": RHO,
                    "friction": MU, "gravity_m_s2": G, "phi0": PHI0, "phi0_uncertainty": 0.005,
@@ -217,7 +217,7 @@ def main(argv=None):
         "peak_law": {"prefactor": float(math.exp(logc)), "exponent": float(expo),
                      "exponent_uncertainty": 0.08},
         "crossover_t_tilde": {"value": 1.02, "uncertainty": 0.07},
-        "v_c_m_s": {"value": 0.21, "uncertainty": 0.04},
+        "v_c_m_s": V_C,
         "moving_mass_slope": {"value": 0.97, "uncertainty": 0.05},
         "table": [
             {"quantity": "alpha", "label": "α in F_z = α μ ρ_g g D² z", "ours": float(np.mean(alphas)),

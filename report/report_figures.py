@@ -140,10 +140,11 @@ def peak_vs_speed(an, st):
     rows = []
     for s in speeds:
         v, p, u = num(s, "v0_m_s"), num(s, "peak_force_N"), num(s, "peak_force_uncertainty_N")
-        if v and p and v > 0 and p > 0:
-            rows.append((v, p, u if u is not None else 0.0))
+        qs = num(s, "peak_quasi_static_N") or 0.0
+        if v and p and v > 0 and p - qs > 0:
+            rows.append((v, p - qs, u if u is not None else 0.0))
     if not rows:
-        raise Skip("summary.json speeds[] has no peak_force_N")
+        raise Skip("summary.json speeds[] has no peak_force_N above its quasi-static part")
     fig, ax = plt.subplots(figsize=(4.6, 3.6), constrained_layout=True)
     for v, p, u in rows:
         ax.errorbar([v], [p], yerr=[[min(u, 0.999 * p)], [u]], fmt="o", ms=5, color=st.color(v),
@@ -153,7 +154,7 @@ def peak_vs_speed(an, st):
     vs = np.array([r[0] for r in rows])
     if pre is not None and ex is not None:
         grid = np.geomspace(vs.min() / 1.4, vs.max() * 1.4, 100)
-        lab = r"fit $F_\mathrm{peak} = %.3g\,v_0^{\,n}$, $n = %.2f$" % (pre, ex)
+        lab = r"fit $F_\mathrm{peak} - F_\mathrm{qs} = %.3g\,v_0^{\,n}$, $n = %.2f$" % (pre, ex)
         if exu is not None:
             lab += r" $\pm$ %.2f" % exu
         ax.plot(grid, pre * grid ** ex, "k-", lw=1, label=lab, zorder=2)
@@ -170,13 +171,15 @@ def peak_vs_speed(an, st):
     _plain_log_ticks(ax.xaxis, xlo, xhi)
     _plain_log_ticks(ax.yaxis, ylo, yhi)
     ax.set_xlabel(r"intrusion speed $v_0$ (m/s)")
-    ax.set_ylabel(r"peak force $F_\mathrm{peak}$ (N)")
+    ax.set_ylabel(r"peak force above quasi-static, $F_\mathrm{peak} - F_\mathrm{qs}$ (N)")
     ax.grid(True, which="both", lw=0.3, color="0.85")
-    cap = ("Height of the initial force peak against intrusion speed, log&ndash;log, with its "
-           "uncertainty (<code>summary.json</code> <code>speeds[]</code>), and the power law fitted "
-           "by the analysis (<code>peak_law</code>), F<sub>peak</sub> = prefactor &times; v<sub>0</sub>"
-           "<sup>n</sup>. The dotted line has slope 2, the paper's v<sub>0</sub><sup>2</sup>, drawn "
-           "with the fitted prefactor for comparison only. Paper Fig. 2(a).")
+    cap = ("Height of the initial force peak above its quasi-static part F<sub>qs</sub> = &alpha; &mu; "
+           "&rho;<sub>g</sub> g D<sup>2</sup> z<sub>peak</sub>, against intrusion speed, log&ndash;log: "
+           "the peak of each speed's mean curve over its realizations, with the realizations' scatter "
+           "(<code>summary.json</code> <code>speeds[]</code>), and the power law fitted by the analysis "
+           "(<code>peak_law</code>), F<sub>peak</sub> &minus; F<sub>qs</sub> = prefactor &times; "
+           "v<sub>0</sub><sup>n</sup>. The dotted line has slope 2, the paper's v<sub>0</sub><sup>2</sup>, "
+           "drawn with the fitted prefactor for comparison only. Paper Fig. 2(a).")
     if pre is None or ex is None:
         cap += " The power law was not determined (null in summary.json), so no line is drawn."
     return fig, cap
@@ -352,7 +355,6 @@ def annulus(an, st):
     if not drawn:
         raise Skip("statistics.csv has no finite annulus values")
     axs[0].legend(loc="best")
-    vc = num(an.block("v_c_m_s"), "value")
     vcd = an.inp("v_c_definition_m_s")
     cap = ("Averages over the annulus D &le; r &le; 3D/2 from 5 mm below the surface down to the rod "
            "tip, against t&#771; (<code>statistics.csv</code>): (a) mean vertical grain velocity "
@@ -361,8 +363,6 @@ def annulus(an, st):
            "t&#771; &lt; 1 in the paper. Dotted: t&#771; = 1. Paper Fig. 3(c&ndash;e).")
     if vcd is not None:
         cap += " In (c) v<sub>c</sub> = &radic;(2 g d) = %.3g m/s, the paper's definition." % vcd
-    if vc is not None:
-        cap += " (The analysis also measures v<sub>c</sub> from the peak law: %.3g m/s.)" % vc
     return fig, cap
 
 

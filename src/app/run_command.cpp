@@ -35,6 +35,7 @@
 #include "protocol/bed_file.hpp"
 #include "protocol/pour.hpp"
 #include "protocol/rain.hpp"
+#include "protocol/realizations.hpp"
 
 namespace intrude {
 
@@ -89,8 +90,6 @@ class ProgressLine {
   Clock::time_point last_ = Clock::now() - std::chrono::seconds(1);
 };
 
-std::string run_dir_name(double v0) { return fmt::format("v{:.3f}", v0); }
-
 const char* shape_name(IntruderShape s) {
   switch (s) {
     case IntruderShape::rod: return "rod";
@@ -135,6 +134,7 @@ std::string encode_settle_state(const SettleState& st, double wall_s) {
   w.value(st.fall_time_s);
   w.value(st.energy.min_energy_J);
   w.value(st.energy.peak_kinetic_J);
+  w.array(st.log);
   w.value(wall_s);
   return w.out;
 }
@@ -145,6 +145,7 @@ SettleState decode_settle_state(const std::string& payload, const std::string& n
   st.fall_time_s = r.value<double>();
   st.energy.min_energy_J = r.value<double>();
   st.energy.peak_kinetic_J = r.value<double>();
+  st.log = r.array<PreparationRow>();
   wall_s = r.value<double>();
   if (!r.at_end()) r.fail("its preparation state has trailing bytes");
   return st;
@@ -162,6 +163,7 @@ std::string encode_rain_state(const RainState& st, double wall_s) {
   w.value(st.energy.min_energy_J);
   w.value(st.energy.peak_kinetic_J);
   w.value(st.relax_peak_rms_m_s);
+  w.array(st.log);
   w.value(wall_s);
   return w.out;
 }
@@ -181,6 +183,7 @@ RainState decode_rain_state(const std::string& payload, const std::string& name,
   st.energy.min_energy_J = r.value<double>();
   st.energy.peak_kinetic_J = r.value<double>();
   st.relax_peak_rms_m_s = r.value<double>();
+  st.log = r.array<PreparationRow>();
   wall_s = r.value<double>();
   if (!r.at_end()) r.fail("its preparation state has trailing bytes");
   if (!(st.phase.timestep_s > 0.0 && st.phase.stiffness_factor > 0.0 && st.phase.stiffness_factor <= 1.0)) {
@@ -289,13 +292,14 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     if (!text.empty()) std::fprintf(stderr, "warning: %s\n", text.c_str());
   };
 
-  std::vector<double> speeds = sc.intruder.speeds_m_s;
+  const std::vector<PlannedRun> all_runs = plan_runs(sc);
+  std::vector<PlannedRun> runs = all_runs;
   if (o.speed_index && !o.prepare_only) {
-    if (*o.speed_index < 0 || static_cast<std::size_t>(*o.speed_index) >= speeds.size()) {
+    if (*o.speed_index < 0 || static_cast<std::size_t>(*o.speed_index) >= runs.size()) {
       throw InputError("--speed-index", std::to_string(*o.speed_index),
-                       fmt::format("must be in [0, {}] (one of intruder.speeds)", speeds.size() - 1));
+                       fmt::format("must be in [0, {}] (one per speed and realization)", runs.size() - 1));
     }
-    speeds = {speeds[static_cast<std::size_t>(*o.speed_index)]};
+    runs = {runs[static_cast<std::size_t>(*o.speed_index)]};
   }
 
   // Everything a resume reads is read and checked before anything is run or written.
@@ -311,14 +315,14 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     }
   }
   auto finished = [&](const std::string& dir) { return fs::exists(out / dir / "run.json") && fs::exists(out / dir / "force.csv"); };
-  std::vector<std::optional<RunCheckpoint<History>>> speed_resume(speeds.size());
-  std::vector<std::string> speed_notes(speeds.size());
+  std::vector<std::optional<RunCheckpoint<History>>> speed_resume(runs.size());
+  std::vector<std::string> speed_notes(runs.size());
   if (o.resume && have_bed && !o.prepare_only) {
-    for (std::size_t k = 0; k < speeds.size(); ++k) {
-      const std::string dir = run_dir_name(speeds[k]);
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const std::string& dir = runs[k].dir;
       if (finished(dir)) continue;
       speed_resume[k] = read_newest_run_checkpoint<History>((out / dir / "run.checkpoint").string(),
-                                                            belongs(fp.run, RunStage::intrusion, speeds[k]), &speed_notes[k]);
+                                                            belongs(fp.run, RunStage::intrusion, runs[k].v0_m_s), &speed_notes[k]);
     }
   }
   std::optional<RunCheckpoint<History>> prepare_resume;
@@ -402,6 +406,7 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     const BedProfile profile = bed.profile;
     const double rms = bed.rms_speed_m_s, relax_peak = bed.relax_peak_rms_m_s;
     const double settle_time = bed.simulated_s;
+    write_file_atomically((out / "preparation.csv").string(), preparation_csv(bed.log, kRainStageNames));
     checkpoint = bed_checkpoint(fp.bed, std::move(bed), settle_time);
     checkpoint.step = 0;  // the preparation's engines ran other time steps: the intrusion's clock starts at 0
     write_bed_outputs(profile, prep_wall, nlohmann::json{{"method", "rain"}, {"rms_speed_m_s", rms}, {"settled_speed_m_s", settled},
@@ -443,10 +448,14 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     const BedProfile profile = bed.profile;
     const double settle_time = bed.engine.time();
     const double rms = bed.rms_speed_m_s;
+    static constexpr const char* kLatticeStages[] = {"settle"};
+    write_file_atomically((out / "preparation.csv").string(), preparation_csv(bed.log, kLatticeStages));
     checkpoint = bed_checkpoint(fp.bed, std::move(bed), settle_time);
     write_bed_outputs(profile, prep_wall, nlohmann::json{{"method", "lattice"}, {"rms_speed_m_s", rms}, {"settled_speed_m_s", settled}});
   }
   const std::size_t n_grains = checkpoint.particles.size();
+  double bed_mass_kg = 0.0;
+  for (double m : checkpoint.particles.mass) bed_mass_kg += m;
   const double surface_z = checkpoint.surface_z_m;
   if (surface_z - sc.intruder.max_depth_m < 3.0 * sc.grains.diameter_m) {
     throw RunError(fmt::format("the settled bed's surface is at {:.4g} m: intruder.max_depth = {:g} m would come within "
@@ -458,12 +467,15 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
   // hold the grains twice while it runs.
   checkpoint.particles = Particles{};
   checkpoint.contacts = SavedContacts<History>{};
-  const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(speeds.size())));
+  const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(runs.size())));
   const int threads_per_job = std::max(1, (sc.threads > 0 ? sc.threads : omp_get_max_threads()) / jobs);
   std::mutex print;
   auto run_one = [&](std::size_t k) {
-    const double v0 = speeds[k];
-    const std::string dir = run_dir_name(v0);
+    const PlannedRun& plan = runs[k];
+    const double v0 = plan.v0_m_s;
+    const std::string& dir = plan.dir;
+    Scenario run_scenario = sc;
+    run_scenario.intruder.max_depth_m = plan.max_depth_m;
     fs::create_directories(out / dir);
     if (o.resume && finished(dir)) return;
     const TipDepth tip{intruder_index, &sc.intruder, surface_z};
@@ -488,6 +500,7 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     std::optional<Engine<Law>> fresh;
     if (!restored) {
       BedCheckpoint<History> bed = read_bed_checkpoint<History>(checkpoint_path.string());
+      shift_bed(bed.particles, container.domain, plan.offset_x_m, plan.offset_y_m);
       fresh.emplace(restored_engine(std::move(bed.particles), bodies, bed.contacts, bed.step));
     }
     Engine<Law> engine = restored ? std::move(*restored) : std::move(*fresh);
@@ -504,11 +517,11 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
                                      encode_intrusion_state(st, statistics, fields, wall_before + seconds_since(t_run))});
       clock.taken(e.time());
     };
-    const IntrusionResult r = drive_intruder<Law>(std::move(engine), intruder_index, sc, v0, surface_z, [&](const IntrusionProgress& p) {
+    const IntrusionResult r = drive_intruder<Law>(std::move(engine), intruder_index, run_scenario, v0, surface_z, [&](const IntrusionProgress& p) {
       if (jobs > 1) return;
       const double wall = seconds_since(t_run);
       const double eta = p.fraction_done > 0.0 ? wall * (1.0 - p.fraction_done) / p.fraction_done : 0.0;
-      line.show(fmt::format("intrude v0 = {:g} m/s: depth {:.1f} mm, t = {:.4f} s, {:.0f}% , ETA {:.0f} s", v0,
+      line.show(fmt::format("intrude {}: depth {:.1f} mm, t = {:.4f} s, {:.0f}% , ETA {:.0f} s", dir,
                             1e3 * p.depth_m, p.time_s, 100.0 * p.fraction_done, eta));
     }, [&](double depth, const Particles& grains) {
       write_file_atomically((out / dir / fmt::format("grains_depth_{:.4f}.vtu", depth)).string(), grains_vtu(grains));
@@ -516,7 +529,7 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     const double wall = wall_before + seconds_since(t_run);
     {
       const std::lock_guard<std::mutex> lock(print);
-      line.show(fmt::format("intrude v0 = {:g} m/s: done in {:.0f} s ({:.3g} grain-steps/s)", v0, wall,
+      line.show(fmt::format("intrude {}: done in {:.0f} s ({:.3g} grain-steps/s)", dir, wall,
                             static_cast<double>(n_grains * r.steps) / std::max(wall, 1e-9)), true);
       line.done();
     }
@@ -540,13 +553,15 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
                                      {"wall_s", wall},
                                      {"surface_z_m", surface_z},
                                      {"start_tip_z_m", r.start_tip_z_m},
-                                     {"max_depth_m", sc.intruder.max_depth_m}};
+                                     {"max_depth_m", plan.max_depth_m},
+                                     {"realization", plan.realization},
+                                     {"bed_offset_m", {plan.offset_x_m, plan.offset_y_m}}};
     write_file_atomically((out / dir / "run.json").string(), run_json.dump(2) + "\n");
     remove_run_checkpoints(run_checkpoint.string());
   };
   // Speeds in waves of `jobs`; each run is independent of the others and of its thread count.
-  for (std::size_t first = 0; first < speeds.size(); first += static_cast<std::size_t>(jobs)) {
-    const std::size_t last = std::min(speeds.size(), first + static_cast<std::size_t>(jobs));
+  for (std::size_t first = 0; first < runs.size(); first += static_cast<std::size_t>(jobs)) {
+    const std::size_t last = std::min(runs.size(), first + static_cast<std::size_t>(jobs));
     if (last - first == 1) {
       run_one(first);
       continue;
@@ -568,23 +583,25 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
     }
   }
   // The summary appears once every speed is done (with --speed-index, by whichever task ends last).
-  for (double v0 : sc.intruder.speeds_m_s) {
-    if (!fs::exists(out / run_dir_name(v0) / "run.json")) return;
+  for (const PlannedRun& run : all_runs) {
+    if (!fs::exists(out / run.dir / "run.json")) return;
   }
-  nlohmann::json runs = nlohmann::json::array();
-  for (double v0 : sc.intruder.speeds_m_s) {
-    const std::string dir = run_dir_name(v0);
-    runs.push_back({{"v0_m_s", v0}, {"dir", dir}, {"force_csv", dir + "/force.csv"}, {"run_json", dir + "/run.json"},
-                    {"statistics_csv", dir + "/statistics.csv"}, {"frames_csv", dir + "/frames.csv"}});
+  nlohmann::json run_list = nlohmann::json::array();
+  for (const PlannedRun& run : all_runs) {
+    const std::string& dir = run.dir;
+    run_list.push_back({{"v0_m_s", run.v0_m_s}, {"realization", run.realization}, {"dir", dir}, {"force_csv", dir + "/force.csv"},
+                        {"run_json", dir + "/run.json"}, {"statistics_csv", dir + "/statistics.csv"},
+                        {"frames_csv", dir + "/frames.csv"}});
   }
   // No wall times here: summary.json is the same bytes for the same scenario and seed.
   const nlohmann::json summary = {{"n_grains", n_grains},
+                                  {"bed_mass_kg", bed_mass_kg},
                                   {"phi0", checkpoint.phi0},
                                   {"surface_z_m", surface_z},
                                   {"bed_json", "bed.json"},
                                   {"analysis_settings", settings_json(force_analysis_settings(sc, surface_z))},
                                   {"analysis_geometry", geometry_json(analysis_geometry(sc, container.domain, surface_z), container.domain)},
-                                  {"runs", runs}};
+                                  {"runs", run_list}};
   write_file_atomically((out / "summary.json").string(), summary.dump(2) + "\n");
   analyze_study(out.string());
   if (sc.analysis.report) write_report(out.string(), o.quiet);
@@ -605,7 +622,7 @@ void write_slurm_scripts(const RunOptions& o, const Scenario& sc, const fs::path
                             " --resume --prepare-only --quiet --threads \"$SLURM_CPUS_PER_TASK\"" + sets + "\n");
   write_file_atomically((out / "slurm-speeds.sh").string(),
                         head + "#SBATCH --job-name=intrude-speeds\n#SBATCH --array=0-" +
-                            std::to_string(sc.intruder.speeds_m_s.size() - 1) + "\n" + exe + " run " + scenario +
+                            std::to_string(plan_runs(sc).size() - 1) + "\n" + exe + " run " + scenario +
                             " --out " + dir + " --resume --quiet --speed-index \"$SLURM_ARRAY_TASK_ID\" --threads \"$SLURM_CPUS_PER_TASK\"" +
                             sets + "\n");
   std::printf("wrote %s/slurm-prepare.sh and slurm-speeds.sh; submit with\n"
@@ -648,7 +665,7 @@ void run_study(const RunOptions& o) {
   if (auto* t = run_keys["analysis"].as_table()) t->erase("report");
   toml::table bed_keys = run_keys;
   if (auto* t = bed_keys["intruder"].as_table()) {
-    for (const char* k : {"speeds", "max_depth", "start_gap"}) t->erase(k);
+    for (const char* k : {"speeds", "max_depth", "start_gap", "realizations", "realization_depth"}) t->erase(k);
   }
   if (auto* t = bed_keys["run"].as_table()) {
     for (const char* k : {"sample_depth", "snapshot_depths"}) t->erase(k);

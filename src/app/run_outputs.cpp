@@ -17,6 +17,16 @@ std::string force_csv(const std::vector<ForceSample>& samples) {
   return out;
 }
 
+std::string preparation_csv(const std::vector<PreparationRow>& rows, std::span<const char* const> stage_names) {
+  std::string out = "time_s,stage,n_grains,rms_speed_m_s,kinetic_energy_per_grain_mgd,stiffness_factor,timestep_s\n";
+  for (const PreparationRow& r : rows) {
+    const char* stage = r.stage < stage_names.size() ? stage_names[r.stage] : "?";
+    out += fmt::format("{:.9g},{},{},{:.6g},{:.6g},{:.6g},{:.6g}\n", r.time_s, stage, r.n_grains, r.rms_speed_m_s,
+                       r.kinetic_energy_per_grain, r.stiffness_factor, r.timestep_s);
+  }
+  return out;
+}
+
 std::string statistics_csv(const std::vector<StatisticsRow>& rows) {
   std::string out =
       "time_s,depth_m,t_tilde,phi_center,phi_edge,annulus_v_z_m_s,annulus_phi,fast_momentum_kg_m_s,fast_count,"

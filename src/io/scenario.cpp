@@ -150,6 +150,17 @@ IntruderSpec read_intruder(TomlSection s) {
   }
   in.max_depth_m = require_positive(s.path_of("max_depth"), s.number_or("max_depth", in.max_depth_m), "m");
   in.start_gap_m = require_non_negative(s.path_of("start_gap"), s.number_or("start_gap", in.start_gap_m), "m");
+  const double realizations = s.number_or("realizations", 1.0);
+  if (!(realizations >= 1.0 && realizations <= 64.0 && realizations == std::floor(realizations))) {
+    throw InputError(s.path_of("realizations"), g(realizations), "must be a whole number in [1, 64]");
+  }
+  in.realizations = static_cast<int>(realizations);
+  if (auto depth = s.optional_number("realization_depth")) {
+    in.realization_depth_m = require_positive(s.path_of("realization_depth"), *depth, "m");
+    if (*in.realization_depth_m > in.max_depth_m) {
+      throw InputError(s.path_of("realization_depth"), g(*depth), fmt::format("must be at most intruder.max_depth ({:g} m)", in.max_depth_m));
+    }
+  }
   s.finish();
   return in;
 }
@@ -233,6 +244,10 @@ void check_consistency(const Scenario& sc) {
   if (sc.analysis.field_radius_m && *sc.analysis.field_radius_m > 0.5 * min_width) {
     throw InputError("analysis.field_radius", g(*sc.analysis.field_radius_m),
                      fmt::format("must be at most half the container width ({:g} m)", 0.5 * min_width));
+  }
+  if (sc.intruder.realizations > 1 && !(sc.container.shape == ContainerShape::box && sc.container.periodic)) {
+    throw InputError("intruder.realizations", std::to_string(sc.intruder.realizations),
+                     "more than 1 needs a periodic box (each realization shifts the bed sideways)");
   }
   // The tip must stay above the floor with a few grain diameters to spare.
   const double deepest = sc.preparation.bed_height_m - 3.0 * sc.grains.diameter_m;

@@ -83,6 +83,11 @@ struct IntruderSpec {
   std::vector<double> speeds_m_s{0.2, 0.5, 1.0, 1.6, 2.0};
   double max_depth_m = 0.05;
   double start_gap_m = 0.0005;  // tip height above the surface at the start
+  // Each speed is run this many times from the same periodic bed, realization k with the bed
+  // shifted sideways (protocol/realizations.hpp); those after the first stop at
+  // realization_depth (default max_depth).
+  int realizations = 1;
+  std::optional<double> realization_depth_m;
 };
 
 struct RunSpec {

@@ -58,7 +58,7 @@ SettledBed<Law> bed_from_file(const Scenario& s, const Container& container, std
   engine.compute_forces();
   const BedProfile profile = measure_bed(engine.particles(), cross_section_m2(s.container), s.grains.diameter_m);
   const double rms = rms_speed_m_s(engine.particles());
-  return {std::move(engine), profile, rms, 0.0};
+  return {std::move(engine), profile, rms, 0.0, 0.0, {}};
 }
 
 template SettledBed<HertzHistoryLaw> bed_from_file(const Scenario&, const Container&, std::vector<Body>);

@@ -280,6 +280,8 @@ SettledBed<Law> settle(Engine<Law> engine, SettleState state, const Scenario& s,
     watch_energy(engine, state.energy, energy_unit, kinetic, energy);
     const double rms = rms_speed_m_s(engine.particles());
     if (progress) progress({engine.time(), rms, engine.particles().size(), "settle"});
+    const std::size_t n = engine.particles().size();
+    state.log.push_back({engine.time(), 0, n, rms, kinetic / energy_unit / static_cast<double>(n), 1.0, s.run.timestep_s});
     if (engine.time() > state.fall_time_s && rms < settled_speed) break;
     if (engine.time() > s.preparation.max_time_s) {
       throw RunError(fmt::format("the bed did not settle within preparation.max_time = {:g} s (rms grain speed {:.3g} m/s, "
@@ -291,7 +293,7 @@ SettledBed<Law> settle(Engine<Law> engine, SettleState state, const Scenario& s,
   const BedProfile profile = measure_bed(engine.particles(), cross_section_m2(s.container), s.grains.diameter_m);
   const double rms = rms_speed_m_s(engine.particles());
   const double simulated = engine.time();
-  return {std::move(engine), profile, rms, simulated};
+  return {std::move(engine), profile, rms, simulated, 0.0, std::move(state.log)};
 }
 
 template <class Law>

@@ -51,6 +51,17 @@ struct BedProfile {
 // middle half of the bed if it is shallower than that).
 BedProfile measure_bed(const Particles& p, double cross_section_m2, double mean_diameter_m);
 
+// One row of DIR/preparation.csv: the state at the end of a chunk of the preparation.
+struct PreparationRow {
+  double time_s;
+  std::uint8_t stage;  // the method's stage (docs/scenario.md)
+  std::uint64_t n_grains;
+  double rms_speed_m_s;
+  double kinetic_energy_per_grain;  // translation and rotation, in m g d
+  double stiffness_factor;          // of the contacts, against the real law
+  double timestep_s;
+};
+
 struct SettleProgress {
   double time_s;
   double rms_speed_m_s;
@@ -93,6 +104,7 @@ double rms_speed_m_s(const Particles& grains);
 struct SettleState {
   double fall_time_s = 0.0;  // the loose fill's free-fall time: the bed is not settled before it
   EnergyWatch energy;
+  std::vector<PreparationRow> log;
 };
 
 // The engine a pour starts from (the loose fill, all at rest) and the settle loop's state.
@@ -115,6 +127,7 @@ struct SettledBed {
   double rms_speed_m_s = 0.0;  // at the end of the preparation
   double simulated_s = 0.0;    // the preparation's simulated time
   double relax_peak_rms_m_s = 0.0;  // rain: the largest rms grain speed of the undamped relax
+  std::vector<PreparationRow> log;
 };
 
 // `bodies` are the container's walls followed by any bodies the later stages drive (parked

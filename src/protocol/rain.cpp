@@ -4,9 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <ctime>
 #include <utility>
 
 #include "core/error.hpp"
@@ -225,8 +222,6 @@ Engine<Law> rain_engine(const Scenario& s, const Container& container, std::vect
   settings.instability_hint = fmt::format(
       "reduce preparation.timestep (now {:g} s; t_c/10 = {:g} s at the rain's impact) or raise preparation.stiffness_factor "
       "(now {:g})", phase.timestep_s, max_safe_preparation_timestep_s(s), s.preparation.stiffness_factor);
-  if (const char* e = std::getenv("INTRUDE_NEAR_GAP")) settings.near_gap_per_skin = std::atof(e);  // TEMPORARY
-  if (const char* e = std::getenv("INTRUDE_PREP_SKIN")) settings.skin_m = std::atof(e);  // TEMPORARY
   const std::size_t n_bodies = bodies.size();
   Engine<Law> engine(std::move(grains), container.domain, std::move(bodies),
                      preparation_laws<Law>(s, n_bodies, phase.stiffness_factor, phase.friction), settings);
@@ -258,7 +253,6 @@ SettledBed<Law> rain_and_settle(Engine<Law> engine, RainState state, const Scena
   auto quench_factor = [&](double chunk_s) {
     return s.preparation.quench_time_s > 0.0 ? std::exp(-chunk_s / s.preparation.quench_time_s) : 1.0;
   };
-  static constexpr const char* kStageNames[] = {"rain", "stiffen", "quench", "relax", "settle"};
   const bool soft = s.preparation.stiffness_factor < 1.0, quench = s.preparation.quench_time_s > 0.0;
   auto damped = [&](RainStage stage) {
     return quench && (stage == RainStage::stiffen || stage == RainStage::quench || stage == RainStage::settle);
@@ -290,15 +284,10 @@ SettledBed<Law> rain_and_settle(Engine<Law> engine, RainState state, const Scena
     const auto [kinetic, energy] = kinetic_and_total_energy(engine);
     watch_energy(engine, state.energy, energy_unit, kinetic, energy);
     const double rms = rms_speed_m_s(engine.particles());
-    if (progress) progress({elapsed, rms, engine.particles().size(), kStageNames[static_cast<int>(state.stage)]});
-    if (const char* log = std::getenv("INTRUDE_PREP_LOG")) {  // TEMPORARY diagnosis
-      if (FILE* f = std::fopen(log, "a")) {
-        std::fprintf(f, "%.5f %.3f %d %zu %.4e %.4e %.4e %.4e\n", elapsed, static_cast<double>(std::clock()) / CLOCKS_PER_SEC, static_cast<int>(state.stage), engine.particles().size(), rms,
-                     kinetic / energy_unit / static_cast<double>(engine.particles().size()), state.phase.stiffness_factor,
-                     state.phase.timestep_s);
-        std::fclose(f);
-      }
-    }
+    if (progress) progress({elapsed, rms, engine.particles().size(), kRainStageNames[static_cast<int>(state.stage)]});
+    const std::size_t n = engine.particles().size();
+    state.log.push_back({elapsed, static_cast<std::uint8_t>(state.stage), n, rms, kinetic / energy_unit / static_cast<double>(n),
+                         state.phase.stiffness_factor, state.phase.timestep_s});
     const double half_chunk = 0.5 * chunk_s;
     auto begin_stage = [&](RainStage stage) {
       state.stage = stage;
@@ -334,29 +323,16 @@ SettledBed<Law> rain_and_settle(Engine<Law> engine, RainState state, const Scena
     if (elapsed > s.preparation.max_time_s) {
       throw RunError(fmt::format("the bed did not settle within preparation.max_time = {:g} s ({} stage, {} of {} "
                                  "grains inserted, rms grain speed {:.3g} m/s, preparation.settled_speed {:g} m/s)",
-                                 s.preparation.max_time_s, kStageNames[static_cast<int>(state.stage)],
+                                 s.preparation.max_time_s, kRainStageNames[static_cast<int>(state.stage)],
                                  engine.particles().size(), bed_grain_count(s), rms, settled));
     }
     if (at_boundary) at_boundary(engine, state);
     engine.renew_lists();
   }
-  if (const char* log = std::getenv("INTRUDE_PREP_LOG")) {  // TEMPORARY diagnosis
-    if (FILE* f = std::fopen(log, "a")) {
-      const Particles& p = engine.particles();
-      std::vector<std::size_t> idx(p.size());
-      for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-      std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return norm2(p.velocity(a)) > norm2(p.velocity(b)); });
-      for (std::size_t k = 0; k < std::min<std::size_t>(30, idx.size()); ++k) {
-        const std::size_t i = idx[k];
-        std::fprintf(f, "fast %zu z=%.5f v=%.3e vz=%.3e w=%.3e\n", i, p.z[i], norm(p.velocity(i)), p.vz[i], norm(p.angular_velocity(i)));
-      }
-      std::fclose(f);
-    }
-  }
   const BedProfile profile = measure_bed(engine.particles(), cross_section_m2(s.container), s.grains.diameter_m);
   const double rms = rms_speed_m_s(engine.particles());
   const double simulated = state.engine_start_s + engine.time();
-  return {std::move(engine), profile, rms, simulated, state.relax_peak_rms_m_s};
+  return {std::move(engine), profile, rms, simulated, state.relax_peak_rms_m_s, std::move(state.log)};
 }
 
 #define INTRUDE_RAIN(L)                                                                                                  \

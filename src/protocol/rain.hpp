@@ -39,6 +39,7 @@ struct PreparationPhase {
 };
 
 enum class RainStage : std::uint8_t { deposit = 0, stiffen = 1, quench = 2, relax = 3, settle = 4 };
+inline constexpr const char* kRainStageNames[] = {"rain", "stiffen", "quench", "relax", "settle"};
 
 struct RainState {
   RainStage stage = RainStage::deposit;
@@ -48,6 +49,7 @@ struct RainState {
   PreparationPhase phase;        // what the current engine runs
   EnergyWatch energy;
   double relax_peak_rms_m_s = 0.0;  // the largest rms grain speed of the undamped relax
+  std::vector<PreparationRow> log;
 };
 
 // Grains inserted by the end of batch k (batches 0..k), at the flux asked for.
