@@ -155,6 +155,7 @@ std::string encode_rain_state(const RainState& st, double wall_s) {
   ByteWriter w;
   w.value(static_cast<std::uint8_t>(st.stage));
   w.value(st.batches);
+  w.value(st.deposit_chunks);
   w.value(st.engine_start_s);
   w.value(st.stage_start_s);
   w.value(st.phase.stiffness_factor);
@@ -175,6 +176,7 @@ RainState decode_rain_state(const std::string& payload, const std::string& name,
   if (stage > static_cast<std::uint8_t>(RainStage::settle)) r.fail("its rain stage is unknown");
   st.stage = static_cast<RainStage>(stage);
   st.batches = r.value<std::uint64_t>();
+  st.deposit_chunks = r.value<std::uint64_t>();
   st.engine_start_s = r.value<double>();
   st.stage_start_s = r.value<double>();
   st.phase.stiffness_factor = r.value<double>();

@@ -340,10 +340,10 @@ double relaxation_timestep_s(const Scenario& sc) { return safe_timestep(sc, 1.0,
 RainGeometry rain_geometry(const Scenario& sc) {
   const PreparationSpec& p = sc.preparation;
   // The batch period that leaves a layer at kRainLayerPacking: q tau = phi_l (v tau + g tau^2 / 2);
-  // at least one chunk of the preparation (kPreparationChunk_s).
+  // at least kRainMinPeriod_s, in whole milliseconds.
   const double q_over_phi = p.rain_flux_m_s / kRainLayerPacking;
   double period = q_over_phi > p.rain_speed_m_s ? 2.0 * (q_over_phi - p.rain_speed_m_s) / sc.gravity_m_s2 : 0.0;
-  period = std::max(period, kPreparationChunk_s);
+  period = std::max(period, kRainMinPeriod_s);
   period = std::round(period / kPreparationChunk_s) * kPreparationChunk_s;
   const double layer = p.rain_speed_m_s * period + 0.5 * sc.gravity_m_s2 * period * period;
   return {period, layer};

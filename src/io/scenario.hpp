@@ -123,7 +123,10 @@ inline constexpr double kPreparationChunk_s = 1e-3;
 // addition, which jams near 0.38: at about half of that a place is found in a few tries.
 inline constexpr double kRainLayerPacking = 0.2;
 // A batch of grains every period_s, their centres in a layer layer_m thick: the distance the
-// top of a batch falls in one period, so that each batch leaves the layer before the next.
+// top of a batch falls in one period, so that each batch leaves the layer before the next. A
+// period is one chunk of the deposit (its checks and the list rebuild a batch needs): at least
+// kRainMinPeriod_s, so that a chunk is long against those.
+inline constexpr double kRainMinPeriod_s = 0.01;
 struct RainGeometry {
   double period_s;
   double layer_m;

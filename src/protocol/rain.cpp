@@ -34,9 +34,15 @@ double deposit_end_s(const Scenario& s, std::uint64_t total_batches) {
 // be long against a list rebuild. While the stiffness is ramped a chunk is 1 ms, each with
 // its own stiffness, so that no step of the ramp is large.
 constexpr std::uint64_t kChunkSteps = 500;
-std::uint64_t chunk_steps(RainStage stage, double timestep_s) {
-  if (stage != RainStage::stiffen) return kChunkSteps;
-  return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(kPreparationChunk_s / timestep_s)));
+std::uint64_t chunk_steps(const Scenario& s, RainStage stage, double timestep_s) {
+  const auto steps_of = [&](double duration_s) {
+    return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(duration_s / timestep_s)));
+  };
+  switch (stage) {
+    case RainStage::deposit: return steps_of(rain_geometry(s).period_s);  // one batch per chunk
+    case RainStage::stiffen: return steps_of(kPreparationChunk_s);
+    default: return kChunkSteps;
+  }
 }
 
 double friction_while_raining(const Scenario& s) { return s.preparation.friction.value_or(s.contact.friction); }
@@ -248,7 +254,6 @@ SettledBed<Law> rain_and_settle(Engine<Law> engine, RainState state, const Scena
   const double energy_unit = mean_grain_weight_times_diameter_J(s);
   const double settled = settled_speed_m_s(s);
   const std::uint64_t total_batches = rain_batch_count(s);
-  const double period = rain_geometry(s).period_s;
   const double deposit_end = deposit_end_s(s, total_batches);
   auto quench_factor = [&](double chunk_s) {
     return s.preparation.quench_time_s > 0.0 ? std::exp(-chunk_s / s.preparation.quench_time_s) : 1.0;
@@ -270,15 +275,17 @@ SettledBed<Law> rain_and_settle(Engine<Law> engine, RainState state, const Scena
       // Softer or stiffer springs hold another elastic energy at the same overlaps.
       state.energy.min_energy_J += kinetic_and_total_energy(engine).second - before;
     }
-    const std::uint64_t steps = chunk_steps(state.stage, state.phase.timestep_s);
+    const std::uint64_t steps = chunk_steps(s, state.stage, state.phase.timestep_s);
     const double chunk_s = static_cast<double>(steps) * state.phase.timestep_s;
-    while (state.batches < total_batches && elapsed + 0.5 * chunk_s >= static_cast<double>(state.batches) * period) {
+    // One batch at the start of each chunk of the deposit (batch 0 came with the engine).
+    if (state.stage == RainStage::deposit && state.batches < total_batches && state.batches <= state.deposit_chunks) {
       const std::vector<GrainInit> batch = rain_batch(s, container, state.batches, engine.particles());
       state.energy.min_energy_J += inserted_energy_J(batch, engine.settings().gravity);
       engine.add_free_grains(batch);
       ++state.batches;
     }
     run_steps(engine, steps, {}, s.run.inject_nan_at_step);
+    if (state.stage == RainStage::deposit) ++state.deposit_chunks;
     if (damped(state.stage)) engine.scale_velocities(quench_factor(chunk_s));
     elapsed = state.engine_start_s + engine.time();
     const auto [kinetic, energy] = kinetic_and_total_energy(engine);

@@ -44,6 +44,7 @@ inline constexpr const char* kRainStageNames[] = {"rain", "stiffen", "quench", "
 struct RainState {
   RainStage stage = RainStage::deposit;
   std::uint64_t batches = 0;     // inserted so far
+  std::uint64_t deposit_chunks = 0;  // chunks of the deposit run so far
   double engine_start_s = 0.0;   // preparation time at which the current engine's clock read 0
   double stage_start_s = 0.0;    // preparation time at which the stage began
   PreparationPhase phase;        // what the current engine runs
