@@ -71,9 +71,9 @@ TEST(Instability, NanInAVelocityStopsWithinOneStep) {
 }
 
 TEST(Instability, NanInAVelocityWhileRainingStopsWithinOneStep) {
-  // Past the first chunk of the deposit (one batch period), so that a checkpoint exists.
-  const Stopped s = run_unstable("nan_rain", {"run.inject_nan_at_step=20000"}, true);
-  EXPECT_NE(s.run.err.find("unstable at step 20001 "), std::string::npos) << s.run.err;
+  // Past the first chunks of the deposit (a batch period each), so that a checkpoint exists.
+  const Stopped s = run_unstable("nan_rain", {"run.inject_nan_at_step=1200"}, true);
+  EXPECT_NE(s.run.err.find("unstable at step 1201 "), std::string::npos) << s.run.err;
   EXPECT_NE(s.run.err.find("grain 0 has a non-finite position or velocity"), std::string::npos) << s.run.err;
   expect_stopped(s, "preparation.stiffness_factor", "preparation.timestep");
 }

@@ -115,10 +115,16 @@ TEST(Rain, FluxIsTheOneAskedFor) {
       const double measured = inserted / (area * g.period_s * static_cast<double>(k + 1));
       EXPECT_NEAR(measured, flux, 0.1 * flux) << "after batch " << k;
     }
-    // The layer is filled to the insertion packing: the batch's solid volume over the layer's.
-    const double batch_volume = flux * area * g.period_s;
-    // (within the rounding of the period to whole milliseconds).
-    EXPECT_NEAR(batch_volume / (area * g.layer_m), kRainLayerPacking, 0.05 * kRainLayerPacking);
+    // A layer is filled to at most the insertion packing (the batch's solid volume over the
+    // layer's): below it when the rain's speed clears the layer within the shortest period.
+    EXPECT_LE(flux * g.period_s / g.layer_m, kRainLayerPacking * 1.001);
+    // Falling from rest, exactly to it (within the rounding of the period to whole milliseconds).
+    Scenario from_rest = s;
+    from_rest.preparation.rain_speed_m_s = 0.0;
+    const RainGeometry g0 = rain_geometry(from_rest);
+    if (g0.period_s > 2.0 * kRainMinPeriod_s) {
+      EXPECT_NEAR(flux * g0.period_s / g0.layer_m, kRainLayerPacking, 0.05 * kRainLayerPacking);
+    }
     // The whole bed, no more: guess_packing x area x bed_height of grains.
     EXPECT_EQ(rain_count_through(s, n_batches - 1), bed_grain_count(s));
     EXPECT_LT(rain_count_through(s, n_batches - 2), bed_grain_count(s));

@@ -299,7 +299,7 @@ void run_with_law(const Scenario& sc, const Fingerprints& fp, const fs::path& ou
   if (o.speed_index && !o.prepare_only) {
     if (*o.speed_index < 0 || static_cast<std::size_t>(*o.speed_index) >= runs.size()) {
       throw InputError("--speed-index", std::to_string(*o.speed_index),
-                       fmt::format("must be in [0, {}] (one per speed and realization)", runs.size() - 1));
+                       fmt::format("must be in [0, {}] (one per entry of intruder.speeds and realization)", runs.size() - 1));
     }
     runs = {runs[static_cast<std::size_t>(*o.speed_index)]};
   }

@@ -49,14 +49,14 @@ struct PreparationSpec {
   double insertion_packing = 0.3;
   // rain (docs/scenario.md): grains inserted in a layer rain_fall_height above the growing
   // bed, at rain_flux (solid volume per bed area per time), with a downward rain_speed.
-  double rain_flux_m_s = 0.05;
+  double rain_flux_m_s = 0.1;
   double rain_fall_height_m = 0.01;
-  double rain_speed_m_s = 0.0;
+  double rain_speed_m_s = 0.5;
   // The deposition protocol: friction and a contact-stiffness factor used while raining, the
   // time step then (default: run.timestep scaled with the contact time), and the time over
   // which the stiffness is ramped back to the real law. unset friction: the real one.
   std::optional<double> friction;
-  double stiffness_factor = 1.0;
+  double stiffness_factor = 0.01;
   std::optional<double> timestep_s;
   double stiffen_time_s = 0.01;
   // A quench after the rain: velocities damped with this e-folding time (0 = none), first while
