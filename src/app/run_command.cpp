@@ -173,7 +173,7 @@ RainState decode_rain_state(const std::string& payload, const std::string& name,
   ByteReader r(payload, name);
   RainState st;
   const auto stage = r.value<std::uint8_t>();
-  if (stage > static_cast<std::uint8_t>(RainStage::settle)) r.fail("its rain stage is unknown");
+  if (stage > static_cast<std::uint8_t>(RainStage::soft_quench)) r.fail("its rain stage is unknown");
   st.stage = static_cast<RainStage>(stage);
   st.batches = r.value<std::uint64_t>();
   st.deposit_chunks = r.value<std::uint64_t>();

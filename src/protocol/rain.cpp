@@ -31,8 +31,8 @@ double deposit_end_s(const Scenario& s, std::uint64_t total_batches) {
 
 // A chunk is this many steps: at each chunk's end the bed is checked, a checkpoint may be
 // written, and the lists are renewed (which a resume needs, Engine::restore), so a chunk must
-// be long against a list rebuild. While the stiffness is ramped a chunk is 1 ms, each with
-// its own stiffness, so that no step of the ramp is large.
+// be long against a list rebuild. While damped a chunk is 1 ms: the quench acts at its end,
+// and each millisecond of the stiffness ramp has its own stiffness.
 constexpr std::uint64_t kChunkSteps = 500;
 std::uint64_t chunk_steps(const Scenario& s, RainStage stage, double timestep_s) {
   const auto steps_of = [&](double duration_s) {
@@ -40,8 +40,8 @@ std::uint64_t chunk_steps(const Scenario& s, RainStage stage, double timestep_s)
   };
   switch (stage) {
     case RainStage::deposit: return steps_of(rain_geometry(s).period_s);  // one batch per chunk
-    case RainStage::stiffen: return steps_of(kPreparationChunk_s);
-    default: return kChunkSteps;
+    case RainStage::relax: return kChunkSteps;
+    default: return steps_of(kPreparationChunk_s);  // damped: the quench acts every millisecond
   }
 }
 
@@ -110,10 +110,9 @@ double relax_time_s(const Scenario& s) {
   return s.preparation.relax_time_s ? *s.preparation.relax_time_s : grain_fall_time_s(s);
 }
 
-// The deposit stage ends once the bed is this many times stiller than the settle criterion:
-// the surface has stopped rearranging, and what moves are the grains that roll or rattle in
-// place, which the quench stops.
-constexpr double kDepositEndSpeedFactor = 10.0;
+// The soft quench ends once the bed is this many times stiller than the settle criterion: the
+// stiffening that follows sets grains moving again, which the quench after it stops.
+constexpr double kSoftQuenchSpeedFactor = 10.0;
 
 // The quench lasts this many of its e-folding times after the stiffness is restored.
 constexpr double kQuenchTimes = 5.0;
@@ -207,6 +206,7 @@ PreparationPhase next_rain_phase(const Scenario& s, const RainState& state, doub
   const double f = s.preparation.stiffness_factor, dt_rain = preparation_timestep_s(s), dt = relaxation_timestep_s(s);
   switch (state.stage) {
     case RainStage::deposit: return {f, friction_while_raining(s), dt_rain};
+    case RainStage::soft_quench: return {f, s.contact.friction, dt_rain};
     case RainStage::stiffen: {
       // Stiffness and time step both geometric in time, from the rain's to the real ones.
       const double u = std::clamp((elapsed_s - state.stage_start_s) / s.preparation.stiffen_time_s, 0.0, 1.0);
@@ -260,7 +260,8 @@ SettledBed<Law> rain_and_settle(Engine<Law> engine, RainState state, const Scena
   };
   const bool soft = s.preparation.stiffness_factor < 1.0, quench = s.preparation.quench_time_s > 0.0;
   auto damped = [&](RainStage stage) {
-    return quench && (stage == RainStage::stiffen || stage == RainStage::quench || stage == RainStage::settle);
+    return quench && (stage == RainStage::soft_quench || stage == RainStage::stiffen || stage == RainStage::quench ||
+                      stage == RainStage::settle);
   };
   for (;;) {
     double elapsed = state.engine_start_s + engine.time();
@@ -304,9 +305,14 @@ SettledBed<Law> rain_and_settle(Engine<Law> engine, RainState state, const Scena
     const bool real_law = state.phase == next_rain_phase(s, state, elapsed);
     switch (state.stage) {
       case RainStage::deposit:
-        if (state.batches == total_batches && elapsed >= deposit_end - half_chunk && rms < kDepositEndSpeedFactor * settled &&
-            every_grain_touches(engine)) {
-          begin_stage(soft ? RainStage::stiffen : (quench ? RainStage::quench : RainStage::relax));
+        if (state.batches == total_batches && elapsed >= deposit_end - half_chunk && every_grain_touches(engine)) {
+          begin_stage(soft ? (quench ? RainStage::soft_quench : RainStage::stiffen) : (quench ? RainStage::quench : RainStage::relax));
+        }
+        break;
+      case RainStage::soft_quench:
+        if (elapsed >= state.stage_start_s + kQuenchTimes * s.preparation.quench_time_s - half_chunk &&
+            rms < kSoftQuenchSpeedFactor * settled) {
+          begin_stage(RainStage::stiffen);
         }
         break;
       case RainStage::stiffen:

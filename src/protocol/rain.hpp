@@ -3,17 +3,18 @@
 // `fix pour` does it: batches of grains are placed at random, without overlaps, in a layer a
 // set height above the growing bed, at a set volume flux, and fall onto it under gravity with
 // the contact law. The stages:
-//   deposit  every batch inserted, with the deposition friction and softened contacts (both the
-//            real law by default), until the last batch has landed, every grain touches
-//            another or a wall, and the bed is within 10 times the settle criterion;
-//   stiffen  the real friction; the stiffness raised geometrically to the real one over
-//            preparation.stiffen_time, velocities damped (skipped when nothing was softened);
-//   quench   the real law, velocities damped, until the rms grain speed is below the criterion;
-//   relax    the real law undamped for preparation.relax_time: what the quench held back moves
-//            (its largest rms speed is reported);
-//   settle   damped again until the rms grain speed is below the criterion: the bed handed on.
+//   deposit      every batch inserted, with the deposition friction and softened contacts
+//                (both the real law by default), until the last batch has landed and every
+//                grain touches another or a wall;
+//   soft quench  the real friction, the soft contacts, velocities damped, until the rms grain
+//                speed is within 10 times the settle criterion (only with softened contacts);
+//   stiffen      the stiffness raised geometrically to the real one over stiffen_time, damped;
+//   quench       the real law, damped, until the rms grain speed is below the criterion;
+//   relax        the real law undamped for preparation.relax_time: what the quenches held back
+//                moves (its largest rms speed is reported);
+//   settle       damped again until the rms grain speed is below the criterion: the bed handed on.
 // Without a quench (preparation.quench_time = 0) the relax lasts until the rms grain speed is
-// below the criterion, and no settle follows.
+// below the criterion, and nothing follows it.
 // The law or time step of a chunk changes by building a new engine from the grains and their
 // contacts (Engine::restore), which is also what a resume does, so a resumed preparation
 // continues bit for bit.
@@ -38,8 +39,8 @@ struct PreparationPhase {
   bool operator==(const PreparationPhase&) const = default;
 };
 
-enum class RainStage : std::uint8_t { deposit = 0, stiffen = 1, quench = 2, relax = 3, settle = 4 };
-inline constexpr const char* kRainStageNames[] = {"rain", "stiffen", "quench", "relax", "settle"};
+enum class RainStage : std::uint8_t { deposit = 0, stiffen = 1, quench = 2, relax = 3, settle = 4, soft_quench = 5 };
+inline constexpr const char* kRainStageNames[] = {"rain", "stiffen", "quench", "relax", "settle", "soft quench"};
 
 struct RainState {
   RainStage stage = RainStage::deposit;
