@@ -107,3 +107,27 @@ TEST(RunEndToEnd, ResumeFinishesFromTheSavedBedWithTheSameBytes) {
 }
 
 }  // namespace
+
+namespace {
+
+// Realizations: each speed runs twice from the one bed, the second shifted half the box and
+// stopped at its own depth; the analysis averages them and says how many it had.
+TEST(RunEndToEnd, RealizationsRunFromTheShiftedBed) {
+  const fs::path dir = fs::temp_directory_path() / "intrude_e2e_realizations";
+  ASSERT_EQ(run("--out " + dir.string() + " --set intruder.realizations=2 --set intruder.realization_depth=0.002"), 0);
+  const auto summary = nlohmann::json::parse(slurp(dir / "summary.json"));
+  ASSERT_EQ(summary["runs"].size(), 4u);
+  EXPECT_EQ(summary["runs"][1]["dir"], "v1.000_r1");
+  EXPECT_EQ(summary["runs"][1]["realization"], 1);
+  const auto second = nlohmann::json::parse(slurp(dir / "v1.000_r1" / "run.json"));
+  EXPECT_EQ(second["max_depth_m"], 0.002);
+  EXPECT_DOUBLE_EQ(second["bed_offset_m"][0].get<double>(), 0.01);  // half of the 2 cm box
+  // Other grains under the rod: another force curve from the same bed.
+  EXPECT_NE(slurp(dir / "v1.000" / "force.csv").substr(0, 2000), slurp(dir / "v1.000_r1" / "force.csv").substr(0, 2000));
+  const auto analysis = nlohmann::json::parse(slurp(dir / "analysis" / "summary.json"));
+  ASSERT_EQ(analysis["speeds"].size(), 2u);
+  EXPECT_EQ(analysis["speeds"][0]["realizations"], 2);
+  fs::remove_all(dir);
+}
+
+}  // namespace

@@ -667,7 +667,7 @@ void run_study(const RunOptions& o) {
   if (auto* t = run_keys["analysis"].as_table()) t->erase("report");
   toml::table bed_keys = run_keys;
   if (auto* t = bed_keys["intruder"].as_table()) {
-    for (const char* k : {"speeds", "max_depth", "start_gap", "realizations", "realization_depth"}) t->erase(k);
+    for (const char* k : {"speeds", "max_depth", "max_depths", "start_gap", "realizations", "realization_depth"}) t->erase(k);
   }
   if (auto* t = bed_keys["run"].as_table()) {
     for (const char* k : {"sample_depth", "snapshot_depths"}) t->erase(k);

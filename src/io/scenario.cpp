@@ -150,6 +150,18 @@ IntruderSpec read_intruder(TomlSection s) {
   }
   in.max_depth_m = require_positive(s.path_of("max_depth"), s.number_or("max_depth", in.max_depth_m), "m");
   in.start_gap_m = require_non_negative(s.path_of("start_gap"), s.number_or("start_gap", in.start_gap_m), "m");
+  if (auto depths = s.optional_numbers("max_depths")) {
+    if (depths->size() != in.speeds_m_s.size()) {
+      throw InputError(s.path_of("max_depths"), fmt::format("[{}]", fmt::join(*depths, ", ")),
+                       fmt::format("must list one depth per speed ({} speeds)", in.speeds_m_s.size()));
+    }
+    for (double d : *depths) {
+      if (!(d > 0.0 && d <= in.max_depth_m)) {
+        throw InputError(s.path_of("max_depths"), g(d), fmt::format("every depth must be in (0, intruder.max_depth = {:g}] m", in.max_depth_m));
+      }
+    }
+    in.max_depths_m = *depths;
+  }
   const double realizations = s.number_or("realizations", 1.0);
   if (!(realizations >= 1.0 && realizations <= 64.0 && realizations == std::floor(realizations))) {
     throw InputError(s.path_of("realizations"), g(realizations), "must be a whole number in [1, 64]");

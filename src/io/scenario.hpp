@@ -82,6 +82,9 @@ struct IntruderSpec {
   double half_angle_rad = 0.5235987755982988;  // cone
   std::vector<double> speeds_m_s{0.2, 0.5, 1.0, 1.6, 2.0};
   double max_depth_m = 0.05;
+  // Optional: each speed's own final depth (one per speed, each at most max_depth), so that slow
+  // speeds need not go as deep as the fast ones' crossover.
+  std::vector<double> max_depths_m;
   double start_gap_m = 0.0005;  // tip height above the surface at the start
   // Each speed is run this many times from the same periodic bed, realization k with the bed
   // shifted sideways (protocol/realizations.hpp); those after the first stop at
