@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <cstdio>
 #include <string>
 
@@ -77,11 +78,13 @@ TEST(AnalyzeCli, SyntheticStudyFillsTheTable) {
   EXPECT_NEAR(s["crossover_t_tilde"]["value"].get<double>(), 1.0, 3.0 * s["crossover_t_tilde"]["uncertainty"].get<double>());
   EXPECT_NEAR(s["peak_law"]["exponent"].get<double>(), 2.0, 3.0 * s["peak_law"]["exponent_uncertainty"].get<double>());
   // alpha, the peak exponent, the crossover over the speeds and at each of them, phi0, the
-  // moving-mass slope.
-  ASSERT_EQ(s["table"].size(), 5u + s["speeds"].size());
+  // moving-mass slope, and five findings about the flow.
+  ASSERT_EQ(s["table"].size(), 10u + s["speeds"].size());
+  const std::set<std::string> from_statistics{"moving_mass_slope", "annulus_dilation", "dilation_collapse", "strip_sign_change",
+                                              "fast_momentum_peak", "mean_momentum_exponent"};
   for (const auto& row : s["table"]) {
     SCOPED_TRACE(row["quantity"].get<std::string>());
-    if (row["quantity"] == "moving_mass_slope") continue;  // no statistics here
+    if (from_statistics.count(row["quantity"].get<std::string>())) continue;  // no statistics here
     // 2 m/s ends at t~ = 1.1 within the 10 cm: no crossover of its own.
     if (row["quantity"] == "crossover_t_tilde_speed" && row["v0_m_s"].get<double>() > 1.7) continue;
     EXPECT_TRUE(row["ours"].is_number());
@@ -204,7 +207,7 @@ TEST(RunReport, RunWritesAnalysisAndReport) {
     EXPECT_TRUE(is_png(out / "report" / f)) << f;
   }
   const nlohmann::json s = read_json(out / "analysis" / "summary.json");
-  EXPECT_EQ(s["table"].size(), 5u + s["speeds"].size());
+  EXPECT_EQ(s["table"].size(), 10u + s["speeds"].size());
   EXPECT_TRUE(s["inputs"]["phi0"].is_number());
   // The saved snapshot is coarse-grained after the fact on the in-situ grid: inside the bed,
   // away from the rod, the packing is the bed's.

@@ -7,10 +7,12 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "analysis/bed_slice.hpp"
+#include "analysis/flow_findings.hpp"
 #include "analysis/force_analysis.hpp"
 #include "app/analysis_setup.hpp"
 #include "app/run_outputs.hpp"
@@ -174,6 +176,7 @@ struct MovingMassFit {
   std::optional<Estimate> slope;
   double max_moving_mass_kg = 0.0;  // the largest M_moving of any sample
   double max_far_fraction = 0.0;    // the largest share of M_moving in the far field
+  std::vector<FlowFindings> flow;   // per speed, from its first realization
 };
 
 // The in-situ statistics of every run, joined with its speed's smoothed mean force at each
@@ -209,6 +212,7 @@ MovingMassFit write_statistics(const fs::path& dir, const fs::path& out, const j
     const auto& aphi = *c[6];
     const auto& mass = *c[12];
     const auto& far_mass = *c[19];
+    if (realization == 0) fit.flow.push_back(flow_findings({v0, *c[2], aphi, *c[7], *c[11]}, phi0));
     for (std::size_t i = 0; i < t.rows(); ++i) {
       const double dphi = aphi[i] - phi0;
       const double mu_g_m = s.friction * s.gravity_m_s2 * mass[i];
@@ -294,13 +298,36 @@ void snapshot_fields(const fs::path& run_dir, const fs::path& out, double v0, co
   }
 }
 
-void write_fields(const fs::path& dir, const fs::path& out, const json& runs, std::span<const ForceTrace> traces,
-                  const ForceAnalysisSettings& settings, const std::optional<SnapshotGeometry>& geometry) {
+// The strip's v_z near the surface (depth 0 to 2 d), packing-weighted, from a field file.
+double strip_surface_v_z(const CsvTable& field, double rod_diameter, double grain_diameter) {
+  const auto& r = field.column("r_m");
+  const auto& depth = field.column("depth_m");
+  const auto& phi = field.column("phi");
+  const auto& vz = field.column("v_z_m_s");
+  double sw = 0.0, swv = 0.0;
+  for (std::size_t i = 0; i < field.rows(); ++i) {
+    const double x = r[i] / rod_diameter;
+    if (x >= 0.75 && x <= 1.25 && depth[i] >= 0.0 && depth[i] <= 2.0 * grain_diameter && std::isfinite(vz[i]) &&
+        std::isfinite(phi[i])) {
+      sw += phi[i] * r[i];
+      swv += phi[i] * r[i] * vz[i];
+    }
+  }
+  return sw > 0.0 ? swv / sw : kNaN;
+}
+
+// Per speed, the strip's near-surface v_z at each frame's t~ (the first realization's frames).
+using SurfaceStrips = std::map<double, std::pair<std::vector<double>, std::vector<double>>>;
+
+SurfaceStrips write_fields(const fs::path& dir, const fs::path& out, const json& runs, std::span<const ForceTrace> traces,
+                           const ForceAnalysisSettings& settings, const std::optional<SnapshotGeometry>& geometry) {
+  SurfaceStrips surface;
   const double rod_diameter = settings.rod_diameter_m;
   std::string fields = "v0_m_s,t_tilde,tip_depth_m,file\n", slices = "v0_m_s,t_tilde,tip_depth_m,file\n";
   std::string strips = "v0_m_s,t_tilde,depth_m,v_z_m_s\n";
   for (std::size_t k = 0; k < traces.size(); ++k) {
     if (!runs[k].contains("frames_csv")) continue;
+    if (runs[k].contains("realization") && runs[k]["realization"] != 0) continue;  // the first realization's fields
     const fs::path index = dir / runs[k]["frames_csv"].get<std::string>();
     const CsvTable frames = CsvTable::read(index.string());
     const double v0 = traces[k].v0_m_s;
@@ -321,12 +348,15 @@ void write_fields(const fs::path& dir, const fs::path& out, const json& runs, st
       fields += fmt::format("{:g},{:g},{},{}\n", v0, tt[f], csv_number(tip[f]), field_name);
       slices += fmt::format("{:g},{:g},{},{}\n", v0, tt[f], csv_number(tip[f]), slice_name);
       strips += strip_rows(field, v0, tt[f], rod_diameter);
+      surface[v0].first.push_back(tt[f]);
+      surface[v0].second.push_back(strip_surface_v_z(field, rod_diameter, settings.grain_diameter_m));
     }
     if (geometry) snapshot_fields(index.parent_path(), out, v0, *geometry, settings, fields, slices, strips);
   }
   write_file_atomically((out / "fields.csv").string(), fields);
   write_file_atomically((out / "slices.csv").string(), slices);
   write_file_atomically((out / "strips.csv").string(), strips);
+  return surface;
 }
 
 json inputs_json(const ForceAnalysisSettings& s, double phi0, double phi0_unc, const char* source) {
@@ -341,8 +371,79 @@ json inputs_json(const ForceAnalysisSettings& s, double phi0, double phi0_unc, c
           {"source", source}};
 }
 
+// The flow findings' rows (docs/analysis.md, "Flow findings"): over the speeds that reach
+// t~ = 1.5, or, for the dilation's collapse, those at 2 v_c or more.
+void flow_rows(json& table, json& flow, const MovingMassFit& moving, const SurfaceStrips& strips, double v_c) {
+  std::vector<double> dilation_per_vc, fast_peaks, exponents, exponent_var, sign_changes;
+  double max_dilation = -1.0;
+  std::string dilation_note, peak_note, exponent_note, sign_note;
+  for (const FlowFindings& f : moving.flow) {
+    json j = {{"v0_m_s", f.v0_m_s}, {"max_t_tilde", f.max_t_tilde}};
+    j["max_dilation"] = f.max_dilation ? number_or_null(*f.max_dilation) : json(nullptr);
+    j["max_dilation_t_tilde"] = f.max_dilation_t_tilde ? number_or_null(*f.max_dilation_t_tilde) : json(nullptr);
+    j["fast_momentum_peak_t_tilde"] = f.fast_momentum_peak_t_tilde ? number_or_null(*f.fast_momentum_peak_t_tilde) : json(nullptr);
+    j["mean_momentum_exponent"] = f.mean_momentum_exponent ? estimate_pair(*f.mean_momentum_exponent) : json(nullptr);
+    const auto strip = strips.find(f.v0_m_s);
+    std::optional<double> sign;
+    if (strip != strips.end()) {
+      sign = sign_change_t_tilde(strip->second.first, strip->second.second);
+      j["strip_surface_t_tilde"] = strip->second.first;
+      j["strip_surface_v_z_m_s"] = strip->second.second;
+    }
+    j["strip_sign_change_t_tilde"] = sign ? json(*sign) : json(nullptr);
+    flow.push_back(j);
+    const bool reaches = f.max_t_tilde >= 1.5;
+    if (f.max_dilation && f.max_t_tilde >= 1.0) {
+      max_dilation = std::max(max_dilation, *f.max_dilation);
+      dilation_note += fmt::format("{}{:g} m/s: {:.1f}", dilation_note.empty() ? "" : "; ", f.v0_m_s, 100.0 * *f.max_dilation);
+      if (f.v0_m_s >= 2.0 * v_c) dilation_per_vc.push_back(*f.max_dilation / (f.v0_m_s / v_c));
+    }
+    if (reaches && f.fast_momentum_peak_t_tilde) {
+      fast_peaks.push_back(*f.fast_momentum_peak_t_tilde);
+      peak_note += fmt::format("{}{:g} m/s: {:.2f}", peak_note.empty() ? "" : "; ", f.v0_m_s, *f.fast_momentum_peak_t_tilde);
+    }
+    if (reaches && f.mean_momentum_exponent) {
+      exponents.push_back(f.mean_momentum_exponent->value);
+      exponent_var.push_back(f.mean_momentum_exponent->uncertainty * f.mean_momentum_exponent->uncertainty);
+      exponent_note += fmt::format("{}{:g} m/s: {:.2f}", exponent_note.empty() ? "" : "; ", f.v0_m_s, f.mean_momentum_exponent->value);
+    }
+    if (sign) {
+      sign_changes.push_back(*sign);
+      sign_note += fmt::format("{}{:g} m/s: {:.2f}", sign_note.empty() ? "" : "; ", f.v0_m_s, *sign);
+    }
+  }
+  auto mean_of = [](const std::vector<double>& v) -> std::optional<Estimate> {
+    if (v.empty()) return std::nullopt;
+    Estimate e = mean_and_error(v);
+    if (!std::isfinite(e.uncertainty)) e.uncertainty = 0.0;
+    return e;
+  };
+  std::optional<Estimate> dilation;
+  if (max_dilation >= 0.0) dilation = Estimate{100.0 * max_dilation, 0.0};
+  table.push_back(table_row("annulus_dilation", "largest dilation of the annulus before t̃ = 1 (percentage points)", dilation, 4.0,
+                            1.0, "\"up to four percentage points\" (± 1 read from Fig. 3d)",
+                            dilation_note.empty() ? "no speed reaches t̃ = 1" : "per speed, " + dilation_note));
+  std::optional<Estimate> spread;
+  if (dilation_per_vc.size() >= 2) {
+    const Estimate m = mean_and_error(dilation_per_vc);
+    spread = Estimate{m.uncertainty * std::sqrt(static_cast<double>(dilation_per_vc.size())) / m.value, 0.0};
+  }
+  table.push_back(table_row("dilation_collapse", "spread of the largest dilation over v0/v_c (relative standard deviation)", spread,
+                            0.0, 0.25, "collapses (Fig. 3e; ± 0.25 read from it)",
+                            fmt::format("{} speeds at 2 v_c or more", dilation_per_vc.size())));
+  table.push_back(table_row("strip_sign_change", "t̃ where the strip's v_z near the surface turns negative", mean_of(sign_changes), 1.0,
+                            0.3, "\"from positive to negative once t̃ > 1\" (between its frames 0.7 and 1.3)",
+                            sign_note.empty() ? "no frame pair shows the change" : "per speed, " + sign_note));
+  table.push_back(table_row("fast_momentum_peak", "t̃ where the fastest grains' momentum is largest", mean_of(fast_peaks), 1.0, 0.2,
+                            "\"decreases sharply at t̃ = 1\" (± 0.2 read from Fig. 5a)",
+                            peak_note.empty() ? "no speed reaches t̃ = 1.5" : "speeds reaching t̃ = 1.5, " + peak_note));
+  table.push_back(table_row("mean_momentum_exponent", "exponent of the mean momentum per moving grain against t̃ past 1",
+                            mean_of(exponents), -1.0, 0.2, "\"a 1/t̃ relationship\" (± 0.2 read from Fig. 5c)",
+                            exponent_note.empty() ? "no speed reaches t̃ = 1.5" : "speeds reaching t̃ = 1.5, " + exponent_note));
+}
+
 json analysis_summary(const ForceAnalysis& a, const ForceAnalysisSettings& s, double phi0, double phi0_unc,
-                      const MovingMassFit& moving, const char* source) {
+                      const MovingMassFit& moving, const SurfaceStrips& strips, const char* source) {
   json table = json::array();
   std::optional<Estimate> alpha;
   if (a.alpha) alpha = a.alpha->alpha;
@@ -381,6 +482,8 @@ json analysis_summary(const ForceAnalysis& a, const ForceAnalysisSettings& s, do
                             fmt::format("M_moving: v_z > v0/320; all samples below the peak, every speed; largest M_moving "
                                         "{:.3g} kg, of which up to {:.0f}% in the far field",
                                         moving.max_moving_mass_kg, 100.0 * moving.max_far_fraction)));
+  json flow = json::array();
+  flow_rows(table, flow, moving, strips, a.v_c_m_s);
   json alpha_json = alpha_fit_json(a.alpha);
   if (a.alpha) {
     alpha_json["value"] = number_or_null(a.alpha->alpha.value);
@@ -396,6 +499,7 @@ json analysis_summary(const ForceAnalysis& a, const ForceAnalysisSettings& s, do
           {"moving_mass_slope", estimate_json(moving.slope)},
           {"moving_mass_max_kg", moving.max_moving_mass_kg},
           {"moving_mass_far_fraction_max", moving.max_far_fraction},
+          {"flow", flow},
           {"settings", settings_json(s)},
           {"table", table}};
 }
@@ -440,9 +544,9 @@ void analyze_study(const std::string& dir_name) {
   const MovingMassFit moving = write_statistics(dir, out, runs, traces, a, settings, phi0);
   std::optional<SnapshotGeometry> geometry;
   if (summary.contains("analysis_geometry")) geometry = geometry_from_json(summary["analysis_geometry"], summary_path.string());
-  write_fields(dir, out, runs, traces, settings, geometry);
+  const SurfaceStrips strips = write_fields(dir, out, runs, traces, settings, geometry);
   write_file_atomically((out / "summary.json").string(),
-                        analysis_summary(a, settings, phi0, phi0_unc, moving, "simulation").dump(2) + "\n");
+                        analysis_summary(a, settings, phi0, phi0_unc, moving, strips, "simulation").dump(2) + "\n");
 }
 
 void analyze_trace(const TraceOptions& o) {
@@ -487,7 +591,7 @@ void analyze_trace(const TraceOptions& o) {
   write_force_curves(out, a);
   write_peak_morphology(out, a, s.rod_diameter_m);
   write_file_atomically((out / "summary.json").string(),
-                        analysis_summary(a, s, o.phi0.value_or(kNaN), kNaN, MovingMassFit{}, "measured trace").dump(2) + "\n");
+                        analysis_summary(a, s, o.phi0.value_or(kNaN), kNaN, MovingMassFit{}, SurfaceStrips{}, "measured trace").dump(2) + "\n");
 }
 
 }  // namespace intrude
