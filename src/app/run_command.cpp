@@ -671,7 +671,12 @@ void run_study(const RunOptions& o) {
   }
   if (auto* t = bed_keys["run"].as_table()) {
     for (const char* k : {"sample_depth", "snapshot_depths"}) t->erase(k);
+    // The rain runs its own time steps (t_c/10 at the rain's impact): run.timestep is the
+    // intrusion's alone.
+    if (sc.preparation.method == PreparationMethod::rain) t->erase("timestep");
   }
+  // The in-situ analysis only watches the runs.
+  bed_keys.erase("analysis");
   std::ostringstream bed_print, run_print;
   bed_print << bed_keys;
   run_print << run_keys;
