@@ -1,0 +1,57 @@
+// A REGRESSION GUARD, not a physics test: the bytes of a small study's outputs for both contact
+// laws, pinned when the architecture work of issue 22 began, so that a restructuring that
+// changes a trajectory or an output by a single bit fails here. The expected hashes were taken
+// from intrude's own output; a deliberate change of an output updates them, and says why in
+// its commit.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "io/byte_codec.hpp"
+#include "run_executable.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string hash_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  return bytes.empty() ? "(missing)" : std::to_string(intrude::fnv1a(bytes.data(), bytes.size()));
+}
+
+struct Pinned {
+  const char* name;
+  const char* sets;
+  const char* force_1, *force_2, *summary, *analysis;
+};
+
+class OutputPin : public ::testing::TestWithParam<Pinned> {};
+
+TEST_P(OutputPin, SmallStudyWritesThePinnedBytes) {
+  const Pinned& p = GetParam();
+  const fs::path dir = fs::temp_directory_path() / (std::string("intrude_pin_") + p.name);
+  const auto o = intrude::test::run_intrude(std::string("run ") + INTRUDE_TEST_DATA_DIR + "/tiny_run.toml --quiet --force --out " +
+                                            dir.string() + " " + p.sets);
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_EQ(hash_of(dir / "v1.000" / "force.csv"), p.force_1);
+  EXPECT_EQ(hash_of(dir / "v2.000" / "force.csv"), p.force_2);
+  EXPECT_EQ(hash_of(dir / "summary.json"), p.summary);
+  EXPECT_EQ(hash_of(dir / "analysis" / "summary.json"), p.analysis);
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Laws, OutputPin,
+    ::testing::Values(Pinned{"hertz_history", "", "17588976361876064233", "6814941876379619471", "7527042661051514618",
+                             "17568697847127162994"},
+                      Pinned{"hertz_mindlin",
+                             "--set 'contact.law=\"hertz-mindlin\"' --set contact.young_modulus=1.4e9 --set contact.poisson_ratio=0.2",
+                             "13755960965691231236", "18272471761747417208", "5858351788927376432", "8973252692831508868"}),
+    [](const ::testing::TestParamInfo<Pinned>& param) { return std::string(param.param.name); });
+
+}  // namespace
