@@ -19,6 +19,7 @@
 #include "core/rng.hpp"
 #include "engine/engine.hpp"
 #include "neighbor/near_list.hpp"
+#include "engine/body_lists.hpp"
 #include "neighbor/neighbor_lists.hpp"
 
 namespace intrude {
@@ -50,7 +51,8 @@ Bed make_setup(std::uint64_t seed) {
   for (int i = 0; i < 1500; ++i) {
     s.p.add({{rng.uniform(0.0, 0.02), rng.uniform(0.0, 0.02), rng.uniform(0.0, 0.02)}, {}, {}, rng.uniform(0.9e-3, 1.1e-3), 2500.0, 0});
   }
-  rebuild_neighbor_lists(s.p, s.domain, {}, {skin, 1.1e-3, 1}, s.verlet);
+  rebuild_neighbor_lists(s.p, s.domain, {skin, 1.1e-3, 1}, s.verlet);
+  rebuild_body_lists(s.p, {}, skin, s.verlet);
   return s;
 }
 

@@ -22,6 +22,7 @@
 #include "core/rng.hpp"
 #include "engine/engine.hpp"
 #include "neighbor/contact_memory.hpp"
+#include "engine/body_lists.hpp"
 #include "neighbor/neighbor_lists.hpp"
 
 namespace intrude {
@@ -61,7 +62,8 @@ void check_lists(Particles p, const Domain& domain, const std::vector<Body>& bod
   SCOPED_TRACE(threads);
   const Particles before = p;
   const std::vector<std::uint32_t> order =
-      rebuild_neighbor_lists(p, domain, bodies, {skin, max_radius(p), threads}, lists);
+      rebuild_neighbor_lists(p, domain, {skin, max_radius(p), threads}, lists);
+  rebuild_body_lists(p, bodies, skin, lists);
   const std::size_t n = p.size();
 
   // The returned order is a permutation and describes the re-sort; periodic axes are wrapped.
@@ -194,8 +196,10 @@ TEST(NeighborLists, ParallelBuildGivesTheSameLists) {
   Particles serial = random_grains(700, d, 3e-3, 4);
   Particles parallel = serial;
   NeighborLists a, b;
-  rebuild_neighbor_lists(serial, d, {}, {skin, max_radius(serial), 1}, a);
-  rebuild_neighbor_lists(parallel, d, {}, {skin, max_radius(parallel), 2}, b);
+  rebuild_neighbor_lists(serial, d, {skin, max_radius(serial), 1}, a);
+  rebuild_body_lists(serial, {}, skin, a);
+  rebuild_neighbor_lists(parallel, d, {skin, max_radius(parallel), 2}, b);
+  rebuild_body_lists(parallel, {}, skin, b);
   ASSERT_GE(a.n_slabs, 4);
   EXPECT_EQ(serial.id, parallel.id);
   EXPECT_EQ(a.pair_offsets, b.pair_offsets);
@@ -251,7 +255,8 @@ void check_memory_across_resort() {
   Particles p = random_grains(500, d, 0.0, 11);
   const NeighborSettings ns{skin, max_radius(p)};
   NeighborLists lists;
-  rebuild_neighbor_lists(p, d, bodies, ns, lists);
+  rebuild_neighbor_lists(p, d, ns, lists);
+  rebuild_body_lists(p, bodies, ns.skin, lists);
 
   auto expected_pair = [](GrainId owner, GrainId other) {
     const GrainId lo = std::min(owner, other), hi = std::max(owner, other);
@@ -293,7 +298,8 @@ void check_memory_across_resort() {
     p.y[i] += rng.uniform(-skin / 8, skin / 8);
     p.z[i] += rng.uniform(-skin / 8, skin / 8);
   }
-  rebuild_neighbor_lists(p, d, bodies, ns, lists);
+  rebuild_neighbor_lists(p, d, ns, lists);
+  rebuild_body_lists(p, bodies, ns.skin, lists);
   std::vector<History> restored_pairs, restored_bodies;
   memory.restore(p, lists, restored_pairs, restored_bodies);
   ASSERT_EQ(restored_pairs.size(), lists.pair_other.size());

@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "core/release_storage.hpp"
 #include "engine/batch_motion.hpp"
+#include "engine/body_lists.hpp"
 #include "engine/screen_pairs.hpp"
 #include "engine/timestep.hpp"
 
@@ -99,7 +100,8 @@ void Engine<Law>::rebuild_lists() {
   // A grain added after construction may be larger than any before.
   for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
   const std::vector<std::uint32_t> order =
-      rebuild_neighbor_lists(particles_, domain_, bodies_, {settings_.skin_m, max_radius_, team_size()}, lists_);
+      rebuild_neighbor_lists(particles_, domain_, {settings_.skin_m, max_radius_, team_size()}, lists_);
+  rebuild_body_lists(particles_, bodies_, settings_.skin_m, lists_);
   const Particles& p = particles_;
   packed_position_.resize(p.size());
   const std::int64_t n = static_cast<std::int64_t>(p.size());

@@ -22,7 +22,7 @@
 #include "engine/probe.hpp"
 #include "engine/slab_claims.hpp"
 #include "geometry/body.hpp"
-#include "geometry/domain.hpp"
+#include "core/domain.hpp"
 #include "neighbor/contact_memory.hpp"
 #include "neighbor/near_list.hpp"
 #include "neighbor/neighbor_lists.hpp"

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/particles.hpp"
-#include "geometry/domain.hpp"
+#include "core/domain.hpp"
 
 namespace intrude {
 

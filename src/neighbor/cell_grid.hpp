@@ -13,7 +13,7 @@
 #include <span>
 #include <vector>
 
-#include "geometry/domain.hpp"
+#include "core/domain.hpp"
 
 namespace intrude {
 

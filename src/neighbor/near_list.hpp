@@ -19,7 +19,7 @@
 
 #include <span>
 
-#include "geometry/domain.hpp"
+#include "core/domain.hpp"
 #include "neighbor/neighbor_lists.hpp"
 
 namespace intrude {

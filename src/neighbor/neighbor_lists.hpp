@@ -1,5 +1,7 @@
 #pragma once
-// Verlet lists with a skin: a half list of grain pairs and, per grain, the bodies it may touch.
+// Verlet lists with a skin: a half list of grain pairs and, per grain, the bodies it may touch
+// (the pair lists are built here; the body lists, which need the bodies' shapes, by
+// engine/body_lists.hpp).
 //
 // The body lists reach further (kBodyReach skins) so that they can be renewed alone when only
 // a body has moved, as a driven intruder does every few hundred steps while the grains barely
@@ -18,8 +20,7 @@
 #include <vector>
 
 #include "core/particles.hpp"
-#include "geometry/body.hpp"
-#include "geometry/domain.hpp"
+#include "core/domain.hpp"
 #include "neighbor/cell_grid.hpp"
 
 namespace intrude {
@@ -45,23 +46,16 @@ struct NeighborSettings {
 };
 
 // Re-sorts the grains by cell (returns the applied order: new index k held old index order[k])
-// and rebuilds both lists. Wraps positions into the box along periodic axes first.
-std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& particles, const Domain& domain,
-                                                  std::span<const Body> bodies,
-                                                  const NeighborSettings& settings, NeighborLists& lists);
+// and rebuilds the pair lists, recording the grains' positions. Wraps positions into the box
+// along periodic axes first. The body lists must be rebuilt after it.
+std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& particles, const Domain& domain, const NeighborSettings& settings,
+                                                  NeighborLists& lists);
 
 // Body lists reach grains within radius + kBodyReach skins of a body's surface.
 inline constexpr double kBodyReach = 1.5;
 
-// Rebuilds the body lists alone, for the grains as they are (not re-sorted), and records the
-// body origins; the pair lists and the grain origins are kept.
-void rebuild_body_lists(const Particles& particles, std::span<const Body> bodies, double skin, NeighborLists& lists);
-
-// True once a body has moved more than half the skin since the last body-list build.
-bool bodies_moved_past_half_skin(std::span<const Body> bodies, const NeighborLists& lists, double skin);
-
-// True once a grain or a body has moved more than half the skin since the last build.
-bool neighbor_lists_stale(const Particles& particles, std::span<const Body> bodies,
-                          const NeighborLists& lists, double skin);
+// True once a grain has moved more than half the skin since the last build (or the grains are
+// not the ones the lists were built for).
+bool grains_moved_past_half_skin(const Particles& particles, const NeighborLists& lists, double skin);
 
 }  // namespace intrude

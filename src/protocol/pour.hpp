@@ -15,7 +15,7 @@
 #include "core/rng.hpp"
 #include "engine/engine.hpp"
 #include "geometry/body.hpp"
-#include "geometry/domain.hpp"
+#include "core/domain.hpp"
 #include "io/scenario.hpp"
 
 namespace intrude {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/particles.hpp"
-#include "geometry/domain.hpp"
+#include "core/domain.hpp"
 #include "io/scenario.hpp"
 
 namespace intrude {
