@@ -19,20 +19,64 @@ find_package(tomlplusplus REQUIRED)
 
 set(INTRUDE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
-file(GLOB_RECURSE INTRUDE_LIB_SOURCES CONFIGURE_DEPENDS
-     src/core/*.cpp src/contact/*.cpp src/geometry/*.cpp src/neighbor/*.cpp
-     src/engine/*.cpp src/analysis/*.cpp src/io/*.cpp src/protocol/*.cpp src/app/*.cpp)
-add_library(intrude_lib STATIC ${INTRUDE_LIB_SOURCES})
-target_include_directories(intrude_lib PUBLIC src)
-target_compile_definitions(intrude_lib PRIVATE INTRUDE_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/report/intrude_report.py")
-target_compile_options(intrude_lib PRIVATE ${INTRUDE_WARNINGS})
-# No errno from sqrt: lets the compiler use the instruction alone and vectorise the contact law.
-target_compile_options(intrude_lib PUBLIC -fno-math-errno)
-target_link_libraries(intrude_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
-                      tomlplusplus::tomlplusplus CLI11::CLI11)
-if(INTRUDE_NATIVE)
-  target_compile_options(intrude_lib PUBLIC -march=native)
-endif()
+# One library per layer (shared/DESIGN.md, docs/architecture.md), each compiled against an
+# include folder that holds only the layers it may use: an include that points up a layer does
+# not compile. Engine and contact headers are templates compiled where they are included, so a
+# layer that includes them also sees what they include (protocol sees neighbor through engine).
+set(INTRUDE_LAYERS core geometry contact neighbor engine io analysis protocol app)
+set(INTRUDE_LAYER_USES_core core)
+set(INTRUDE_LAYER_USES_geometry geometry core)
+set(INTRUDE_LAYER_USES_contact contact core)
+set(INTRUDE_LAYER_USES_neighbor neighbor core)
+set(INTRUDE_LAYER_USES_engine engine contact neighbor geometry core)
+set(INTRUDE_LAYER_USES_io io contact geometry core)
+set(INTRUDE_LAYER_USES_analysis analysis geometry core)
+set(INTRUDE_LAYER_USES_protocol protocol engine analysis io contact neighbor geometry core)
+set(INTRUDE_LAYER_USES_app app protocol engine analysis io contact neighbor geometry core)
+set(INTRUDE_LAYER_LINKS_geometry core)
+set(INTRUDE_LAYER_LINKS_contact core)
+set(INTRUDE_LAYER_LINKS_neighbor core)
+set(INTRUDE_LAYER_LINKS_engine contact neighbor geometry)
+set(INTRUDE_LAYER_LINKS_io contact geometry)
+set(INTRUDE_LAYER_LINKS_analysis geometry)
+set(INTRUDE_LAYER_LINKS_protocol engine analysis io)
+set(INTRUDE_LAYER_LINKS_app protocol)
+foreach(layer ${INTRUDE_LAYERS})
+  set(view ${CMAKE_BINARY_DIR}/layer_include/${layer})
+  file(MAKE_DIRECTORY ${view})
+  foreach(used ${INTRUDE_LAYER_USES_${layer}})
+    if(NOT EXISTS ${view}/${used})
+      file(CREATE_LINK ${PROJECT_SOURCE_DIR}/src/${used} ${view}/${used} SYMBOLIC)
+    endif()
+  endforeach()
+  file(GLOB layer_sources CONFIGURE_DEPENDS src/${layer}/*.cpp)
+  if(layer_sources)
+    add_library(intrude_${layer} STATIC ${layer_sources})
+    target_include_directories(intrude_${layer} PRIVATE ${view})
+    target_compile_options(intrude_${layer} PRIVATE ${INTRUDE_WARNINGS})
+    # No errno from sqrt: lets the compiler use the instruction alone and vectorise the contact law.
+    target_compile_options(intrude_${layer} PUBLIC -fno-math-errno)
+    if(INTRUDE_NATIVE)
+      target_compile_options(intrude_${layer} PUBLIC -march=native)
+    endif()
+    target_link_libraries(intrude_${layer} PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
+                          tomlplusplus::tomlplusplus CLI11::CLI11)
+  else()
+    add_library(intrude_${layer} INTERFACE)
+  endif()
+  foreach(lower ${INTRUDE_LAYER_LINKS_${layer}})
+    if(layer_sources)
+      target_link_libraries(intrude_${layer} PUBLIC intrude_${lower})
+    else()
+      target_link_libraries(intrude_${layer} INTERFACE intrude_${lower})
+    endif()
+  endforeach()
+endforeach()
+target_compile_definitions(intrude_app PRIVATE INTRUDE_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/report/intrude_report.py")
+# Everything, for the programs, tests, benchmarks and fuzzers, which may include any layer.
+add_library(intrude_lib INTERFACE)
+target_include_directories(intrude_lib INTERFACE src)
+target_link_libraries(intrude_lib INTERFACE intrude_app)
 
 # Large blocks on transparent huge pages (src/cli/huge_page_allocation.cpp): linked into the
 # programs, not the library, so that other programs using the library keep their allocator.

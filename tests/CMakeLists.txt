@@ -14,3 +14,15 @@ include(GoogleTest)
 gtest_discover_tests(intrude_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT OMP_WAIT_POLICY=passive)
 # The report's plotting, on a synthetic analysis folder (needs python3-matplotlib).
 add_test(NAME report_figures COMMAND sh ${PROJECT_SOURCE_DIR}/report/test_report.sh)
+# The layers the build enforces (CMakeLists.txt): an include that points up a layer does not
+# compile against that layer's include folder; the same file with an allowed include does.
+foreach(check io_includes_protocol:io:TRUE io_includes_io:io:FALSE neighbor_includes_geometry:neighbor:TRUE)
+  string(REPLACE ":" ";" parts ${check})
+  list(GET parts 0 name)
+  list(GET parts 1 layer)
+  list(GET parts 2 must_fail)
+  add_test(NAME layer_edge_${name}
+           COMMAND ${CMAKE_CXX_COMPILER} -std=c++20 -fsyntax-only -I${CMAKE_BINARY_DIR}/layer_include/${layer}
+                   -I/usr/include ${CMAKE_CURRENT_SOURCE_DIR}/layers/${name}.cpp)
+  set_tests_properties(layer_edge_${name} PROPERTIES WILL_FAIL ${must_fail})
+endforeach()

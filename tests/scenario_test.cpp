@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "io/scenario.hpp"
+#include "protocol/scenario_physics.hpp"
 
 namespace intrude {
 namespace {
@@ -49,7 +50,7 @@ std::string error_key(const std::string& text, const std::vector<std::string>& o
   try {
     toml::table t = toml::parse(text);
     for (const auto& o : overrides) apply_override(t, o);
-    parse_scenario(t);
+    load_scenario(t);
   } catch (const InputError& e) {
     return std::string(e.what());
   }
@@ -113,7 +114,7 @@ TEST(Scenario, ShippedExamplesAreValid) {
   for (const auto& entry : std::filesystem::directory_iterator(INTRUDE_EXAMPLES_DIR)) {
     if (entry.path().extension() != ".toml") continue;
     SCOPED_TRACE(entry.path().string());
-    EXPECT_NO_THROW(parse_scenario(toml::parse_file(entry.path().string())));
+    EXPECT_NO_THROW(load_scenario(toml::parse_file(entry.path().string())));
     ++count;
   }
   EXPECT_GE(count, 3);

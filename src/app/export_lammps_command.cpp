@@ -11,6 +11,7 @@
 #include "io/bed_checkpoint.hpp"
 #include "io/lammps_data.hpp"
 #include "io/scenario.hpp"
+#include "protocol/scenario_physics.hpp"
 #include "io/toml_section.hpp"
 #include "protocol/pour.hpp"
 
@@ -70,7 +71,7 @@ std::string input_script(const Scenario& sc, double surface_z, double v0, bool p
 void export_lammps(const ExportLammpsOptions& o) {
   toml::table table = parse_toml_file(o.scenario_path);
   for (const auto& assignment : o.overrides) apply_override(table, assignment);
-  const Scenario sc = parse_scenario(table);
+  const Scenario sc = load_scenario(table);
   if (sc.contact.law != ContactLawKind::hertz_history) {
     throw InputError("contact.law", "hertz-mindlin", "export-lammps writes gran/hertz/history; only \"hertz-history\" maps onto it");
   }

@@ -1,6 +1,6 @@
 #include "app/impact_command.hpp"
 
-#include "io/impact_json.hpp"
+#include "app/impact_json.hpp"
 #include "io/impact_spec.hpp"
 #include "io/toml_section.hpp"
 #include "protocol/impact.hpp"

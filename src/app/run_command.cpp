@@ -27,6 +27,7 @@
 #include "io/byte_codec.hpp"
 #include "io/run_checkpoint.hpp"
 #include "io/scenario.hpp"
+#include "protocol/scenario_physics.hpp"
 #include "io/vtu_writer.hpp"
 #include "io/toml_section.hpp"
 #include "protocol/analysis_probes.hpp"
@@ -637,7 +638,7 @@ void write_slurm_scripts(const RunOptions& o, const Scenario& sc, const fs::path
 void run_study(const RunOptions& o) {
   toml::table table = parse_toml_file(o.scenario_path);
   for (const auto& assignment : o.overrides) apply_override(table, assignment);
-  Scenario sc = parse_scenario(table);
+  Scenario sc = load_scenario(table);
   if (o.threads) {
     if (*o.threads < 0) throw InputError("--threads", std::to_string(*o.threads), "must be >= 0 (0 = all cores)");
     sc.threads = *o.threads;

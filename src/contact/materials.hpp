@@ -4,13 +4,9 @@
 #include <optional>
 
 #include "contact/hertz_mindlin.hpp"
+#include "core/material.hpp"
 
 namespace intrude {
-
-struct Material {
-  double young_modulus = 0.0;  // Pa
-  double poisson_ratio = 0.0;  // -
-};
 
 // E* = ((1-nu1^2)/E1 + (1-nu2^2)/E2)^-1; a rigid partner (nullopt) contributes nothing.
 double effective_young_modulus(const Material& a, const std::optional<Material>& b);

@@ -6,7 +6,7 @@
 
 #include <toml++/toml.h>
 
-#include "contact/materials.hpp"
+#include "core/material.hpp"
 #include "core/vec3.hpp"
 
 namespace intrude {

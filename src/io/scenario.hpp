@@ -111,39 +111,7 @@ struct RunSpec {
   std::uint64_t inject_nan_at_step = 0;
 };
 
-// The largest time step the parser accepts: t_c/10 of the smallest grains at the fastest impact.
 struct Scenario;
-double max_safe_timestep_s(const Scenario& scenario);
-// The fastest impact a grain contact sees: the intruder's largest speed, or a grain's fall
-// (through the loose fill, or from the rain's insertion layer).
-double fastest_impact_m_s(const Scenario& scenario);
-// The settle criterion: rms grain speed, m/s.
-double settled_speed_m_s(const Scenario& scenario);
-
-// The preparation runs in chunks of this much simulated time (checks, checkpoints, insertions).
-inline constexpr double kPreparationChunk_s = 1e-3;
-// The rain's insertion layer is filled to this packing fraction by random sequential
-// addition, which jams near 0.38: at about half of that a place is found in a few tries.
-inline constexpr double kRainLayerPacking = 0.2;
-// A batch of grains every period_s, their centres in a layer layer_m thick: the distance the
-// top of a batch falls in one period, so that each batch leaves the layer before the next. A
-// period is one chunk of the deposit (its checks and the list rebuild a batch needs): at least
-// kRainMinPeriod_s, so that a chunk is long against those.
-inline constexpr double kRainMinPeriod_s = 0.01;
-struct RainGeometry {
-  double period_s;
-  double layer_m;
-};
-RainGeometry rain_geometry(const Scenario& scenario);
-// The fastest impact of a raining grain on the bed: its fall from the top of the layer.
-double rain_impact_speed_m_s(const Scenario& scenario);
-// The time step while raining (preparation.timestep, by default the largest accepted: t_c/10
-// of the smallest grains at the rain's impact with the softened contacts), and the one of the
-// real law after it (t_c/10 at that impact with the real contacts; the intrusion then runs at
-// run.timestep).
-double preparation_timestep_s(const Scenario& scenario);
-double max_safe_preparation_timestep_s(const Scenario& scenario);
-double relaxation_timestep_s(const Scenario& scenario);
 
 // In-situ analysis and the fits of `intrude analyze`. Unset optionals take defaults scaled to
 // the grains and the intruder (see docs/scenario.md).

@@ -11,6 +11,7 @@
 #include "core/rng.hpp"
 #include "engine/engine.hpp"
 #include "protocol/laws.hpp"
+#include "protocol/scenario_physics.hpp"
 
 namespace intrude {
 

@@ -27,6 +27,7 @@
 #include "engine/engine.hpp"
 #include "geometry/body.hpp"
 #include "io/scenario.hpp"
+#include "protocol/scenario_physics.hpp"
 #include "protocol/pour.hpp"
 
 namespace intrude {

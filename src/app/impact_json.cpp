@@ -1,4 +1,4 @@
-#include "io/impact_json.hpp"
+#include "app/impact_json.hpp"
 
 namespace intrude {
 

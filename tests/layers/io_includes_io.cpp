@@ -1,0 +1,2 @@
+// Must compile against io's include view: the control of the test above.
+#include "io/scenario.hpp"

@@ -1,0 +1,2 @@
+// Must NOT compile against io's include view: io may not use protocol (CMake test layer_edges).
+#include "protocol/pour.hpp"

@@ -1,0 +1,2 @@
+// Must NOT compile against neighbor's include view: neighbor knows core alone.
+#include "geometry/body.hpp"
