@@ -14,7 +14,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "app/analysis_setup.hpp"
+#include "protocol/analysis_setup.hpp"
 #include "run_executable.hpp"
 #include "synthetic_force.hpp"
 

@@ -1,4 +1,4 @@
-#include "app/analysis_setup.hpp"
+#include "protocol/analysis_setup.hpp"
 
 #include <algorithm>
 #include <cmath>

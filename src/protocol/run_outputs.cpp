@@ -1,4 +1,4 @@
-#include "app/run_outputs.hpp"
+#include "protocol/run_outputs.hpp"
 
 #include <fmt/format.h>
 

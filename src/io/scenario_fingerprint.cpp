@@ -1,0 +1,56 @@
+#include "io/scenario_fingerprint.hpp"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/byte_codec.hpp"
+
+namespace intrude {
+
+namespace {
+
+// The FNV-1a hash of a file's bytes, in hex; InputError (preparation.bed_file) if unreadable.
+std::string file_content_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("preparation.bed_file", path, "cannot be opened");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return fmt::format("{:016x}", fnv1a(bytes.data(), bytes.size()));
+}
+
+}  // namespace
+
+StudyFingerprints study_fingerprints(const toml::table& table, const Scenario& sc) {
+  toml::table run_keys = table;
+  run_keys.erase("threads");
+  if (auto* t = run_keys["run"].as_table()) {
+    for (const char* k : {"checkpoint_interval", "checkpoint_wall_interval", "max_overlap", "allow_unsafe_timestep",
+                          "inject_nan_at_step"}) {
+      t->erase(k);
+    }
+  }
+  if (auto* t = run_keys["analysis"].as_table()) t->erase("report");
+  toml::table bed_keys = run_keys;
+  if (auto* t = bed_keys["intruder"].as_table()) {
+    for (const char* k : {"speeds", "max_depth", "max_depths", "start_gap", "realizations", "realization_depth"}) t->erase(k);
+  }
+  if (auto* t = bed_keys["run"].as_table()) {
+    for (const char* k : {"sample_depth", "snapshot_depths"}) t->erase(k);
+    if (sc.preparation.method == PreparationMethod::rain) t->erase("timestep");
+  }
+  bed_keys.erase("analysis");
+  std::ostringstream bed_print, run_print;
+  bed_print << bed_keys;
+  run_print << run_keys;
+  if (!sc.preparation.bed_file.empty()) {
+    const std::string content_hash = file_content_hash(sc.preparation.bed_file);
+    bed_print << "\nbed_file_fnv1a=" << content_hash;
+    run_print << "\nbed_file_fnv1a=" << content_hash;
+  }
+  return {bed_print.str(), run_print.str()};
+}
+
+}  // namespace intrude

@@ -1,0 +1,195 @@
+#include <omp.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <exception>
+#include <thread>
+#include <utility>
+
+#include "io/atomic_file.hpp"
+#include "io/vtu_writer.hpp"
+#include "protocol/analysis_setup.hpp"
+#include "protocol/checkpoint_clock.hpp"
+#include "protocol/run_outputs.hpp"
+#include "protocol/stage_codecs.hpp"
+#include "protocol/study_stages.hpp"
+
+namespace intrude {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* shape_name(IntruderShape s) {
+  switch (s) {
+    case IntruderShape::rod: return "rod";
+    case IntruderShape::sphere: return "sphere";
+    case IntruderShape::cone: return "cone";
+  }
+  return "rod";
+}
+
+}  // namespace
+
+// One planned run, from a fresh copy of the bed (read back from bed.checkpoint, fresh or
+// resumed alike, so a resumed study writes the same bytes as an uninterrupted one; each run
+// reads it itself, so one engine per job is all the memory holds) or from its run checkpoint.
+template <class Law>
+void Study<Law>::run_speed(std::size_t k) {
+  const PlannedRun& plan = runs_[k];
+  const double v0 = plan.v0_m_s;
+  const std::string& dir = plan.dir;
+  Scenario run_scenario = sc_;
+  run_scenario.intruder.max_depth_m = plan.max_depth_m;
+  fs::create_directories(o_.out / dir);
+  if (o_.resume && finished(dir)) return;
+  const double surface_z = bed_.surface_z_m;
+  const TipDepth tip{intruder_index_, &sc_.intruder, surface_z};
+  const AnalysisGeometry geometry = analysis_geometry(sc_, container_.domain, surface_z);
+  StatisticsProbe statistics(tip, container_.domain, geometry.statistics, v0, sc_.gravity_m_s2, sc_.analysis.sample_depth_m);
+  FieldProbe fields(tip, container_.domain, geometry.statistics.axis, geometry.grid, geometry.statistics.kernel_width_m, v0,
+                    sc_.gravity_m_s2, sc_.intruder.diameter_m, sc_.analysis.field_t_tilde);
+  Probe* const analysis_probes[] = {&statistics, &fields};
+  const fs::path run_checkpoint = o_.out / dir / "run.checkpoint";
+  double wall_before = 0.0;
+  std::optional<IntrusionState> resume_state;
+  std::optional<Engine<Law>> engine;
+  if (run_resume_[k]) {
+    RunCheckpoint<History>& c = *run_resume_[k];
+    resume_state = decode_intrusion_state(c.payload, run_checkpoint.string(), statistics, fields, wall_before);
+    engine.emplace(restored_engine(c.particles, c.bodies, c.contacts, c.step));
+    run_resume_[k].reset();
+  } else {
+    BedCheckpoint<History> bed = read_bed_checkpoint<History>(bed_path_.string());
+    shift_bed(bed.particles, container_.domain, plan.offset_x_m, plan.offset_y_m);
+    engine.emplace(restored_engine(std::move(bed.particles), bodies_, bed.contacts, bed.step));
+  }
+  engine->set_threads(threads_per_job_);
+  const auto t_run = WallClock::now();
+  CheckpointClock clock(sc_.run, engine->time());
+  const IntrusionBoundary<Law> at_boundary = [&](const Engine<Law>& e, const IntrusionState& st) {
+    if (!clock.due(e.time())) return;
+    const std::vector<Body> now(e.bodies().begin(), e.bodies().end());
+    write_run_checkpoint<History>(run_checkpoint.string(),
+                                  {RunStage::intrusion, fp_.run, v0, e.step_count(), e.particles(), e.saved_contacts(), now,
+                                   encode_intrusion_state(st, statistics, fields, wall_before + seconds_since(t_run))});
+    clock.taken(e.time());
+  };
+  const IntrusionResult r = drive_intruder<Law>(std::move(*engine), intruder_index_, run_scenario, v0, surface_z, [&](const IntrusionProgress& p) {
+    if (jobs_ > 1) return;
+    const double wall = seconds_since(t_run);
+    const double eta = p.fraction_done > 0.0 ? wall * (1.0 - p.fraction_done) / p.fraction_done : 0.0;
+    say_.show(fmt::format("intrude {}: depth {:.1f} mm, t = {:.4f} s, {:.0f}% , ETA {:.0f} s", dir, 1e3 * p.depth_m, p.time_s,
+                          100.0 * p.fraction_done, eta), false);
+  }, [&](double depth, const Particles& grains) {
+    write_file_atomically((o_.out / dir / fmt::format("grains_depth_{:.4f}.vtu", depth)).string(), grains_vtu(grains));
+  }, analysis_probes, resume_state ? &*resume_state : nullptr, at_boundary);
+  engine.reset();
+  const double wall = wall_before + seconds_since(t_run);
+  {
+    const std::lock_guard<std::mutex> lock(print_);
+    say_.show(fmt::format("intrude {}: done in {:.0f} s ({:.3g} grain-steps/s)", dir, wall,
+                          static_cast<double>(n_grains_ * r.steps) / std::max(wall, 1e-9)), true);
+    say_.end_line();
+  }
+  write_run_outputs(plan, r, statistics, fields, wall);
+  remove_run_checkpoints(run_checkpoint.string());
+}
+
+template <class Law>
+void Study<Law>::write_run_outputs(const PlannedRun& plan, const IntrusionResult& r, const StatisticsProbe& statistics,
+                                   const FieldProbe& fields, double wall) const {
+  const fs::path dir = o_.out / plan.dir;
+  const double surface_z = bed_.surface_z_m;
+  write_file_atomically((dir / "force.csv").string(), force_csv(r.samples));
+  write_file_atomically((dir / "statistics.csv").string(), statistics_csv(statistics.rows));
+  for (const FieldFrame& f : fields.frames) {
+    write_file_atomically((dir / field_file_name(f.t_tilde)).string(), field_csv(f.field, surface_z));
+    write_file_atomically((dir / slice_file_name(f.t_tilde)).string(), slice_csv(f.slice));
+  }
+  write_file_atomically((dir / "frames.csv").string(), frames_index_csv(fields.frames));
+  const nlohmann::json run_json = {{"v0_m_s", plan.v0_m_s},
+                                   {"shape", shape_name(sc_.intruder.shape)},
+                                   {"diameter_m", sc_.intruder.diameter_m},
+                                   {"gravity_m_s2", sc_.gravity_m_s2},
+                                   {"friction", sc_.contact.friction},
+                                   {"grain_density_kg_m3", sc_.grains.density_kg_m3},
+                                   {"grain_diameter_m", sc_.grains.diameter_m},
+                                   {"n_grains", n_grains_},
+                                   {"timestep_s", sc_.run.timestep_s},
+                                   {"steps", r.steps},
+                                   {"wall_s", wall},
+                                   {"surface_z_m", surface_z},
+                                   {"start_tip_z_m", r.start_tip_z_m},
+                                   {"max_depth_m", plan.max_depth_m},
+                                   {"realization", plan.realization},
+                                   {"bed_offset_m", {plan.offset_x_m, plan.offset_y_m}}};
+  write_file_atomically((dir / "run.json").string(), run_json.dump(2) + "\n");
+}
+
+// Runs in waves of `jobs`; each run is independent of the others and of its thread count.
+template <class Law>
+void Study<Law>::run_all() {
+  // The runs read the bed back from bed.checkpoint, each its own copy, so the study does not
+  // hold the grains twice while it runs.
+  bed_.particles = Particles{};
+  bed_.contacts = SavedContacts<History>{};
+  jobs_ = std::max(1, std::min<int>(o_.jobs, static_cast<int>(runs_.size())));
+  threads_per_job_ = std::max(1, (sc_.threads > 0 ? sc_.threads : omp_get_max_threads()) / jobs_);
+  for (std::size_t first = 0; first < runs_.size(); first += static_cast<std::size_t>(jobs_)) {
+    const std::size_t last = std::min(runs_.size(), first + static_cast<std::size_t>(jobs_));
+    if (last - first == 1) {
+      run_speed(first);
+      continue;
+    }
+    std::vector<std::exception_ptr> errors(last - first);
+    std::vector<std::thread> workers;
+    for (std::size_t k = first; k < last; ++k) {
+      workers.emplace_back([&, k] {
+        try {
+          run_speed(k);
+        } catch (...) {
+          errors[k - first] = std::current_exception();
+        }
+      });
+    }
+    for (auto& w : workers) w.join();
+    for (auto& e : errors) {
+      if (e) std::rethrow_exception(e);
+    }
+  }
+}
+
+// The summary appears once every run is done (with --speed-index, by whichever task ends
+// last). No wall times in it: summary.json is the same bytes for the same scenario and seed.
+template <class Law>
+bool Study<Law>::write_summary() const {
+  for (const PlannedRun& run : all_runs_) {
+    if (!fs::exists(o_.out / run.dir / "run.json")) return false;
+  }
+  nlohmann::json run_list = nlohmann::json::array();
+  for (const PlannedRun& run : all_runs_) {
+    const std::string& dir = run.dir;
+    run_list.push_back({{"v0_m_s", run.v0_m_s}, {"realization", run.realization}, {"dir", dir}, {"force_csv", dir + "/force.csv"},
+                        {"run_json", dir + "/run.json"}, {"statistics_csv", dir + "/statistics.csv"},
+                        {"frames_csv", dir + "/frames.csv"}});
+  }
+  const double surface_z = bed_.surface_z_m;
+  const nlohmann::json summary = {
+      {"n_grains", n_grains_},
+      {"bed_mass_kg", bed_mass_kg_},
+      {"phi0", bed_.phi0},
+      {"surface_z_m", surface_z},
+      {"bed_json", "bed.json"},
+      {"analysis_settings", settings_json(force_analysis_settings(sc_, surface_z))},
+      {"analysis_geometry", geometry_json(analysis_geometry(sc_, container_.domain, surface_z), container_.domain)},
+      {"runs", run_list}};
+  write_file_atomically((o_.out / "summary.json").string(), summary.dump(2) + "\n");
+  return true;
+}
+
+template class Study<HertzHistoryLaw>;
+template class Study<HertzMindlinLaw>;
+
+}  // namespace intrude
