@@ -1,0 +1,107 @@
+// Diagnostics: the messages of the instability guards, naming step, time, grain and hint.
+#include "engine/engine.hpp"
+
+#include <omp.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <type_traits>
+
+#include "contact/hertz_history.hpp"
+#include "contact/hertz_mindlin.hpp"
+#include "core/error.hpp"
+#include "core/release_storage.hpp"
+#include "engine/batch_motion.hpp"
+#include "engine/body_lists.hpp"
+#include "engine/screen_pairs.hpp"
+#include "engine/timestep.hpp"
+
+namespace intrude {
+
+template <class Law>
+void Engine<Law>::fail(const std::string& what) const {
+  const std::string hint = settings_.instability_hint.empty() ? "reduce the time step or raise the contact stiffness"
+                                                              : settings_.instability_hint;
+  throw RunError(fmt::format("unstable at step {} (t = {:.9g} s): {}; hint: {}", step_, time_, what, hint));
+}
+
+template <class Law>
+void Engine<Law>::report_bad_grain(const char* where) const {
+  const Particles& p = particles_;
+  const auto& c = settings_.containment;
+  // The lowest id among the offending grains, so the message does not depend on the sort.
+  std::size_t worst = p.size();
+  bool non_finite = false;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const bool nf = !(std::isfinite(p.x[i]) && std::isfinite(p.y[i]) && std::isfinite(p.z[i]) && std::isfinite(p.vx[i]) &&
+                      std::isfinite(p.vy[i]) && std::isfinite(p.vz[i]) && std::isfinite(p.wx[i]) &&
+                      std::isfinite(p.wy[i]) && std::isfinite(p.wz[i]));
+    const double ax = p.x[i] - c.axis_x, ay = p.y[i] - c.axis_y;
+    const bool out = (c.bounded[0] && (p.x[i] < c.lo.x || p.x[i] > c.hi.x)) ||
+                     (c.bounded[1] && (p.y[i] < c.lo.y || p.y[i] > c.hi.y)) ||
+                     (c.bounded[2] && (p.z[i] < c.lo.z || p.z[i] > c.hi.z)) ||
+                     (c.radius > 0.0 && ax * ax + ay * ay > c.radius * c.radius);
+    if (!nf && !out) continue;
+    // A non-finite grain outranks one that merely left (it is the cause more often).
+    if (worst == p.size() || (nf && !non_finite) || (nf == non_finite && p.id[i] < p.id[worst])) {
+      worst = i;
+      non_finite = nf;
+    }
+  }
+  if (worst == p.size()) fail(fmt::format("a grain's {} check failed but no grain is at fault", where));
+  const std::size_t i = worst;
+  if (non_finite) {
+    fail(fmt::format("grain {} has a non-finite position or velocity (x = ({:g}, {:g}, {:g}) m, v = ({:g}, {:g}, {:g}) m/s, "
+                     "w = ({:g}, {:g}, {:g}) rad/s)",
+                     p.id[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i]));
+  }
+  fail(fmt::format("grain {} left the container (centre at ({:.6g}, {:.6g}, {:.6g}) m, speed {:.3g} m/s)", p.id[i], p.x[i],
+                   p.y[i], p.z[i], norm(p.velocity(i))));
+}
+
+template <class Law>
+void Engine<Law>::report_deep_overlap() const {
+  const Particles& p = particles_;
+  double worst = -1.0;
+  GrainId a = 0;
+  std::int64_t b = 0;  // grain id, or -1 - body index
+  for (std::uint32_t i = 0; i < p.size(); ++i) {
+    for (std::uint32_t k = near_.offsets[i]; k < near_.offsets[i + 1]; ++k) {
+      const std::uint32_t j = near_.other[k];
+      const double r = norm(domain_.displacement(p.position(i), p.position(j)));
+      const double sum = p.radius[i] + p.radius[j];
+      const double f = (sum - r) / sum;
+      const GrainId lo = std::min(p.id[i], p.id[j]), hi = std::max(p.id[i], p.id[j]);
+      if (f > worst || (f == worst && b >= 0 && (lo < a || (lo == a && hi < b)))) {
+        worst = f;
+        a = lo;
+        b = hi;
+      }
+    }
+    for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
+      const SurfacePoint s = bodies_[lists_.body_index[k]].closest(p.position(i));
+      const double f = (p.radius[i] - s.distance) / (2.0 * p.radius[i]);
+      if (f > worst) {
+        worst = f;
+        a = p.id[i];
+        b = -1 - static_cast<std::int64_t>(lists_.body_index[k]);
+      }
+    }
+  }
+  const double limit = 100.0 * settings_.max_overlap_fraction;
+  if (b >= 0) {
+    fail(fmt::format("grains {} and {} overlap by {:.3g}% of their mean diameter (limit {:g}%)", a, b, 100.0 * worst, limit));
+  }
+  fail(fmt::format("grain {} overlaps body {} by {:.3g}% of its diameter (limit {:g}%)", a, -1 - b, 100.0 * worst, limit));
+}
+
+#define INTRUDE_ENGINE_MEMBERS(L) \
+  template void Engine<L>::fail(const std::string& what) const; \
+  template void Engine<L>::report_bad_grain(const char* where) const; \
+  template void Engine<L>::report_deep_overlap() const;
+INTRUDE_ENGINE_MEMBERS(HertzHistoryLaw)
+INTRUDE_ENGINE_MEMBERS(HertzMindlinLaw)
+#undef INTRUDE_ENGINE_MEMBERS
+
+}  // namespace intrude

@@ -1,0 +1,380 @@
+// The force loop and its kernels: screening a slab's entries into batches, the contact law over a
+// batch, the forces' reset and the body loads' reduction.
+#include "engine/engine.hpp"
+
+#include <omp.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <type_traits>
+
+#include "contact/hertz_history.hpp"
+#include "contact/hertz_mindlin.hpp"
+#include "core/error.hpp"
+#include "core/release_storage.hpp"
+#include "engine/batch_motion.hpp"
+#include "engine/body_lists.hpp"
+#include "engine/screen_pairs.hpp"
+#include "engine/timestep.hpp"
+
+namespace intrude {
+
+
+namespace {
+
+// How far ahead the sums ask for a partner's force lines (in-process A/B on the 104k bed:
+// 0.955 of the time at 8, 0.923 at 16, 0.927 at 32).
+constexpr std::uint32_t kSumsAhead = 16;
+
+// The contact law over a batch, one loop the compiler vectorises. A free function with
+// restrict parameters and the law by value: GCC vectorises it only when it can see that nothing
+// aliases (restrict on local pointers and a law held by reference are not enough).
+template <class Law>
+void evaluate_pairs_vectorised(const Law law, std::uint32_t n_contacts, double dt, const double* __restrict dvx,
+                               const double* __restrict dvy, const double* __restrict dvz, const double* __restrict sx,
+                               const double* __restrict sy, const double* __restrict sz,
+                               const double* __restrict radius_sum, const double* __restrict effective_radius,
+                               const double* __restrict effective_mass,
+                               const double* __restrict dx, const double* __restrict dy, const double* __restrict dz,
+                               typename Law::History* __restrict history,
+                               double* __restrict fx, double* __restrict fy, double* __restrict fz,
+                               double* __restrict tx, double* __restrict ty, double* __restrict tz) {
+#pragma omp simd
+  for (std::uint32_t c = 0; c < n_contacts; ++c) {
+    // r from the separation again rather than a stored r^2: one store fewer per screened entry.
+    // The screening may have rounded r^2 otherwise, so the overlap is clamped at 0 (a pair just
+    // touching by an ulp would otherwise take the square root of a negative overlap).
+    const double r = std::sqrt(dx[c] * dx[c] + dy[c] * dy[c] + dz[c] * dz[c]);
+    const double inv_r = 1.0 / r;
+    const double nx = dx[c] * inv_r, ny = dy[c] * inv_r, nz = dz[c] * inv_r;
+    double ft_x, ft_y, ft_z, normal;
+    law.evaluate_components(nx, ny, nz, std::max(radius_sum[c] - r, 0.0), dvx[c], dvy[c], dvz[c], sx[c], sy[c], sz[c],
+                            effective_radius[c], effective_mass[c], dt, history[c].spring.x, history[c].spring.y,
+                            history[c].spring.z, fx[c], fy[c], fz[c], ft_x, ft_y, ft_z, normal);
+    tx[c] = ny * ft_z - nz * ft_y; ty[c] = nz * ft_x - nx * ft_z; tz[c] = nx * ft_y - ny * ft_x;
+  }
+}
+
+}  // namespace
+
+template <class Law>
+ContactKinematics Engine<Law>::pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec3& d, double r) const {
+  const Particles& p = particles_;
+  const double ri = p.radius[i], rj = p.radius[j];
+  const double radius_sum = ri + rj;
+  return {d * (1.0 / r),
+          radius_sum - r,
+          p.velocity(i) - p.velocity(j),
+          p.angular_velocity(i) * ri + p.angular_velocity(j) * rj,
+          ri * rj / radius_sum,
+          p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j])};
+}
+
+template <class Law>
+ContactKinematics Engine<Law>::body_kinematics(std::uint32_t i, const Body& b, const SurfacePoint& s) const {
+  const Particles& p = particles_;
+  return {s.normal,
+          p.radius[i] - s.distance,
+          p.velocity(i) - b.surface_velocity(s.point),
+          p.angular_velocity(i) * p.radius[i],
+          p.radius[i],
+          p.mass[i]};
+}
+
+template <class Law>
+void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts) {
+  const Particles& p = particles_;
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict wx = p.wx.data();
+  const double* __restrict wy = p.wy.data();
+  const double* __restrict wz = p.wz.data();
+  const double* __restrict radius = p.radius.data();
+  const double* __restrict mass = p.mass.data();
+  const std::uint32_t* __restrict owner = batch.owner.data();
+  const std::uint32_t* __restrict partner = batch.partner.data();
+  const double* __restrict dx = batch.dx.data();
+  const double* __restrict dy = batch.dy.data();
+  const double* __restrict dz = batch.dz.data();
+  double* __restrict fx = batch.fx.data();
+  double* __restrict fy = batch.fy.data();
+  double* __restrict fz = batch.fz.data();
+  double* __restrict tx = batch.nx_ft_x.data();
+  double* __restrict ty = batch.nx_ft_y.data();
+  double* __restrict tz = batch.nx_ft_z.data();
+  History* __restrict history = batch.history.data();
+  const std::uint8_t* __restrict material = p.material.data();
+  const double dt = settings_.timestep_s;
+  if constexpr (kVectorisable) {
+    if (laws_.n_materials == 1) {
+      batch_motion(motion_.data(), owner, partner, n_contacts,
+                   {batch.dvx.data(), batch.dvy.data(), batch.dvz.data(), batch.sx.data(), batch.sy.data(), batch.sz.data(),
+                    batch.radius_i.data(), batch.radius_j.data(), batch.radius_sum.data(), batch.effective_radius.data(), batch.effective_mass.data()});
+      evaluate_pairs_vectorised(laws_.grain_grain.front(), n_contacts, dt, batch.dvx.data(), batch.dvy.data(),
+                                batch.dvz.data(), batch.sx.data(), batch.sy.data(), batch.sz.data(), batch.radius_sum.data(),
+                                batch.effective_radius.data(), batch.effective_mass.data(), dx, dy, dz, history, fx, fy,
+                                fz, tx, ty, tz);
+      return;
+    }
+  }
+  for (std::uint32_t c = 0; c < n_contacts; ++c) {
+    const std::uint32_t i = owner[c], j = partner[c];
+    const double ri = radius[i], rj = radius[j], mi = mass[i], mj = mass[j];
+    const double r = std::sqrt(dx[c] * dx[c] + dy[c] * dy[c] + dz[c] * dz[c]);
+    const double inv_r = 1.0 / r;
+    const double radius_sum = ri + rj;
+    const Vec3 n{dx[c] * inv_r, dy[c] * inv_r, dz[c] * inv_r};
+    const ContactKinematics kinematics{n,
+                                       std::max(radius_sum - r, 0.0),
+                                       {vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j]},
+                                       {wx[i] * ri + wx[j] * rj, wy[i] * ri + wy[j] * rj, wz[i] * ri + wz[j] * rj},
+                                       ri * rj / radius_sum,
+                                       mi * mj / (mi + mj)};
+    const ContactForce f = laws_.between(material[i], material[j]).evaluate(kinematics, dt, history[c]);
+    batch.radius_i[c] = ri; batch.radius_j[c] = rj;
+    const Vec3 n_cross_ft = cross(n, f.tangential);
+    fx[c] = f.on_i.x; fy[c] = f.on_i.y; fz[c] = f.on_i.z;
+    tx[c] = n_cross_ft.x; ty[c] = n_cross_ft.y; tz[c] = n_cross_ft.z;
+  }
+}
+
+template <class Law>
+void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch) {
+  // Raw restrict pointers: the arrays never alias, and saying so keeps them in registers.
+  Particles& p = particles_;
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict radius = p.radius.data();
+  const std::uint8_t* __restrict material = p.material.data();
+  const PositionRadius* __restrict packed = packed_position_.data();
+  double* __restrict fx = p.fx.data();
+  double* __restrict fy = p.fy.data();
+  double* __restrict fz = p.fz.data();
+  double* __restrict tx = p.tx.data();
+  double* __restrict ty = p.ty.data();
+  double* __restrict tz = p.tz.data();
+  const std::uint32_t* __restrict offsets = near_.offsets.data();
+  const std::uint32_t* __restrict other = near_.other.data();
+  const std::uint32_t* __restrict body_offsets = lists_.body_offsets.data();
+  const std::uint16_t* __restrict body_index = lists_.body_index.data();
+  StoredHistory* __restrict history = pair_history_.data();
+  History* __restrict body_history = body_history_.data();
+  const std::uint8_t* __restrict owner_in_chunk = owner_in_chunk_.data();
+  std::uint32_t* __restrict owner = batch.owner.data();
+  std::uint32_t* __restrict partner = batch.partner.data();
+  std::uint32_t* __restrict entry = batch.entry.data();
+  double* __restrict bdx = batch.dx.data();
+  double* __restrict bdy = batch.dy.data();
+  double* __restrict bdz = batch.dz.data();
+  History* __restrict bhistory = batch.history.data();
+  const double* __restrict bfx = batch.fx.data();
+  const double* __restrict bfy = batch.fy.data();
+  const double* __restrict bfz = batch.fz.data();
+  const double* __restrict btx = batch.nx_ft_x.data();
+  const double* __restrict bty = batch.nx_ft_y.data();
+  const double* __restrict btz = batch.nx_ft_z.data();
+  const double* __restrict bradius_i = batch.radius_i.data();
+  const double* __restrict bradius_j = batch.radius_j.data();
+  const double dt = settings_.timestep_s;
+  // Minimum image without branches: the correction vanishes along non-periodic axes.
+  const Vec3 l = domain_.length();
+  const double lx = domain_.periodic[0] ? l.x : 0.0, inv_lx = domain_.periodic[0] ? 1.0 / l.x : 0.0;
+  const double ly = domain_.periodic[1] ? l.y : 0.0, inv_ly = domain_.periodic[1] ? 1.0 / l.y : 0.0;
+  const double lz = domain_.periodic[2] ? l.z : 0.0, inv_lz = domain_.periodic[2] ? 1.0 / l.z : 0.0;
+  // Overlap guard: a pair is too deep when r < (1 - f) (r_i + r_j), a grain on a body when
+  // its distance < (1 - 2 f) r_i; with the guard off neither can hold.
+  const double f_deep = settings_.max_overlap_fraction;
+  const double deep_pair = f_deep > 0.0 ? (1.0 - f_deep) * (1.0 - f_deep) : 0.0;
+  const double deep_body = f_deep > 0.0 ? 1.0 - 2.0 * f_deep : -INFINITY;
+  unsigned too_deep = 0;
+
+  for (auto& load : slab_loads) load = BodyLoad{};
+  const std::uint32_t slab_end = lists_.slab_begin[slab + 1];
+  for (std::uint32_t chunk = lists_.slab_begin[slab]; chunk < slab_end; chunk += ContactBatch<History>::kChunkGrains) {
+    const std::uint32_t chunk_end = std::min(slab_end, chunk + ContactBatch<History>::kChunkGrains);
+    // Pass 1: which of the chunk's list entries touch (screen_pairs.hpp), then their histories
+    // into the batch. The chunk's histories are then all cleared: pass 3 writes back those of
+    // the touching pairs, and a pair that has come apart forgets its history.
+    const std::uint32_t k_begin = offsets[chunk], k_end = offsets[chunk_end];
+    const ScreenResult screened = screen_pairs({packed, other, owner_in_chunk, chunk, k_begin, k_end, lx, ly, lz, inv_lx, inv_ly, inv_lz, deep_pair, reinterpret_cast<const char*>(history), sizeof(StoredHistory)},
+                                               {owner, partner, entry, bdx, bdy, bdz});
+    const std::uint32_t m = screened.touching;
+    too_deep |= screened.too_deep ? 1u : 0u;
+    for (std::uint32_t c = 0; c < m; ++c) bhistory[c] = widen_history<History>(history[entry[c]]);
+    std::fill(history + k_begin, history + k_end, StoredHistory{});
+
+    // Pass 2: the contact law over the batch.
+    evaluate_batch(batch, m);
+
+    // Pass 3: the sums, in list order (flat, as pass 1), then the grain-body contacts.
+    for (std::uint32_t c = 0; c < m; ++c) {
+      // The partners' forces are the pass's scattered loads (six lines each): asked for ahead.
+      const std::uint32_t ahead = partner[std::min(c + kSumsAhead, m - 1)];
+      __builtin_prefetch(&fx[ahead], 1); __builtin_prefetch(&fy[ahead], 1); __builtin_prefetch(&fz[ahead], 1);
+      __builtin_prefetch(&tx[ahead], 1); __builtin_prefetch(&ty[ahead], 1); __builtin_prefetch(&tz[ahead], 1);
+      history[entry[c]] = narrow_history<StoredHistory>(bhistory[c]);
+      const std::uint32_t i = owner[c], j = partner[c];
+      const double ri = bradius_i[c], rj = bradius_j[c];
+      fx[i] += bfx[c]; fy[i] += bfy[c]; fz[i] += bfz[c];
+      tx[i] -= ri * btx[c]; ty[i] -= ri * bty[c]; tz[i] -= ri * btz[c];
+      fx[j] -= bfx[c]; fy[j] -= bfy[c]; fz[j] -= bfz[c];
+      tx[j] -= rj * btx[c]; ty[j] -= rj * bty[c]; tz[j] -= rj * btz[c];
+    }
+    for (std::uint32_t i = chunk; i < chunk_end; ++i) {
+      if (body_offsets[i] == body_offsets[i + 1]) continue;
+      const double ri = radius[i];
+      Vec3 force_i, torque_i;
+      for (std::uint32_t k = body_offsets[i]; k < body_offsets[i + 1]; ++k) {
+        const std::uint16_t b = body_index[k];
+        const Body& body = bodies_[b];
+        const SurfacePoint s = body.closest({x[i], y[i], z[i]});
+        if (s.distance >= ri) {
+          if (body_history[k].active()) body_history[k] = History{};
+          continue;
+        }
+        too_deep |= static_cast<unsigned>(s.distance < deep_body * ri);
+        const ContactForce f = laws_.with_body(material[i], b).evaluate(body_kinematics(i, body, s), dt, body_history[k]);
+        force_i += f.on_i;
+        torque_i -= cross(s.normal, f.tangential) * ri;
+        BodyLoad& load = slab_loads[b];
+        load.force -= f.on_i;
+        load.torque -= cross(s.point - body.origin, f.on_i);
+        ++load.contacts;
+      }
+      fx[i] += force_i.x; fy[i] += force_i.y; fz[i] += force_i.z;
+      tx[i] += torque_i.x; ty[i] += torque_i.y; tz[i] += torque_i.z;
+    }
+  }
+  deep = too_deep != 0 ? 1 : 0;
+}
+
+template <class Law>
+void Engine<Law>::forces_of_thread(int thread, int team) {
+  // Called by every thread of a team (or alone, with team = 1). Two colours of slabs: a slab
+  // writes its own grains and the next slab's, so slabs of one parity never write the same
+  // grain, and every grain receives its contributions in the same order for any team.
+  ContactBatch<History>& batch = batches_[static_cast<std::size_t>(thread)];
+  const std::size_t me = static_cast<std::size_t>(thread);
+  for (int colour = 0; colour < 2; ++colour) {
+    claims_[colour][me].reset(colour_share_[colour][me], colour_share_[colour][me + 1]);
+  }
+  for (int colour = 0; colour < 2; ++colour) {
+#pragma omp barrier
+    // Each thread takes the slabs of its share from the front; one that is done takes the
+    // rest of the others' from their backs (the cores of this machine differ in speed by
+    // 10 %, and a static share left one thread waiting 15 % of the time).
+    const std::vector<int>& slabs = colour_slabs_[colour];
+    std::vector<SlabClaims>& claims = claims_[colour];
+    auto compute = [&](std::size_t k) {
+      const int s = slabs[k];
+      // Each sum starts from the weight, set just before the slab that adds to it first: an
+      // even slab's own, and for an odd slab the even one below it, which writes into it (the
+      // lines then stay in cache for the sums, where a pass of its own sent them to memory).
+      if (colour == 0) {
+        reset_forces(lists_.slab_begin[s], lists_.slab_begin[std::min(s + 2, lists_.n_slabs)]);
+      }
+      force_slab(s, slab_loads_[s], slab_deep_[static_cast<std::size_t>(s)], batch);
+    };
+    for (std::size_t k; claims[me].take_front(k);) compute(k);
+    for (int step = 1; step < team; ++step) {
+      SlabClaims& other = claims[(me + static_cast<std::size_t>(step)) % static_cast<std::size_t>(team)];
+      for (std::size_t k; other.take_back(k);) compute(k);
+    }
+  }
+#pragma omp barrier
+}
+
+template <class Law>
+void Engine<Law>::reset_forces(std::size_t begin, std::size_t end) {
+  // Restrict pointers, or the compiler assumes the arrays may overlap and does not vectorise.
+  Particles& p = particles_;
+  const Vec3 g = settings_.gravity;
+  double* __restrict fx = p.fx.data();
+  double* __restrict fy = p.fy.data();
+  double* __restrict fz = p.fz.data();
+  double* __restrict tx = p.tx.data();
+  double* __restrict ty = p.ty.data();
+  double* __restrict tz = p.tz.data();
+  const double* __restrict mass = p.mass.data();
+#pragma omp simd
+  for (std::size_t i = begin; i < end; ++i) {
+    fx[i] = mass[i] * g.x; fy[i] = mass[i] * g.y; fz[i] = mass[i] * g.z;
+    tx[i] = 0.0; ty[i] = 0.0; tz[i] = 0.0;
+  }
+}
+
+template <class Law>
+void Engine<Law>::prepare_forces() {
+  const bool stale = drift_known_ ? drift_stale_ : neighbor_lists_stale(particles_, bodies_, lists_, settings_.skin_m);
+  const bool bodies_stale = drift_known_ && bodies_stale_;
+  // Without the drift's speeds the travel since the near list's build is not known.
+  const bool near_stale = !drift_known_ || near_travel_m_ > 0.5 * near_gap_m();
+  drift_known_ = false;
+  if (!lists_valid_ || stale) {
+    rebuild_lists();
+  } else {
+    if (bodies_stale) rebuild_body_lists_only();
+    if (near_stale) rebuild_near_list();
+  }
+  if (!motion_fresh_ && reads_motion()) {
+    motion_.resize(particles_.size());
+    record_motion(0, particles_.size());
+  }
+  if (shared_team_ != team_size() || shared_rebuild_ != rebuilds_) share_slabs(team_size());
+  const std::size_t n_batches = static_cast<std::size_t>(team_size());
+  if (batches_.size() < n_batches) {
+    batches_.resize(n_batches);
+    for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_ + kScreenSlack);
+  }
+}
+
+template <class Law>
+void Engine<Law>::finish_forces() {
+  for (auto& load : body_loads_) load = BodyLoad{};
+  for (const auto& slab : slab_loads_) {
+    for (std::size_t b = 0; b < bodies_.size(); ++b) {
+      body_loads_[b].force += slab[b].force;
+      body_loads_[b].torque += slab[b].torque;
+      body_loads_[b].contacts += slab[b].contacts;
+    }
+  }
+  forces_valid_ = true;
+  for (std::uint8_t deep : slab_deep_) {
+    if (deep) report_deep_overlap();
+  }
+}
+
+template <class Law>
+void Engine<Law>::evaluate_forces() {
+  prepare_forces();
+  const int team = team_size();
+#pragma omp parallel num_threads(team) if (team > 1)
+  forces_of_thread(omp_get_thread_num(), team);
+  finish_forces();
+}
+
+template <class Law>
+void Engine<Law>::compute_forces() {
+  complete_kick();
+  evaluate_forces();
+}
+
+#define INTRUDE_ENGINE_MEMBERS(L) \
+  template ContactKinematics Engine<L>::pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec3& d, double r) const; \
+  template ContactKinematics Engine<L>::body_kinematics(std::uint32_t i, const Body& b, const SurfacePoint& s) const; \
+  template void Engine<L>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts); \
+  template void Engine<L>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch); \
+  template void Engine<L>::forces_of_thread(int thread, int team); \
+  template void Engine<L>::reset_forces(std::size_t begin, std::size_t end); \
+  template void Engine<L>::prepare_forces(); \
+  template void Engine<L>::finish_forces(); \
+  template void Engine<L>::evaluate_forces(); \
+  template void Engine<L>::compute_forces();
+INTRUDE_ENGINE_MEMBERS(HertzHistoryLaw)
+INTRUDE_ENGINE_MEMBERS(HertzMindlinLaw)
+#undef INTRUDE_ENGINE_MEMBERS
+
+}  // namespace intrude

@@ -1,0 +1,265 @@
+// The integrator: velocity Verlet with rotation, the carried half kick, the drift and its
+// travel bound, the step and the run.
+#include "engine/engine.hpp"
+
+#include <omp.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <type_traits>
+
+#include "contact/hertz_history.hpp"
+#include "contact/hertz_mindlin.hpp"
+#include "core/error.hpp"
+#include "core/release_storage.hpp"
+#include "engine/batch_motion.hpp"
+#include "engine/body_lists.hpp"
+#include "engine/screen_pairs.hpp"
+#include "engine/timestep.hpp"
+
+namespace intrude {
+
+template <class Law>
+void Engine<Law>::complete_kick() {
+  if (!kick_pending_) return;
+  kick_pending_ = false;
+  motion_fresh_ = false;
+  const int team = team_size();
+  thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
+#pragma omp parallel num_threads(team) if (team > 1)
+  {
+    const int t = omp_get_thread_num();
+    const auto [begin, end] = thread_grains(t, team);
+    const bool finite = kick_range(0.5 * settings_.timestep_s, begin, end, {.check = true});
+    thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
+  }
+  for (std::uint8_t bad : thread_bad_kick_) {
+    if (bad) report_bad_grain("velocity");
+  }
+}
+
+template <class Law>
+bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end, KickPass pass) {
+  Particles& p = particles_;
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict vz = p.vz.data();
+  double* __restrict wx = p.wx.data();
+  double* __restrict wy = p.wy.data();
+  double* __restrict wz = p.wz.data();
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict fz = p.fz.data();
+  const double* __restrict tx = p.tx.data();
+  const double* __restrict ty = p.ty.data();
+  const double* __restrict tz = p.tz.data();
+  const double* __restrict inv_mass = p.inv_mass.data();
+  const double* __restrict inv_inertia = p.inv_inertia.data();
+  auto kick_one = [=](std::size_t i) {
+    const double a = half_dt * inv_mass[i];
+    vx[i] += a * fx[i]; vy[i] += a * fy[i]; vz[i] += a * fz[i];
+    const double b = half_dt * inv_inertia[i];
+    wx[i] += b * tx[i]; wy[i] += b * ty[i]; wz[i] += b * tz[i];
+  };
+  // The pending half kick is applied as before, one kick after the other, so the velocities
+  // are the same to the bit as with a pass of its own. A NaN or Inf anywhere makes the sum of
+  // squares non-finite; checked after both kicks (a velocity that is finite after the two was
+  // finite after the first, as both add the same finite a F).
+  double sum = 0.0;
+  auto check_one = [&](std::size_t i) {
+    sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
+  };
+  if (pass.twice) {
+#pragma omp simd reduction(+ : sum)
+    for (std::size_t i = begin; i < end; ++i) {
+      kick_one(i);
+      kick_one(i);
+      if (pass.check) check_one(i);
+    }
+  } else {
+#pragma omp simd reduction(+ : sum)
+    for (std::size_t i = begin; i < end; ++i) {
+      kick_one(i);
+      if (pass.check) check_one(i);
+    }
+  }
+  // The law's records from the kicked velocities, still in L1 (the caller kicks blocks of a few
+  // hundred grains); in a loop of their own, as their strided stores keep a loop from vectorising.
+  if (pass.record) record_motion(begin, end);
+  return std::isfinite(sum);
+}
+
+template <class Law>
+void Engine<Law>::record_motion(std::size_t begin, std::size_t end) {
+  const Particles& p = particles_;
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict wx = p.wx.data();
+  const double* __restrict wy = p.wy.data();
+  const double* __restrict wz = p.wz.data();
+  const double* __restrict radius = p.radius.data();
+  const double* __restrict mass = p.mass.data();
+  GrainMotion* __restrict motion = motion_.data();
+  for (std::size_t i = begin; i < end; ++i) {
+    const double r = radius[i];
+    motion[i] = {vx[i], vy[i], vz[i], wx[i] * r, wy[i] * r, wz[i] * r, r, mass[i]};
+  }
+}
+
+template <class Law>
+double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end, double& speed2) {
+  Particles& p = particles_;
+  double* __restrict x = p.x.data();
+  double* __restrict y = p.y.data();
+  double* __restrict z = p.z.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  // The skin criterion rides along: the largest displacement since the last list build.
+  const bool have_origin = lists_valid_ && lists_.x0.size() == p.size();
+  const double* __restrict x0 = lists_.x0.data();
+  const double* __restrict y0 = lists_.y0.data();
+  const double* __restrict z0 = lists_.z0.data();
+  // So do the instability guards: finite positions (0 x is 0 only for a finite x) and the
+  // container; a grain failing either makes the result infinite.
+  const auto& c = settings_.containment;
+  const double lox = c.bounded[0] ? c.lo.x : -INFINITY, hix = c.bounded[0] ? c.hi.x : INFINITY;
+  const double loy = c.bounded[1] ? c.lo.y : -INFINITY, hiy = c.bounded[1] ? c.hi.y : INFINITY;
+  const double loz = c.bounded[2] ? c.lo.z : -INFINITY, hiz = c.bounded[2] ? c.hi.z : INFINITY;
+  const double r2 = c.radius > 0.0 ? c.radius * c.radius : INFINITY, cx = c.axis_x, cy = c.axis_y;
+  double local = 0.0, finite = 0.0, fastest = 0.0;
+  unsigned outside = 0;
+  PositionRadius* __restrict packed = packed_position_.data();
+  const bool have_packed = packed_position_.size() == p.size();
+  // The guards of one grain, by masks (no branch, so that the loops vectorise).
+  auto guard = [&](std::size_t i, double& finite_sum, unsigned& out) {
+    finite_sum += 0.0 * (x[i] + y[i] + z[i]);
+    const double ax = x[i] - cx, ay = y[i] - cy;
+    out |= static_cast<unsigned>((x[i] < lox) | (x[i] > hix) | (y[i] < loy) | (y[i] > hiy) | (z[i] < loz) |
+                                 (z[i] > hiz) | (ax * ax + ay * ay > r2));
+  };
+  if (have_origin) {
+#pragma omp simd reduction(max : local, fastest) reduction(+ : finite) reduction(| : outside)
+    for (std::size_t i = begin; i < end; ++i) {
+      x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
+      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+      local = std::max(local, dx * dx + dy * dy + dz * dz);
+      fastest = std::max(fastest, vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
+      guard(i, finite, outside);
+    }
+  } else {
+#pragma omp simd reduction(+ : finite) reduction(| : outside)
+    for (std::size_t i = begin; i < end; ++i) {
+      x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
+      guard(i, finite, outside);
+    }
+  }
+  // The packed records in a loop of their own: their stores are strided, and in the loop
+  // above they kept it from vectorising (3 % of the step).
+  if (have_packed) {
+    for (std::size_t i = begin; i < end; ++i) {
+      packed[i].x = x[i]; packed[i].y = y[i]; packed[i].z = z[i];
+    }
+  }
+  speed2 = std::max(speed2, fastest);
+  return std::isfinite(finite) && outside == 0 ? local : INFINITY;
+}
+
+template <class Law>
+void Engine<Law>::step() {
+  advance();
+  complete_kick();
+}
+
+template <class Law>
+void Engine<Law>::advance() {
+  const double dt = settings_.timestep_s;
+  if (!forces_valid_) compute_forces();
+  // Two parallel regions per step: the last step's second half kick with this one's first,
+  // and the drift; then (after any list rebuild, which is serial) the forces. Each thread
+  // works on the same grains throughout.
+  const int team = team_size();
+  thread_result_.resize(static_cast<std::size_t>(team));
+  thread_speed2_.resize(static_cast<std::size_t>(team));
+  thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
+  const bool have_origin = lists_valid_ && lists_.x0.size() == particles_.size();
+  const bool record = reads_motion() && motion_.size() == particles_.size();
+  const KickPass kicks{.twice = kick_pending_, .check = kick_pending_, .record = record};
+#pragma omp parallel num_threads(team) if (team > 1)
+  {
+    const int t = omp_get_thread_num();
+    const auto [begin, end] = thread_grains(t, team);
+    // Kick and drift block by block, so the drift finds the kicked velocities in L1.
+    constexpr std::size_t kBlock = 512;
+    double largest = 0.0, speed2 = 0.0;
+    bool finite = true;
+    for (std::size_t b = begin; b < end; b += kBlock) {
+      const std::size_t block_end = std::min(end, b + kBlock);
+      finite &= kick_range(0.5 * dt, b, block_end, kicks);
+      largest = std::max(largest, drift_range(dt, b, block_end, speed2));
+    }
+    thread_result_[static_cast<std::size_t>(t)] = largest;
+    thread_speed2_[static_cast<std::size_t>(t)] = speed2;
+    thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
+  }
+  kick_pending_ = false;
+  // The last step's kick failing is reported first, at that step (as if it had run alone).
+  for (std::uint8_t bad : thread_bad_kick_) {
+    if (bad) report_bad_grain("velocity");
+  }
+  double max2 = 0.0, speed2 = 0.0;
+  for (double r : thread_result_) max2 = std::max(max2, r);
+  for (double v2 : thread_speed2_) speed2 = std::max(speed2, v2);
+  near_travel_m_ += dt * std::sqrt(speed2);
+  for (Body& b : bodies_) b.origin += b.velocity * dt;
+  motion_fresh_ = record;
+  drift_known_ = have_origin;
+  drift_stale_ = max2 > 0.25 * settings_.skin_m * settings_.skin_m;
+  bodies_stale_ = have_origin && bodies_moved_past_half_skin(bodies_, lists_, settings_.skin_m);
+  ++step_;
+  time_ = static_cast<double>(step_) * dt;
+  if (max2 == INFINITY) report_bad_grain("position");
+
+  evaluate_forces();
+  kick_pending_ = true;
+}
+
+template <class Law>
+void Engine<Law>::run(std::uint64_t n_steps, std::span<const ProbeSchedule> probes) {
+  for (std::uint64_t s = 0; s < n_steps; ++s) {
+    advance();
+    for (const auto& schedule : probes) {
+      if (schedule.every > 0 && step_ % schedule.every == 0) {
+        schedule.probe->sample(StateView{&pending_grains, this, bodies_, body_loads_, time_, step_});
+      }
+    }
+  }
+  complete_kick();
+}
+
+template <class Law>
+void Engine<Law>::scale_velocities(double factor) {
+  complete_kick();
+  motion_fresh_ = false;
+  Particles& p = particles_;
+  for (auto* a : {&p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) {
+    for (double& v : *a) v *= factor;
+  }
+}
+
+#define INTRUDE_ENGINE_MEMBERS(L) \
+  template void Engine<L>::complete_kick(); \
+  template bool Engine<L>::kick_range(double half_dt, std::size_t begin, std::size_t end, KickPass pass); \
+  template void Engine<L>::record_motion(std::size_t begin, std::size_t end); \
+  template double Engine<L>::drift_range(double dt, std::size_t begin, std::size_t end, double& speed2); \
+  template void Engine<L>::step(); \
+  template void Engine<L>::advance(); \
+  template void Engine<L>::run(std::uint64_t n_steps, std::span<const ProbeSchedule> probes); \
+  template void Engine<L>::scale_velocities(double factor);
+INTRUDE_ENGINE_MEMBERS(HertzHistoryLaw)
+INTRUDE_ENGINE_MEMBERS(HertzMindlinLaw)
+#undef INTRUDE_ENGINE_MEMBERS
+
+}  // namespace intrude

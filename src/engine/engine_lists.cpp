@@ -1,0 +1,146 @@
+// The lists and their rebuild: the Verlet lists with the grains' re-sort, the near list the
+// force loop screens, the body lists alone when only a body moved.
+#include "engine/engine.hpp"
+
+#include <omp.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <type_traits>
+
+#include "contact/hertz_history.hpp"
+#include "contact/hertz_mindlin.hpp"
+#include "core/error.hpp"
+#include "core/release_storage.hpp"
+#include "engine/batch_motion.hpp"
+#include "engine/body_lists.hpp"
+#include "engine/screen_pairs.hpp"
+#include "engine/timestep.hpp"
+
+namespace intrude {
+
+template <class Law>
+void Engine<Law>::rebuild_lists() {
+  // A rebuild between steps carries the springs over itself (carry_histories), from the old
+  // near list and body lists kept until then; after edits or a restore, memory_ holds them
+  // under the grains' ids.
+  const bool carry = lists_valid_ && !memory_pending_;
+  release_storage(owner_in_chunk_);
+  if (carry) {
+    std::swap(spare_near_, near_);
+    std::swap(spare_history_, pair_history_);
+    std::swap(old_body_offsets_, lists_.body_offsets);
+    std::swap(old_body_index_, lists_.body_index);
+    std::swap(old_body_history_, body_history_);
+  } else {
+    release_storage(spare_near_.offsets);
+    release_storage(spare_near_.other);
+    release_storage(spare_history_);
+  }
+  // near_ keeps its storage for the build below: into freshly allocated storage that build
+  // took 6 times as long as into storage already used.
+
+  // A grain added after construction may be larger than any before.
+  for (double r : particles_.radius) max_radius_ = std::max(max_radius_, r);
+  const std::vector<std::uint32_t> order =
+      rebuild_neighbor_lists(particles_, domain_, {settings_.skin_m, max_radius_, team_size()}, lists_);
+  rebuild_body_lists(particles_, bodies_, settings_.skin_m, lists_);
+  const Particles& p = particles_;
+  packed_position_.resize(p.size());
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for schedule(static) num_threads(team_size()) if (team_size() > 1)
+  for (std::int64_t s = 0; s < n; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    packed_position_[i] = {p.x[i], p.y[i], p.z[i], p.radius[i]};
+  }
+  build_near_list<StoredHistory, PositionRadius>(packed_position_, domain_, lists_, near_gap_m(), team_size(), nullptr,
+                                                 nullptr, near_, pair_history_, near_scratch_);
+  near_travel_m_ = 0.0;
+  if (carry) {
+    body_history_.assign(lists_.body_index.size(), History{});
+    carry_histories(order);
+  } else if (memory_pending_) {
+    memory_.restore(particles_, near_entries(), pair_history_, lists_, body_history_);
+    memory_ = ContactMemory<History>{};  // 8 B per grain and 28 per contact, not needed until the next rebuild
+    memory_pending_ = false;
+  } else {
+    body_history_.assign(lists_.body_index.size(), History{});
+  }
+  slab_loads_.assign(lists_.n_slabs, std::vector<BodyLoad>(bodies_.size()));
+  slab_deep_.assign(lists_.n_slabs, 0);
+  index_near_list();
+  lists_valid_ = true;
+  motion_fresh_ = false;
+  if (reads_motion()) motion_.resize(p.size());
+  ++rebuilds_;
+}
+
+template <class Law>
+void Engine<Law>::rebuild_near_list() {
+  build_near_list<StoredHistory, PositionRadius>(packed_position_, domain_, lists_, near_gap_m(), team_size(), &near_,
+                                                 &pair_history_, spare_near_, spare_history_, near_scratch_);
+  std::swap(near_, spare_near_);
+  std::swap(pair_history_, spare_history_);
+  near_travel_m_ = 0.0;
+  index_near_list();
+  ++near_rebuilds_;
+}
+
+template <class Law>
+void Engine<Law>::index_near_list() {
+  // Chunks start at each slab's first grain, every ContactBatch::kChunkGrains grains.
+  constexpr std::uint32_t kChunk = ContactBatch<History>::kChunkGrains;
+  const std::uint32_t* offsets = near_.offsets.data();
+  owner_in_chunk_.resize(near_.size());
+  std::uint8_t* owner_in_chunk = owner_in_chunk_.data();
+  std::size_t most = 0;
+  const int n_slabs = lists_.n_slabs;
+#pragma omp parallel for schedule(static) reduction(max : most) num_threads(team_size()) if (team_size() > 1)
+  for (int s = 0; s < n_slabs; ++s) {
+    const std::uint32_t slab_end = lists_.slab_begin[s + 1];
+    for (std::uint32_t c = lists_.slab_begin[s]; c < slab_end; c += kChunk) {
+      const std::uint32_t chunk_end = std::min(slab_end, c + kChunk);
+      most = std::max<std::size_t>(most, offsets[chunk_end] - offsets[c]);
+      for (std::uint32_t i = c; i < chunk_end; ++i) {
+        std::fill(owner_in_chunk + offsets[i], owner_in_chunk + offsets[i + 1], static_cast<std::uint8_t>(i - c));
+      }
+    }
+  }
+  // The batches only grow, so a near-list build rarely allocates.
+  if (most > batch_contacts_) {
+    batch_contacts_ = most;
+    for (ContactBatch<History>& b : batches_) b.reserve(batch_contacts_ + kScreenSlack);
+  }
+}
+
+template <class Law>
+void Engine<Law>::rebuild_body_lists_only() {
+  // The grains keep their order, so a grain's old and new entries sit side by side: each new
+  // entry takes the history of the old entry for the same body, if there was one.
+  std::swap(old_body_offsets_, lists_.body_offsets);
+  std::swap(old_body_index_, lists_.body_index);
+  std::swap(old_body_history_, body_history_);
+  rebuild_body_lists(particles_, bodies_, settings_.skin_m, lists_);
+  body_history_.assign(lists_.body_index.size(), History{});
+  const std::size_t n = particles_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
+      for (std::uint32_t o = old_body_offsets_[i]; o < old_body_offsets_[i + 1]; ++o) {
+        if (old_body_index_[o] == lists_.body_index[k]) body_history_[k] = old_body_history_[o];
+      }
+    }
+  }
+  ++body_rebuilds_;
+}
+
+#define INTRUDE_ENGINE_MEMBERS(L) \
+  template void Engine<L>::rebuild_lists(); \
+  template void Engine<L>::rebuild_near_list(); \
+  template void Engine<L>::index_near_list(); \
+  template void Engine<L>::rebuild_body_lists_only();
+INTRUDE_ENGINE_MEMBERS(HertzHistoryLaw)
+INTRUDE_ENGINE_MEMBERS(HertzMindlinLaw)
+#undef INTRUDE_ENGINE_MEMBERS
+
+}  // namespace intrude
