@@ -43,13 +43,13 @@ Engine<Law>::Engine(Particles particles, Domain domain, std::vector<Body> bodies
 template <class Law>
 void Engine<Law>::add_free_grains(std::span<const GrainInit> grains) {
   complete_kick();
-  if (lists_valid_) {
+  if (list_state_.built) {
     memory_.remember(particles_, near_entries(), pair_history_, lists_, body_history_);
-    memory_pending_ = true;
+    list_state_.histories_by_id = true;
   }
-  lists_valid_ = false;
-  drift_known_ = false;
-  motion_fresh_ = false;
+  list_state_.built = false;
+  list_state_.drift.known = false;
+  step_state_.motion_current = false;
   const Vec3 g = settings_.gravity;
   for (const GrainInit& grain : grains) {
     particles_.add(grain);
@@ -79,9 +79,9 @@ Particles Engine<Law>::release_particles() {
   release_storage(old_body_offsets_);
   release_storage(old_body_index_);
   release_storage(old_body_history_);
-  lists_valid_ = false;
-  forces_valid_ = false;
-  memory_pending_ = false;
+  list_state_.built = false;
+  step_state_.forces_current = false;
+  list_state_.histories_by_id = false;
   return out;
 }
 

@@ -83,14 +83,14 @@ class Engine {
   // Mutable access for set-up or edits between steps: the lists are rebuilt and the forces
   // recomputed before the next step, and contact histories are kept (under grain ids).
   Particles& mutable_particles() {
-    drift_known_ = false;
-    motion_fresh_ = false;
-    if (lists_valid_) {
+    list_state_.drift.known = false;
+    step_state_.motion_current = false;
+    if (list_state_.built) {
       memory_.remember(particles_, near_entries(), pair_history_, lists_, body_history_);
-      memory_pending_ = true;
+      list_state_.histories_by_id = true;
     }
-    lists_valid_ = false;
-    forces_valid_ = false;
+    list_state_.built = false;
+    step_state_.forces_current = false;
     return particles_;
   }
   // Appends grains that touch nothing yet (the caller keeps them clear of every grain and
@@ -157,7 +157,7 @@ class Engine {
   void index_near_list();
   PairEntries near_entries() const { return {near_.offsets, near_.other}; }
   double near_gap_m() const { return settings_.near_gap_per_skin * settings_.skin_m; }
-  // A step that leaves its second half kick pending (kick_pending_), and the kick applied.
+  // A step that leaves its second half kick pending (step_state_.kick_pending), and the kick applied.
   void advance();
   void complete_kick();
   // The grains for StateView: complete_grains reads them as they are (between public calls
@@ -218,7 +218,29 @@ class Engine {
   double max_radius_ = 0.0;
 
   NeighborLists lists_;
-  bool lists_valid_ = false;
+  // The lists' standing against the grains. built: they hold the grains as they are (count and
+  // order); histories_by_id: the histories wait in memory_ under grain ids (after edits or a
+  // restore), to be put back at the next build, and the lists must not be read for them; drift:
+  // what the last drift measured since the build, meaningful only when known (a rebuild, an
+  // edit or a restore clears it, and the staleness must then be measured).
+  struct ListState {
+    bool built = false;
+    bool histories_by_id = false;
+    struct Drift {
+      bool known = false;
+      bool grains_moved = false;  // a grain has moved past half the skin
+      bool bodies_moved = false;  // a body has moved past half the skin (the body lists alone are renewed)
+    } drift;
+  } list_state_;
+  // The step's standing. forces_current: the grains' forces and torques belong to their current
+  // positions (and the springs were advanced by that evaluation); kick_pending: the last step's
+  // second half kick is not yet applied (only inside run(), see StateView; never between public
+  // calls); motion_current: motion_ holds the grains' current velocities for the contact law.
+  struct StepState {
+    bool forces_current = false;
+    bool kick_pending = false;
+    bool motion_current = false;
+  } step_state_;
   using StoredHistory = typename Law::StoredHistory;
   // The pairs the force loop screens, with their histories (zero if the pair does not touch),
   // and the arrays of the previous build, kept for the next one.
@@ -231,7 +253,6 @@ class Engine {
   std::uint64_t near_rebuilds_ = 0;
   std::vector<History> body_history_;
   ContactMemory<History> memory_;
-  bool memory_pending_ = false;  // remembered by mutable_particles(), to restore at the rebuild
 
   std::vector<BodyLoad> body_loads_;
   std::vector<std::vector<BodyLoad>> slab_loads_;
@@ -242,7 +263,6 @@ class Engine {
   // Each grain's velocity, spin, radius and mass for the contact law (GrainMotion), written by
   // the first half kick of each step; fresh from then until the second half kick.
   std::vector<GrainMotion> motion_;
-  bool motion_fresh_ = false;
   // Per near-list entry: its owner's place in its chunk of ContactBatch::kChunkGrains grains,
   // so the force loop can walk a chunk's entries in one flat loop.
   std::vector<std::uint8_t> owner_in_chunk_;
@@ -257,15 +277,10 @@ class Engine {
   std::vector<double> thread_result_;           // per thread: the drift's or the kick's check
   std::vector<double> thread_speed2_;           // per thread: the drift's largest squared speed
   std::vector<std::uint8_t> thread_bad_kick_;   // per thread: a kicked velocity was not finite
-  bool kick_pending_ = false;  // the last step's second half kick is not yet applied
   std::size_t batch_contacts_ = 0;              // the most list entries of any chunk
   double time_ = 0.0;
   std::uint64_t step_ = 0;
   std::uint64_t rebuilds_ = 0;
-  bool forces_valid_ = false;
-  bool drift_known_ = false;  // drift() measured the displacement since the last build
-  bool drift_stale_ = false;   // a grain has moved past half the skin
-  bool bodies_stale_ = false;  // a body has moved past half the skin (the body lists alone are renewed)
   std::uint64_t body_rebuilds_ = 0;
   // The previous body lists while they are renewed (kept to reuse their storage).
   std::vector<std::uint32_t> old_body_offsets_;

@@ -22,7 +22,7 @@ namespace intrude {
 template <class Law>
 SavedContacts<typename Law::History> Engine<Law>::saved_contacts() const {
   SavedContacts<History> out;
-  if (!lists_valid_) return out;
+  if (!list_state_.built) return out;
   const Particles& p = particles_;
   for (std::size_t i = 0; i < p.size(); ++i) {
     for (std::uint32_t k = near_.offsets[i]; k < near_.offsets[i + 1]; ++k) {
@@ -48,14 +48,14 @@ void Engine<Law>::restore(const SavedContacts<History>& contacts, std::uint64_t 
   GrainId max_id = 0;
   for (GrainId g : particles_.id) max_id = std::max(max_id, g);
   memory_.assign(particles_.size() == 0 ? 0 : static_cast<std::size_t>(max_id) + 1, contacts);
-  memory_pending_ = true;
-  lists_valid_ = false;
-  drift_known_ = false;
+  list_state_.histories_by_id = true;
+  list_state_.built = false;
+  list_state_.drift.known = false;
   step_ = step;
   time_ = static_cast<double>(step_) * settings_.timestep_s;
   // The saved forces are those of the saved state (see engine.hpp): kept, not re-evaluated.
   rebuild_lists();
-  forces_valid_ = true;
+  step_state_.forces_current = true;
 }
 
 #define INTRUDE_ENGINE_MEMBERS(L) \

@@ -308,18 +308,18 @@ void Engine<Law>::reset_forces(std::size_t begin, std::size_t end) {
 
 template <class Law>
 void Engine<Law>::prepare_forces() {
-  const bool stale = drift_known_ ? drift_stale_ : neighbor_lists_stale(particles_, bodies_, lists_, settings_.skin_m);
-  const bool bodies_stale = drift_known_ && bodies_stale_;
+  const bool stale = list_state_.drift.known ? list_state_.drift.grains_moved : neighbor_lists_stale(particles_, bodies_, lists_, settings_.skin_m);
+  const bool bodies_stale = list_state_.drift.known && list_state_.drift.bodies_moved;
   // Without the drift's speeds the travel since the near list's build is not known.
-  const bool near_stale = !drift_known_ || near_travel_m_ > 0.5 * near_gap_m();
-  drift_known_ = false;
-  if (!lists_valid_ || stale) {
+  const bool near_stale = !list_state_.drift.known || near_travel_m_ > 0.5 * near_gap_m();
+  list_state_.drift.known = false;
+  if (!list_state_.built || stale) {
     rebuild_lists();
   } else {
     if (bodies_stale) rebuild_body_lists_only();
     if (near_stale) rebuild_near_list();
   }
-  if (!motion_fresh_ && reads_motion()) {
+  if (!step_state_.motion_current && reads_motion()) {
     motion_.resize(particles_.size());
     record_motion(0, particles_.size());
   }
@@ -341,7 +341,7 @@ void Engine<Law>::finish_forces() {
       body_loads_[b].contacts += slab[b].contacts;
     }
   }
-  forces_valid_ = true;
+  step_state_.forces_current = true;
   for (std::uint8_t deep : slab_deep_) {
     if (deep) report_deep_overlap();
   }

@@ -22,9 +22,9 @@ namespace intrude {
 
 template <class Law>
 void Engine<Law>::complete_kick() {
-  if (!kick_pending_) return;
-  kick_pending_ = false;
-  motion_fresh_ = false;
+  if (!step_state_.kick_pending) return;
+  step_state_.kick_pending = false;
+  step_state_.motion_current = false;
   const int team = team_size();
   thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
 #pragma omp parallel num_threads(team) if (team > 1)
@@ -118,7 +118,7 @@ double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end, d
   const double* __restrict vy = p.vy.data();
   const double* __restrict vz = p.vz.data();
   // The skin criterion rides along: the largest displacement since the last list build.
-  const bool have_origin = lists_valid_ && lists_.x0.size() == p.size();
+  const bool have_origin = list_state_.built && lists_.x0.size() == p.size();
   const double* __restrict x0 = lists_.x0.data();
   const double* __restrict y0 = lists_.y0.data();
   const double* __restrict z0 = lists_.z0.data();
@@ -176,7 +176,7 @@ void Engine<Law>::step() {
 template <class Law>
 void Engine<Law>::advance() {
   const double dt = settings_.timestep_s;
-  if (!forces_valid_) compute_forces();
+  if (!step_state_.forces_current) compute_forces();
   // Two parallel regions per step: the last step's second half kick with this one's first,
   // and the drift; then (after any list rebuild, which is serial) the forces. Each thread
   // works on the same grains throughout.
@@ -184,9 +184,9 @@ void Engine<Law>::advance() {
   thread_result_.resize(static_cast<std::size_t>(team));
   thread_speed2_.resize(static_cast<std::size_t>(team));
   thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
-  const bool have_origin = lists_valid_ && lists_.x0.size() == particles_.size();
+  const bool have_origin = list_state_.built && lists_.x0.size() == particles_.size();
   const bool record = reads_motion() && motion_.size() == particles_.size();
-  const KickPass kicks{.twice = kick_pending_, .check = kick_pending_, .record = record};
+  const KickPass kicks{.twice = step_state_.kick_pending, .check = step_state_.kick_pending, .record = record};
 #pragma omp parallel num_threads(team) if (team > 1)
   {
     const int t = omp_get_thread_num();
@@ -204,7 +204,7 @@ void Engine<Law>::advance() {
     thread_speed2_[static_cast<std::size_t>(t)] = speed2;
     thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
   }
-  kick_pending_ = false;
+  step_state_.kick_pending = false;
   // The last step's kick failing is reported first, at that step (as if it had run alone).
   for (std::uint8_t bad : thread_bad_kick_) {
     if (bad) report_bad_grain("velocity");
@@ -214,16 +214,16 @@ void Engine<Law>::advance() {
   for (double v2 : thread_speed2_) speed2 = std::max(speed2, v2);
   near_travel_m_ += dt * std::sqrt(speed2);
   for (Body& b : bodies_) b.origin += b.velocity * dt;
-  motion_fresh_ = record;
-  drift_known_ = have_origin;
-  drift_stale_ = max2 > 0.25 * settings_.skin_m * settings_.skin_m;
-  bodies_stale_ = have_origin && bodies_moved_past_half_skin(bodies_, lists_, settings_.skin_m);
+  step_state_.motion_current = record;
+  list_state_.drift.known = have_origin;
+  list_state_.drift.grains_moved = max2 > 0.25 * settings_.skin_m * settings_.skin_m;
+  list_state_.drift.bodies_moved = have_origin && bodies_moved_past_half_skin(bodies_, lists_, settings_.skin_m);
   ++step_;
   time_ = static_cast<double>(step_) * dt;
   if (max2 == INFINITY) report_bad_grain("position");
 
   evaluate_forces();
-  kick_pending_ = true;
+  step_state_.kick_pending = true;
 }
 
 template <class Law>
@@ -242,7 +242,7 @@ void Engine<Law>::run(std::uint64_t n_steps, std::span<const ProbeSchedule> prob
 template <class Law>
 void Engine<Law>::scale_velocities(double factor) {
   complete_kick();
-  motion_fresh_ = false;
+  step_state_.motion_current = false;
   Particles& p = particles_;
   for (auto* a : {&p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) {
     for (double& v : *a) v *= factor;

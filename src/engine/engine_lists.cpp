@@ -25,7 +25,7 @@ void Engine<Law>::rebuild_lists() {
   // A rebuild between steps carries the springs over itself (carry_histories), from the old
   // near list and body lists kept until then; after edits or a restore, memory_ holds them
   // under the grains' ids.
-  const bool carry = lists_valid_ && !memory_pending_;
+  const bool carry = list_state_.built && !list_state_.histories_by_id;
   release_storage(owner_in_chunk_);
   if (carry) {
     std::swap(spare_near_, near_);
@@ -60,18 +60,18 @@ void Engine<Law>::rebuild_lists() {
   if (carry) {
     body_history_.assign(lists_.body_index.size(), History{});
     carry_histories(order);
-  } else if (memory_pending_) {
+  } else if (list_state_.histories_by_id) {
     memory_.restore(particles_, near_entries(), pair_history_, lists_, body_history_);
     memory_ = ContactMemory<History>{};  // 8 B per grain and 28 per contact, not needed until the next rebuild
-    memory_pending_ = false;
+    list_state_.histories_by_id = false;
   } else {
     body_history_.assign(lists_.body_index.size(), History{});
   }
   slab_loads_.assign(lists_.n_slabs, std::vector<BodyLoad>(bodies_.size()));
   slab_deep_.assign(lists_.n_slabs, 0);
   index_near_list();
-  lists_valid_ = true;
-  motion_fresh_ = false;
+  list_state_.built = true;
+  step_state_.motion_current = false;
   if (reads_motion()) motion_.resize(p.size());
   ++rebuilds_;
 }
