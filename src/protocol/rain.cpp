@@ -247,39 +247,88 @@ std::pair<Engine<Law>, RainState> start_rain(const Scenario& s, const Container&
   return {std::move(engine), state};
 }
 
+namespace {
+
+// What the stage machine needs of the scenario, worked out once.
+struct RainSchedule {
+  double settled, deposit_end, quench_time, stiffen_time, relax_time, max_time;
+  std::uint64_t total_batches;
+  bool soft, quench;
+  explicit RainSchedule(const Scenario& s)
+      : settled(settled_speed_m_s(s)), deposit_end(deposit_end_s(s, rain_batch_count(s))),
+        quench_time(s.preparation.quench_time_s), stiffen_time(s.preparation.stiffen_time_s), relax_time(relax_time_s(s)),
+        max_time(s.preparation.max_time_s), total_batches(rain_batch_count(s)), soft(s.preparation.stiffness_factor < 1.0),
+        quench(s.preparation.quench_time_s > 0.0) {}
+  bool damped(RainStage stage) const {
+    return quench && (stage == RainStage::soft_quench || stage == RainStage::stiffen || stage == RainStage::quench ||
+                      stage == RainStage::settle);
+  }
+};
+
+// The end of a chunk: the next stage, if this one is over (docs: rain.hpp). `landed`: every
+// batch is in and every grain touches something. Returns true when the bed is ready.
+bool end_of_chunk(RainState& state, const RainSchedule& r, double elapsed, double rms, double chunk_s, bool real_law,
+                  const std::function<bool()>& landed) {
+  const double half_chunk = 0.5 * chunk_s;
+  auto begin_stage = [&](RainStage stage) {
+    state.stage = stage;
+    state.stage_start_s = elapsed;
+  };
+  auto lasted = [&](double duration) { return elapsed >= state.stage_start_s + duration - half_chunk; };
+  switch (state.stage) {
+    case RainStage::deposit:
+      if (state.batches == r.total_batches && elapsed >= r.deposit_end - half_chunk && landed()) {
+        begin_stage(r.soft ? (r.quench ? RainStage::soft_quench : RainStage::stiffen) : (r.quench ? RainStage::quench : RainStage::relax));
+      }
+      break;
+    case RainStage::soft_quench:
+      if (lasted(kQuenchTimes * r.quench_time) && rms < kSoftQuenchSpeedFactor * r.settled) begin_stage(RainStage::stiffen);
+      break;
+    case RainStage::stiffen:
+      if (lasted(r.stiffen_time)) begin_stage(r.quench ? RainStage::quench : RainStage::relax);
+      break;
+    case RainStage::quench:
+      if (lasted(kQuenchTimes * r.quench_time) && rms < r.settled) begin_stage(RainStage::relax);
+      break;
+    case RainStage::relax:
+      if (real_law) state.relax_peak_rms_m_s = std::max(state.relax_peak_rms_m_s, rms);
+      if (r.quench && real_law && lasted(r.relax_time)) begin_stage(RainStage::settle);
+      break;
+    case RainStage::settle: break;
+  }
+  if (r.quench) return state.stage == RainStage::settle && real_law && rms < r.settled;
+  return state.stage == RainStage::relax && real_law && rms < r.settled && lasted(r.relax_time);
+}
+
+// A new engine when the chunk's law or time step differs from the current one's.
+template <class Law>
+void rephase(Engine<Law>& engine, RainState& state, const Scenario& s, const Container& container, double elapsed) {
+  const PreparationPhase next = next_rain_phase(s, state, elapsed);
+  if (next == state.phase) return;
+  const double before = kinetic_and_total_energy(engine).second;
+  std::vector<Body> bodies(engine.bodies().begin(), engine.bodies().end());
+  const SavedContacts<typename Law::History> contacts = engine.saved_contacts();
+  engine = rain_engine<Law>(s, container, std::move(bodies), engine.release_particles(), contacts, 0, next);
+  state.phase = next;
+  state.engine_start_s = elapsed;
+  // Softer or stiffer springs hold another elastic energy at the same overlaps.
+  state.energy.min_energy_J += kinetic_and_total_energy(engine).second - before;
+}
+
+}  // namespace
+
 template <class Law>
 SettledBed<Law> rain_and_settle(Engine<Law> engine, RainState state, const Scenario& s, const Container& container,
                                 const std::function<void(const SettleProgress&)>& progress,
                                 const RainBoundary<Law>& at_boundary) {
   const double energy_unit = mean_grain_weight_times_diameter_J(s);
-  const double settled = settled_speed_m_s(s);
-  const std::uint64_t total_batches = rain_batch_count(s);
-  const double deposit_end = deposit_end_s(s, total_batches);
-  auto quench_factor = [&](double chunk_s) {
-    return s.preparation.quench_time_s > 0.0 ? std::exp(-chunk_s / s.preparation.quench_time_s) : 1.0;
-  };
-  const bool soft = s.preparation.stiffness_factor < 1.0, quench = s.preparation.quench_time_s > 0.0;
-  auto damped = [&](RainStage stage) {
-    return quench && (stage == RainStage::soft_quench || stage == RainStage::stiffen || stage == RainStage::quench ||
-                      stage == RainStage::settle);
-  };
+  const RainSchedule schedule(s);
   for (;;) {
-    double elapsed = state.engine_start_s + engine.time();
-    const PreparationPhase next = next_rain_phase(s, state, elapsed);
-    if (!(next == state.phase)) {
-      const double before = kinetic_and_total_energy(engine).second;
-      std::vector<Body> bodies(engine.bodies().begin(), engine.bodies().end());
-      const SavedContacts<typename Law::History> contacts = engine.saved_contacts();
-      engine = rain_engine<Law>(s, container, std::move(bodies), engine.release_particles(), contacts, 0, next);
-      state.phase = next;
-      state.engine_start_s = elapsed;
-      // Softer or stiffer springs hold another elastic energy at the same overlaps.
-      state.energy.min_energy_J += kinetic_and_total_energy(engine).second - before;
-    }
+    rephase(engine, state, s, container, state.engine_start_s + engine.time());
     const std::uint64_t steps = chunk_steps(s, state.stage, state.phase.timestep_s);
     const double chunk_s = static_cast<double>(steps) * state.phase.timestep_s;
     // One batch at the start of each chunk of the deposit (batch 0 came with the engine).
-    if (state.stage == RainStage::deposit && state.batches < total_batches && state.batches <= state.deposit_chunks) {
+    if (state.stage == RainStage::deposit && state.batches < schedule.total_batches && state.batches <= state.deposit_chunks) {
       const std::vector<GrainInit> batch = rain_batch(s, container, state.batches, engine.particles());
       state.energy.min_energy_J += inserted_energy_J(batch, engine.settings().gravity);
       engine.add_free_grains(batch);
@@ -287,8 +336,8 @@ SettledBed<Law> rain_and_settle(Engine<Law> engine, RainState state, const Scena
     }
     run_steps(engine, steps, {}, s.run.inject_nan_at_step);
     if (state.stage == RainStage::deposit) ++state.deposit_chunks;
-    if (damped(state.stage)) engine.scale_velocities(quench_factor(chunk_s));
-    elapsed = state.engine_start_s + engine.time();
+    if (schedule.damped(state.stage)) engine.scale_velocities(std::exp(-chunk_s / schedule.quench_time));
+    const double elapsed = state.engine_start_s + engine.time();
     const auto [kinetic, energy] = kinetic_and_total_energy(engine);
     watch_energy(engine, state.energy, energy_unit, kinetic, energy);
     const double rms = rms_speed_m_s(engine.particles());
@@ -296,48 +345,13 @@ SettledBed<Law> rain_and_settle(Engine<Law> engine, RainState state, const Scena
     const std::size_t n = engine.particles().size();
     state.log.push_back({elapsed, static_cast<std::uint8_t>(state.stage), n, rms, kinetic / energy_unit / static_cast<double>(n),
                          state.phase.stiffness_factor, state.phase.timestep_s});
-    const double half_chunk = 0.5 * chunk_s;
-    auto begin_stage = [&](RainStage stage) {
-      state.stage = stage;
-      state.stage_start_s = elapsed;
-    };
-    const bool quenched = elapsed >= state.stage_start_s + kQuenchTimes * s.preparation.quench_time_s - half_chunk && rms < settled;
     const bool real_law = state.phase == next_rain_phase(s, state, elapsed);
-    switch (state.stage) {
-      case RainStage::deposit:
-        if (state.batches == total_batches && elapsed >= deposit_end - half_chunk && every_grain_touches(engine)) {
-          begin_stage(soft ? (quench ? RainStage::soft_quench : RainStage::stiffen) : (quench ? RainStage::quench : RainStage::relax));
-        }
-        break;
-      case RainStage::soft_quench:
-        if (elapsed >= state.stage_start_s + kQuenchTimes * s.preparation.quench_time_s - half_chunk &&
-            rms < kSoftQuenchSpeedFactor * settled) {
-          begin_stage(RainStage::stiffen);
-        }
-        break;
-      case RainStage::stiffen:
-        if (elapsed >= state.stage_start_s + s.preparation.stiffen_time_s - half_chunk) {
-          begin_stage(quench ? RainStage::quench : RainStage::relax);
-        }
-        break;
-      case RainStage::quench:
-        if (quenched) begin_stage(RainStage::relax);
-        break;
-      case RainStage::relax:
-        if (real_law) state.relax_peak_rms_m_s = std::max(state.relax_peak_rms_m_s, rms);
-        if (quench && real_law && elapsed >= state.stage_start_s + relax_time_s(s) - half_chunk) begin_stage(RainStage::settle);
-        break;
-      case RainStage::settle: break;
-    }
-    const bool done = quench ? state.stage == RainStage::settle && real_law && rms < settled
-                             : state.stage == RainStage::relax && real_law && rms < settled &&
-                                   elapsed >= state.stage_start_s + relax_time_s(s) - half_chunk;
-    if (done) break;
-    if (elapsed > s.preparation.max_time_s) {
+    if (end_of_chunk(state, schedule, elapsed, rms, chunk_s, real_law, [&] { return every_grain_touches(engine); })) break;
+    if (elapsed > schedule.max_time) {
       throw RunError(fmt::format("the bed did not settle within preparation.max_time = {:g} s ({} stage, {} of {} "
                                  "grains inserted, rms grain speed {:.3g} m/s, preparation.settled_speed {:g} m/s)",
-                                 s.preparation.max_time_s, kRainStageNames[static_cast<int>(state.stage)],
-                                 engine.particles().size(), bed_grain_count(s), rms, settled));
+                                 schedule.max_time, kRainStageNames[static_cast<int>(state.stage)], engine.particles().size(),
+                                 bed_grain_count(s), rms, schedule.settled));
     }
     if (at_boundary) at_boundary(engine, state);
     engine.renew_lists();
