@@ -57,69 +57,116 @@ void check_run_flags(const intrude::RunOptions& o) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-#if defined(__GLIBC__)
-  // One malloc arena for all threads: the list build's worker threads otherwise leave their
-  // freed scratch in arenas of their own, resident, which raised the peak at 1e6 grains on 2
-  // threads from 473 to 512 B per grain. The step itself never allocates, so nothing contends.
-  mallopt(M_ARENA_MAX, 1);
-  // Blocks of 1 MiB and more straight from the system and back to it when freed. glibc's
-  // default threshold moves up as such blocks are freed, and what then lands in the heap stays
-  // resident after its release: at 1e6 grains the same run peaked at 473 or 500 B per grain
-  // depending on nothing more than the length of the output path; with this, 448.
-  mallopt(M_MMAP_THRESHOLD, 1 << 20);
-#endif
-  CLI::App app{"intrude: discrete-element simulation of objects driven into granular beds"};
-  app.require_subcommand(1);
-
+// Every sub-command's options, filled by CLI11.
+struct CommandLine {
   std::string impact_spec;
-  auto* impact = app.add_subcommand("impact", "Two-body impact experiment; JSON result on stdout");
-  impact->add_option("SPEC", impact_spec, "impact spec (TOML)")->required();
-
-  intrude::RunOptions run_options;
-  auto* run = app.add_subcommand("run", "Prepare the bed, drive the intruder at every speed, write the results");
-  run->add_option("SCENARIO", run_options.scenario_path, "scenario (TOML)")->required();
-  run->add_option("--out", run_options.out_dir, "result folder (default runs/<scenario stem>)");
-  run->add_option("--threads", run_options.threads, "threads (0 = all cores)");
-  run->add_option("--jobs", run_options.jobs, "speeds run at once from the one bed, sharing the threads");
-  run->add_option("--set", run_options.overrides, "override a scenario key: --set gravity=4.9")->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  run->add_flag("--force", run_options.force, "start over in a folder that holds results");
-  run->add_flag("--resume", run_options.resume, "continue in DIR: reuse its settled bed, skip finished speeds");
-  run->add_flag("--quiet", run_options.quiet, "no progress line");
-  run->add_flag("--prepare-only", run_options.prepare_only, "stop once the bed is settled and saved");
-  run->add_option("--speed-index", run_options.speed_index, "run only this entry of intruder.speeds (0-based)");
-  run->add_flag("--slurm", run_options.slurm, "write Slurm scripts (prepare job, then an array job of speeds) to DIR");
-
+  intrude::RunOptions run;
   std::string analyze_dir;
   intrude::TraceOptions trace;
   std::optional<double> trace_phi0;
-  auto* analyze = app.add_subcommand("analyze", "The paper's analysis of a study folder (or of a measured force trace)");
-  analyze->add_option("DIR", analyze_dir, "result folder of intrude run (with --trace: where analysis/ goes)");
-  analyze->add_option("--trace", trace.csv_path, "a measured force trace: CSV with depth_m (or time_s) and force_N");
-  analyze->add_option("--speed", trace.v0_m_s, "with --trace: intrusion speed, m/s");
-  analyze->add_option("--diameter", trace.rod_diameter_m, "with --trace: rod diameter, m");
-  analyze->add_option("--grain-diameter", trace.grain_diameter_m, "with --trace: grain diameter, m (default 0.002)");
-  analyze->add_option("--grain-density", trace.grain_density_kg_m3, "with --trace: grain density, kg/m^3 (default 3000)");
-  analyze->add_option("--friction", trace.friction, "with --trace: grain friction coefficient (default 0.3)");
-  analyze->add_option("--gravity", trace.gravity_m_s2, "with --trace: gravity, m/s^2 (default 9.81)");
-  analyze->add_option("--phi0", trace_phi0, "with --trace: the bed's packing fraction, if known");
   std::string report_dir;
   bool report_quiet = false;
-  auto* report = app.add_subcommand("report", "Figures and report/index.html from DIR/analysis");
-  report->add_option("DIR", report_dir, "result folder holding analysis/")->required();
-  report->add_flag("--quiet", report_quiet, "print nothing on success");
+  intrude::ExportLammpsOptions exporting;
+  CLI::App *impact = nullptr, *run_command = nullptr, *analyze = nullptr, *report = nullptr, *export_lammps = nullptr;
+};
 
-  intrude::ExportLammpsOptions export_options;
-  auto* export_lammps = app.add_subcommand("export-lammps", "A study's settled bed as a LAMMPS data file and input script");
-  export_lammps->add_option("SCENARIO", export_options.scenario_path, "the scenario that made the bed")->required();
-  export_lammps->add_option("DIR", export_options.study_dir, "the study folder holding bed.checkpoint")->required();
-  export_lammps->add_option("--out", export_options.out_dir, "where bed.data and in.intrude go (default DIR/lammps)");
-  export_lammps->add_option("--speed", export_options.v0_m_s, "rod speed in the script, m/s (default 1)");
-  export_lammps->add_option("--set", export_options.overrides, "the same overrides as given to intrude run")
+void add_run_command(CLI::App& app, CommandLine& c) {
+  intrude::RunOptions& o = c.run;
+  auto* run = c.run_command = app.add_subcommand("run", "Prepare the bed, drive the intruder at every speed, write the results");
+  run->add_option("SCENARIO", o.scenario_path, "scenario (TOML)")->required();
+  run->add_option("--out", o.out_dir, "result folder (default runs/<scenario stem>)");
+  run->add_option("--threads", o.threads, "threads (0 = all cores)");
+  run->add_option("--jobs", o.jobs, "speeds run at once from the one bed, sharing the threads");
+  run->add_option("--set", o.overrides, "override a scenario key: --set gravity=4.9")->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  run->add_flag("--force", o.force, "start over in a folder that holds results");
+  run->add_flag("--resume", o.resume, "continue in DIR: reuse its settled bed, skip finished speeds");
+  run->add_flag("--quiet", o.quiet, "no progress line");
+  run->add_flag("--prepare-only", o.prepare_only, "stop once the bed is settled and saved");
+  run->add_option("--speed-index", o.speed_index, "run only this planned run: entry of intruder.speeds times realizations (0-based)");
+  run->add_flag("--slurm", o.slurm, "write Slurm scripts (prepare job, then an array job of speeds) to DIR");
+}
+
+void add_analyze_command(CLI::App& app, CommandLine& c) {
+  intrude::TraceOptions& t = c.trace;
+  auto* analyze = c.analyze = app.add_subcommand("analyze", "The paper's analysis of a study folder (or of a measured force trace)");
+  analyze->add_option("DIR", c.analyze_dir, "result folder of intrude run (with --trace: where analysis/ goes)");
+  analyze->add_option("--trace", t.csv_path, "a measured force trace: CSV with depth_m (or time_s) and force_N");
+  analyze->add_option("--speed", t.v0_m_s, "with --trace: intrusion speed, m/s");
+  analyze->add_option("--diameter", t.rod_diameter_m, "with --trace: rod diameter, m");
+  analyze->add_option("--grain-diameter", t.grain_diameter_m, "with --trace: grain diameter, m (default 0.002)");
+  analyze->add_option("--grain-density", t.grain_density_kg_m3, "with --trace: grain density, kg/m^3 (default 3000)");
+  analyze->add_option("--friction", t.friction, "with --trace: grain friction coefficient (default 0.3)");
+  analyze->add_option("--gravity", t.gravity_m_s2, "with --trace: gravity, m/s^2 (default 9.81)");
+  analyze->add_option("--phi0", c.trace_phi0, "with --trace: the bed's packing fraction, if known");
+}
+
+void add_impact_command(CLI::App& app, CommandLine& c) {
+  c.impact = app.add_subcommand("impact", "Two-body impact experiment; JSON result on stdout");
+  c.impact->add_option("SPEC", c.impact_spec, "impact spec (TOML)")->required();
+}
+
+void add_report_and_export_commands(CLI::App& app, CommandLine& c) {
+  c.report = app.add_subcommand("report", "Figures and report/index.html from DIR/analysis");
+  c.report->add_option("DIR", c.report_dir, "result folder holding analysis/")->required();
+  c.report->add_flag("--quiet", c.report_quiet, "print nothing on success");
+  intrude::ExportLammpsOptions& e = c.exporting;
+  auto* x = c.export_lammps = app.add_subcommand("export-lammps", "A study's settled bed as a LAMMPS data file and input script");
+  x->add_option("SCENARIO", e.scenario_path, "the scenario that made the bed")->required();
+  x->add_option("DIR", e.study_dir, "the study folder holding bed.checkpoint")->required();
+  x->add_option("--out", e.out_dir, "where bed.data and in.intrude go (default DIR/lammps)");
+  x->add_option("--speed", e.v0_m_s, "rod speed in the script, m/s (default 1)");
+  x->add_option("--set", e.overrides, "the same overrides as given to intrude run")
       ->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
 
+// The parsed sub-command, run; throws InputError or RunError.
+void dispatch(CommandLine& c) {
+  if (c.impact->parsed()) {
+    std::cout << intrude::run_impact_file(c.impact_spec).dump(2) << "\n";
+  } else if (c.run_command->parsed()) {
+    check_run_flags(c.run);
+    intrude::run_study(c.run);
+  } else if (c.analyze->parsed()) {
+    if (c.trace.csv_path.empty()) {
+      if (c.analyze_dir.empty()) throw intrude::InputError("DIR", "(missing)", "give the result folder of intrude run");
+      intrude::analyze_study(c.analyze_dir);
+      return;
+    }
+    if (c.analyze->count("--speed") == 0) throw intrude::InputError("--speed", "(missing)", "--trace needs the intrusion speed, m/s");
+    if (c.analyze->count("--diameter") == 0) throw intrude::InputError("--diameter", "(missing)", "--trace needs the rod diameter, m");
+    c.trace.out_dir = c.analyze_dir.empty() ? std::string(".") : c.analyze_dir;
+    c.trace.phi0 = c.trace_phi0;
+    intrude::analyze_trace(c.trace);
+  } else if (c.report->parsed()) {
+    intrude::write_report(c.report_dir, c.report_quiet);
+  } else if (c.export_lammps->parsed()) {
+    intrude::export_lammps(c.exporting);
+  }
+}
+
+void configure_allocator() {
+#if defined(__GLIBC__)
+  // One malloc arena for all threads: the list build's worker threads otherwise leave their
+  // freed scratch in arenas of their own, resident (docs/performance.md: the peak at 1e6 grains
+  // on 2 threads rose by 8 %). The step itself never allocates, so nothing contends.
+  mallopt(M_ARENA_MAX, 1);
+  // Blocks of 1 MiB and more straight from the system and back to it when freed: glibc's moving
+  // threshold otherwise keeps freed large blocks resident (docs/performance.md).
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  configure_allocator();
+  CLI::App app{"intrude: discrete-element simulation of objects driven into granular beds"};
+  app.require_subcommand(1);
+  CommandLine c;
+  add_impact_command(app, c);
+  add_run_command(app, c);
+  add_analyze_command(app, c);
+  add_report_and_export_commands(app, c);
   if (argc >= 2) {
     if (const std::string unknown = unknown_command_message(app, argv[1]); !unknown.empty()) {
       std::cerr << "intrude: " << unknown << "\n";
@@ -135,29 +182,8 @@ int main(int argc, char** argv) {
     std::cerr << "intrude: " << e.what() << " (see intrude --help)\n";
     return 2;
   }
-
   try {
-    if (impact->parsed()) {
-      std::cout << intrude::run_impact_file(impact_spec).dump(2) << "\n";
-    } else if (run->parsed()) {
-      check_run_flags(run_options);
-      intrude::run_study(run_options);
-    } else if (analyze->parsed()) {
-      if (trace.csv_path.empty()) {
-        if (analyze_dir.empty()) throw intrude::InputError("DIR", "(missing)", "give the result folder of intrude run");
-        intrude::analyze_study(analyze_dir);
-      } else {
-        if (analyze->count("--speed") == 0) throw intrude::InputError("--speed", "(missing)", "--trace needs the intrusion speed, m/s");
-        if (analyze->count("--diameter") == 0) throw intrude::InputError("--diameter", "(missing)", "--trace needs the rod diameter, m");
-        trace.out_dir = analyze_dir.empty() ? std::string(".") : analyze_dir;
-        trace.phi0 = trace_phi0;
-        intrude::analyze_trace(trace);
-      }
-    } else if (report->parsed()) {
-      intrude::write_report(report_dir, report_quiet);
-    } else if (export_lammps->parsed()) {
-      intrude::export_lammps(export_options);
-    }
+    dispatch(c);
   } catch (const intrude::InputError& e) {
     std::cerr << "intrude: " << one_line(e.what()) << "\n";
     return 2;
