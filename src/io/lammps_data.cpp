@@ -79,12 +79,9 @@ struct Line {
 
 }  // namespace
 
-LammpsBed read_lammps_data(const std::string& path) {
-  const Reader r(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) r.fail("(unreadable)", "cannot open the LAMMPS data file");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+namespace {
 
+std::vector<Line> split_lines(const std::string& text) {
   std::vector<Line> lines;
   for (std::size_t at = 0, number = 1; at < text.size(); ++number) {
     const std::size_t end = std::min(text.find('\n', at), text.size());
@@ -94,13 +91,21 @@ LammpsBed read_lammps_data(const std::string& path) {
                      hash == std::string_view::npos ? std::string_view{} : trim(whole.substr(hash + 1))});
     at = end + 1;
   }
+  return lines;
+}
 
-  // Header: everything after the title line up to the first section name.
+struct Header {
+  std::int64_t n_atoms = 0;
+  std::int64_t n_types = 0;  // 0: not given
+  std::pair<double, double> box[3];
+};
+
+// Everything after the title line up to the first section name; k is left at that name.
+Header read_header(const Reader& r, const std::vector<Line>& lines, std::size_t& k) {
   std::optional<std::int64_t> n_atoms;
-  std::int64_t n_types = 0;
   std::optional<std::pair<double, double>> box[3];
-  std::size_t k = 1;
-  for (; k < lines.size(); ++k) {
+  Header h;
+  for (k = 1; k < lines.size(); ++k) {
     const Line& l = lines[k];
     if (l.content.empty()) continue;
     if (!starts_with_number(l.content)) break;
@@ -111,7 +116,7 @@ LammpsBed read_lammps_data(const std::string& path) {
     } else if (t.size() == 3 && t[1] == "atom" && t[2] == "types") {
       const auto v = parse<std::int64_t>(t[0]);
       if (!v || *v < 1 || *v > 256) r.fail(l.number, l.text, "the atom type count must be an integer in 1..256");
-      n_types = *v;
+      h.n_types = *v;
     } else if (t.size() == 4 && t[2].size() == 3 && t[3].size() == 3 && t[2].substr(1) == "lo" &&
                t[3].substr(1) == "hi" && t[2][0] == t[3][0] && t[2][0] >= 'x' && t[2][0] <= 'z') {
       const auto lo = parse<double>(t[0]), hi = parse<double>(t[1]);
@@ -129,28 +134,66 @@ LammpsBed read_lammps_data(const std::string& path) {
       const char axis = static_cast<char>('x' + d);
       r.fail(std::string("(no \"") + axis + "lo " + axis + "hi\" line)", "the header must give the box along x, y and z");
     }
+    h.box[d] = *box[d];
   }
+  h.n_atoms = *n_atoms;
+  return h;
+}
 
-  LammpsBed bed;
-  bed.domain.lo = {box[0]->first, box[1]->first, box[2]->first};
-  bed.domain.hi = {box[0]->second, box[1]->second, box[2]->second};
+struct Atom {
+  std::int64_t id;
+  GrainInit grain;
+  std::array<int, 3> image;
+};
+using Velocity = std::pair<std::int64_t, std::pair<Vec3, Vec3>>;
 
-  // Sections: a name line, then body lines up to the next name.
-  struct Atom {
-    std::int64_t id;
-    GrainInit grain;
-    std::array<int, 3> image;
-  };
-  std::vector<Atom> atoms;
-  std::vector<std::pair<std::int64_t, std::pair<Vec3, Vec3>>> velocities;
+Atom atom_line(const Reader& r, const Line& l, const std::vector<std::string_view>& t, std::int64_t id, std::int64_t n_types) {
+  if (t.size() != 7 && t.size() != 10) r.fail(l.number, l.text, "an Atoms line must be: id type diameter density x y z [ix iy iz]");
+  double v[5];
+  for (int c = 0; c < 5; ++c) {
+    const auto value = parse<double>(t[2 + c]);
+    if (!value) r.fail(l.number, l.text, "diameter, density and x y z must be finite numbers");
+    v[c] = *value;
+  }
+  std::array<int, 3> image{0, 0, 0};
+  for (std::size_t c = 7; c < t.size(); ++c) {
+    const auto flag = parse<int>(t[c]);
+    if (!flag) r.fail(l.number, l.text, "image flags must be integers");
+    image[c - 7] = *flag;
+  }
+  const auto type = parse<std::int64_t>(t[1]);
+  if (!type || *type < 1 || *type > (n_types > 0 ? n_types : 256)) {
+    r.fail(l.number, l.text, "the atom type must be an integer in 1.." + std::to_string(n_types > 0 ? n_types : 256));
+  }
+  if (!(v[0] > 0.0) || !(v[1] > 0.0)) r.fail(l.number, l.text, "diameter and density must be positive");
+  GrainInit g;
+  g.radius = 0.5 * v[0];
+  g.density = v[1];
+  g.position = {v[2], v[3], v[4]};
+  g.material = static_cast<std::uint8_t>(*type - 1);
+  return {id, g, image};
+}
+
+Velocity velocity_line(const Reader& r, const Line& l, const std::vector<std::string_view>& t, std::int64_t id) {
+  if (t.size() != 7) r.fail(l.number, l.text, "a Velocities line must be: id vx vy vz wx wy wz");
+  double v[6];
+  for (int c = 0; c < 6; ++c) {
+    const auto value = parse<double>(t[1 + c]);
+    if (!value) r.fail(l.number, l.text, "velocities must be finite numbers");
+    v[c] = *value;
+  }
+  return {id, {{v[0], v[1], v[2]}, {v[3], v[4], v[5]}}};
+}
+
+// Sections from line k: a name line, then body lines up to the next name.
+void read_sections(const Reader& r, const std::vector<Line>& lines, std::size_t k, const Header& h, std::vector<Atom>& atoms,
+                   std::vector<Velocity>& velocities) {
   bool seen_atoms = false, seen_velocities = false;
   while (k < lines.size()) {
     const Line& head = lines[k++];
     if (head.content.empty()) continue;
     const bool is_atoms = head.content == "Atoms", is_velocities = head.content == "Velocities";
-    if ((is_atoms && seen_atoms) || (is_velocities && seen_velocities)) {
-      r.fail(head.number, head.text, "each section may appear only once");
-    }
+    if ((is_atoms && seen_atoms) || (is_velocities && seen_velocities)) r.fail(head.number, head.text, "each section may appear only once");
     if (is_atoms && !head.comment.empty() && head.comment != "sphere") {
       r.fail(head.number, head.text, "the Atoms section must be atom_style sphere");
     }
@@ -164,63 +207,27 @@ LammpsBed read_lammps_data(const std::string& path) {
       const auto t = split(l.content);
       const auto id = parse<std::int64_t>(t[0]);
       if (!id || *id < 1) r.fail(l.number, l.text, "an atom id must be a positive integer");
-      if (is_atoms) {
-        if (t.size() != 7 && t.size() != 10) {
-          r.fail(l.number, l.text, "an Atoms line must be: id type diameter density x y z [ix iy iz]");
-        }
-        double v[5];
-        for (int c = 0; c < 5; ++c) {
-          const auto value = parse<double>(t[2 + c]);
-          if (!value) r.fail(l.number, l.text, "diameter, density and x y z must be finite numbers");
-          v[c] = *value;
-        }
-        std::array<int, 3> image{0, 0, 0};
-        for (std::size_t c = 7; c < t.size(); ++c) {
-          const auto flag = parse<int>(t[c]);
-          if (!flag) r.fail(l.number, l.text, "image flags must be integers");
-          image[c - 7] = *flag;
-        }
-        const auto type = parse<std::int64_t>(t[1]);
-        if (!type || *type < 1 || *type > (n_types > 0 ? n_types : 256)) {
-          r.fail(l.number, l.text, "the atom type must be an integer in 1.." + std::to_string(n_types > 0 ? n_types : 256));
-        }
-        if (!(v[0] > 0.0) || !(v[1] > 0.0)) r.fail(l.number, l.text, "diameter and density must be positive");
-        GrainInit g;
-        g.radius = 0.5 * v[0];
-        g.density = v[1];
-        g.position = {v[2], v[3], v[4]};
-        g.material = static_cast<std::uint8_t>(*type - 1);
-        atoms.push_back({*id, g, image});
-      } else {
-        if (t.size() != 7) r.fail(l.number, l.text, "a Velocities line must be: id vx vy vz wx wy wz");
-        double v[6];
-        for (int c = 0; c < 6; ++c) {
-          const auto value = parse<double>(t[1 + c]);
-          if (!value) r.fail(l.number, l.text, "velocities must be finite numbers");
-          v[c] = *value;
-        }
-        velocities.push_back({*id, {{v[0], v[1], v[2]}, {v[3], v[4], v[5]}}});
-      }
+      if (is_atoms) atoms.push_back(atom_line(r, l, t, *id, h.n_types));
+      else velocities.push_back(velocity_line(r, l, t, *id));
     }
     const std::size_t count = is_atoms ? atoms.size() : velocities.size();
-    if ((is_atoms || is_velocities) && count != static_cast<std::size_t>(*n_atoms)) {
+    if ((is_atoms || is_velocities) && count != static_cast<std::size_t>(h.n_atoms)) {
       r.fail(head.number, head.text,
-             "the section lists " + std::to_string(count) + " atoms but the header declares " +
-                 std::to_string(*n_atoms) + " atoms");
+             "the section lists " + std::to_string(count) + " atoms but the header declares " + std::to_string(h.n_atoms) + " atoms");
     }
   }
-  if (*n_atoms > 0 && !seen_atoms) r.fail("(no Atoms section)", "the file must have an \"Atoms # sphere\" section");
+  if (h.n_atoms > 0 && !seen_atoms) r.fail("(no Atoms section)", "the file must have an \"Atoms # sphere\" section");
+}
 
+// Atoms sorted by id, each given its velocity line.
+void attach_velocities(const Reader& r, std::vector<Atom>& atoms, const std::vector<Velocity>& velocities) {
   std::sort(atoms.begin(), atoms.end(), [](const Atom& a, const Atom& b) { return a.id < b.id; });
   for (std::size_t i = 1; i < atoms.size(); ++i) {
-    if (atoms[i].id == atoms[i - 1].id) {
-      r.fail("atom id " + std::to_string(atoms[i].id), "atom ids must be unique");
-    }
+    if (atoms[i].id == atoms[i - 1].id) r.fail("atom id " + std::to_string(atoms[i].id), "atom ids must be unique");
   }
   std::vector<bool> has_velocity(atoms.size(), false);
   for (const auto& [id, vw] : velocities) {
-    const auto it = std::lower_bound(atoms.begin(), atoms.end(), id,
-                                     [](const Atom& a, std::int64_t key) { return a.id < key; });
+    const auto it = std::lower_bound(atoms.begin(), atoms.end(), id, [](const Atom& a, std::int64_t key) { return a.id < key; });
     if (it == atoms.end() || it->id != id) {
       r.fail("Velocities: atom id " + std::to_string(id), "every velocity must belong to an atom in the Atoms section");
     }
@@ -230,7 +237,25 @@ LammpsBed read_lammps_data(const std::string& path) {
     it->grain.velocity = vw.first;
     it->grain.angular_velocity = vw.second;
   }
+}
 
+}  // namespace
+
+LammpsBed read_lammps_data(const std::string& path) {
+  const Reader r(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) r.fail("(unreadable)", "cannot open the LAMMPS data file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<Line> lines = split_lines(text);
+  std::size_t k = 1;
+  const Header h = read_header(r, lines, k);
+  LammpsBed bed;
+  bed.domain.lo = {h.box[0].first, h.box[1].first, h.box[2].first};
+  bed.domain.hi = {h.box[0].second, h.box[1].second, h.box[2].second};
+  std::vector<Atom> atoms;
+  std::vector<Velocity> velocities;
+  read_sections(r, lines, k, h, atoms, velocities);
+  attach_velocities(r, atoms, velocities);
   bed.grains.reserve(atoms.size());
   bed.image.reserve(atoms.size());
   for (const Atom& a : atoms) {
