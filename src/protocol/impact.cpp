@@ -126,14 +126,17 @@ std::vector<PotentialContact> potential_contacts(const ImpactSpec& spec, const L
   return out;
 }
 
-template <class Law>
-ImpactResult simulate(const ImpactSpec& spec) {
-  Setup setup = make_setup(spec);
-  LawTable<Law> laws = make_laws<Law>(spec);
-  const auto contacts = potential_contacts(spec, laws, setup.particles);
+// The time step (the spec's, or t_c / default_steps_per_contact, at most t_c/10) and how many
+// steps to run at most, from the potential contacts' contact times and times to touch.
+struct ImpactTiming {
+  double dt, t_c;
+  std::uint64_t max_steps;
+};
 
+template <class Law>
+ImpactTiming impact_timing(const ImpactSpec& spec, const LawTable<Law>& laws, const Particles& particles) {
   double t_c = INFINITY, first_touch = INFINITY, last_touch = 0.0;
-  for (const auto& c : contacts) {
+  for (const auto& c : potential_contacts(spec, laws, particles)) {
     t_c = std::min(t_c, c.contact_time);
     if (std::isfinite(c.time_to_touch)) {
       first_touch = std::min(first_touch, c.time_to_touch);
@@ -150,62 +153,93 @@ ImpactResult simulate(const ImpactSpec& spec) {
     throw InputError("timestep", fmt::format("{:g}", dt),
                      fmt::format("must be <= t_c/10 = {:g} s (Hertz contact time {:g} s at the impact speed)", t_c / 10.0, t_c));
   }
-  const std::uint64_t max_steps = static_cast<std::uint64_t>(std::ceil(
-      spec.duration_s ? *spec.duration_s / dt : (last_touch + 100.0 * t_c) / dt));
+  const auto max_steps = static_cast<std::uint64_t>(std::ceil(spec.duration_s ? *spec.duration_s / dt : (last_touch + 100.0 * t_c) / dt));
+  return {dt, t_c, max_steps};
+}
 
+// The primary contact of an impact (the two spheres, or sphere 0 and the plane) as the engine
+// holds it: its normal and overlap, the relative velocity, and its normal force now.
+template <class Law>
+class PrimaryContact {
+ public:
+  PrimaryContact(const ImpactSpec& spec, const Engine<Law>& engine) : spec_(spec), engine_(engine), pair_(spec.spheres.size() == 2) {}
+  std::pair<Vec3, double> normal_and_overlap() const {
+    const auto [x0, v0] = state(0);
+    if (pair_) {
+      const auto [x1, v1] = state(1);
+      const Vec3 d = x0 - x1;
+      const double r = norm(d);
+      return std::pair{d * (1.0 / r), spec_.spheres[0].radius + spec_.spheres[1].radius - r};
+    }
+    return std::pair{spec_.plane->normal, spec_.spheres[0].radius - dot(x0 - spec_.plane->point, spec_.plane->normal)};
+  }
+  Vec3 relative_velocity() const {
+    const Vec3 v0 = state(0).second;
+    return pair_ ? v0 - state(1).second : v0;
+  }
+  double normal_force(double dt) const {
+    double force = 0.0;
+    engine_.for_each_contact([&](const ContactRecord<Law>& c) {
+      const auto& p = engine_.particles();
+      const bool is_primary = pair_ ? c.other >= 0 : (c.other == -1 && p.id[c.i] == 0);
+      if (!is_primary) return;
+      auto history = c.history;
+      const Law& law = c.other >= 0 ? engine_.laws().between(p.material[c.i], p.material[c.other])
+                                    : engine_.laws().with_body(p.material[c.i], 0);
+      force = law.evaluate(c.kinematics, dt, history).normal;
+    });
+    return force;
+  }
+
+ private:
+  std::pair<Vec3, Vec3> state(GrainId g) const {
+    const std::size_t i = engine_.particles().index_of(g);
+    return {engine_.particles().position(i), engine_.particles().velocity(i)};
+  }
+  const ImpactSpec& spec_;
+  const Engine<Law>& engine_;
+  bool pair_;
+};
+
+// Normal and tangential restitution of the relative velocity at the centres about the normal
+// at first touch.
+void set_restitutions(ImpactResult& result, const Vec3& v_before, const Vec3& v_after, const Vec3& touch_normal) {
+  const double vn_before = dot(v_before, touch_normal);
+  if (vn_before != 0.0) result.normal_restitution = -dot(v_after, touch_normal) / vn_before;
+  const Vec3 vt_before = v_before - touch_normal * vn_before;
+  const double vt_mag = norm(vt_before);
+  if (vt_mag > 1e-12 * norm(v_before)) {
+    const Vec3 vt_after = v_after - touch_normal * dot(v_after, touch_normal);
+    result.tangential_restitution = dot(vt_after, vt_before) / (vt_mag * vt_mag);
+  }
+}
+
+template <class Law>
+ImpactResult simulate(const ImpactSpec& spec) {
+  Setup setup = make_setup(spec);
+  LawTable<Law> laws = make_laws<Law>(spec);
+  const ImpactTiming timing = impact_timing(spec, laws, setup.particles);
+  const double dt = timing.dt;
   EngineSettings settings;
   settings.timestep_s = dt;
   settings.gravity = {};
   settings.threads = 1;
   settings.skin_m = 0.1 * spec.spheres[0].radius;
   Engine<Law> engine(std::move(setup.particles), setup.domain, std::move(setup.bodies), std::move(laws), settings);
-
-  const bool pair_primary = spec.spheres.size() == 2;
-  auto state = [&](GrainId g) {
-    const std::size_t i = engine.particles().index_of(g);
-    return std::pair{engine.particles().position(i), engine.particles().velocity(i)};
-  };
-  auto primary_normal_and_overlap = [&]() {
-    const auto [x0, v0] = state(0);
-    if (pair_primary) {
-      const auto [x1, v1] = state(1);
-      const Vec3 d = x0 - x1;
-      const double r = norm(d);
-      return std::pair{d * (1.0 / r), spec.spheres[0].radius + spec.spheres[1].radius - r};
-    }
-    return std::pair{spec.plane->normal, spec.spheres[0].radius - dot(x0 - spec.plane->point, spec.plane->normal)};
-  };
-  auto relative_velocity = [&]() {
-    const Vec3 v0 = state(0).second;
-    return pair_primary ? v0 - state(1).second : v0;
-  };
-  auto primary_normal_force = [&]() {
-    double force = 0.0;
-    engine.for_each_contact([&](const ContactRecord<Law>& c) {
-      const auto& p = engine.particles();
-      const bool is_primary = pair_primary ? c.other >= 0 : (c.other == -1 && p.id[c.i] == 0);
-      if (!is_primary) return;
-      auto history = c.history;
-      const Law& law = c.other >= 0 ? engine.laws().between(p.material[c.i], p.material[c.other])
-                                    : engine.laws().with_body(p.material[c.i], 0);
-      force = law.evaluate(c.kinematics, dt, history).normal;
-    });
-    return force;
-  };
+  const PrimaryContact<Law> primary(spec, engine);
 
   ImpactResult result;
   result.timestep_s = dt;
-  result.contact_time_estimate_s = t_c;
-  const Vec3 v_before = relative_velocity();
+  result.contact_time_estimate_s = timing.t_c;
+  const Vec3 v_before = primary.relative_velocity();
   Vec3 touch_normal;
-  double overlap_prev = primary_normal_and_overlap().second;
+  double overlap_prev = primary.normal_and_overlap().second;
   double touch_start = overlap_prev >= 0.0 ? 0.0 : NAN;
   bool touched = overlap_prev > 0.0, ended = false;
-  if (overlap_prev >= 0.0) touch_normal = primary_normal_and_overlap().first;
-
-  for (std::uint64_t s = 0; s < max_steps; ++s) {
+  if (overlap_prev >= 0.0) touch_normal = primary.normal_and_overlap().first;
+  for (std::uint64_t s = 0; s < timing.max_steps; ++s) {
     engine.step();
-    const auto [normal, overlap] = primary_normal_and_overlap();
+    const auto [normal, overlap] = primary.normal_and_overlap();
     const double t = engine.time();
     if (overlap > 0.0 && overlap_prev <= 0.0 && !touched) {
       touch_start = t - dt * overlap / (overlap - overlap_prev);
@@ -214,7 +248,7 @@ ImpactResult simulate(const ImpactSpec& spec) {
     }
     if (touched && !ended) {
       result.max_overlap_m = std::max(result.max_overlap_m, overlap);
-      if (overlap > 0.0) result.max_normal_force_N = std::max(result.max_normal_force_N, primary_normal_force());
+      if (overlap > 0.0) result.max_normal_force_N = std::max(result.max_normal_force_N, primary.normal_force(dt));
       if (overlap <= 0.0 && overlap_prev > 0.0) {
         result.contact_duration_s = t - dt * (-overlap) / (overlap_prev - overlap) - touch_start;
         ended = true;
@@ -228,20 +262,8 @@ ImpactResult simulate(const ImpactSpec& spec) {
       if (!any_contact) break;
     }
   }
-
-  if (touched && ended) {
-    const Vec3 v_after = relative_velocity();
-    const double vn_before = dot(v_before, touch_normal);
-    if (vn_before != 0.0) result.normal_restitution = -dot(v_after, touch_normal) / vn_before;
-    const Vec3 vt_before = v_before - touch_normal * vn_before;
-    const double vt_mag = norm(vt_before);
-    if (vt_mag > 1e-12 * norm(v_before)) {
-      const Vec3 vt_after = v_after - touch_normal * dot(v_after, touch_normal);
-      result.tangential_restitution = dot(vt_after, vt_before) / (vt_mag * vt_mag);
-    }
-  } else if (touched) {
-    result.contact_duration_s = engine.time() - touch_start;
-  }
+  if (touched && ended) set_restitutions(result, v_before, primary.relative_velocity(), touch_normal);
+  else if (touched) result.contact_duration_s = engine.time() - touch_start;
   for (GrainId g = 0; g < spec.spheres.size(); ++g) {
     const std::size_t i = engine.particles().index_of(g);
     result.spheres.push_back({engine.particles().velocity(i), engine.particles().angular_velocity(i)});
