@@ -204,7 +204,12 @@ class Engine {
   [[noreturn]] void report_bad_grain(const char* where) const;
   [[noreturn]] void report_deep_overlap() const;
   [[noreturn]] void fail(const std::string& what) const;
+  // One slab's forces, chunk by chunk: screen the near list into a batch, the law over the batch
+  // (evaluate_batch), its sums (sum_batch), then the chunk's grain-body contacts (body_contacts,
+  // true if one is deeper than the guard allows).
   void force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch);
+  void sum_batch(const ContactBatch<History>& batch, std::uint32_t m);
+  bool body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body);
   // The contact law over a batch of touching pairs (vectorised for one grain material).
   void evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts);
   ContactKinematics pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec3& d, double r) const;

@@ -143,42 +143,13 @@ void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_c
 template <class Law>
 void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch) {
   // Raw restrict pointers: the arrays never alias, and saying so keeps them in registers.
-  Particles& p = particles_;
-  const double* __restrict x = p.x.data();
-  const double* __restrict y = p.y.data();
-  const double* __restrict z = p.z.data();
-  const double* __restrict radius = p.radius.data();
-  const std::uint8_t* __restrict material = p.material.data();
   const PositionRadius* __restrict packed = packed_position_.data();
-  double* __restrict fx = p.fx.data();
-  double* __restrict fy = p.fy.data();
-  double* __restrict fz = p.fz.data();
-  double* __restrict tx = p.tx.data();
-  double* __restrict ty = p.ty.data();
-  double* __restrict tz = p.tz.data();
   const std::uint32_t* __restrict offsets = near_.offsets.data();
   const std::uint32_t* __restrict other = near_.other.data();
-  const std::uint32_t* __restrict body_offsets = lists_.body_offsets.data();
-  const std::uint16_t* __restrict body_index = lists_.body_index.data();
   StoredHistory* __restrict history = pair_history_.data();
-  History* __restrict body_history = body_history_.data();
   const std::uint8_t* __restrict owner_in_chunk = owner_in_chunk_.data();
-  std::uint32_t* __restrict owner = batch.owner.data();
-  std::uint32_t* __restrict partner = batch.partner.data();
-  std::uint32_t* __restrict entry = batch.entry.data();
-  double* __restrict bdx = batch.dx.data();
-  double* __restrict bdy = batch.dy.data();
-  double* __restrict bdz = batch.dz.data();
+  const std::uint32_t* __restrict entry = batch.entry.data();
   History* __restrict bhistory = batch.history.data();
-  const double* __restrict bfx = batch.fx.data();
-  const double* __restrict bfy = batch.fy.data();
-  const double* __restrict bfz = batch.fz.data();
-  const double* __restrict btx = batch.nx_ft_x.data();
-  const double* __restrict bty = batch.nx_ft_y.data();
-  const double* __restrict btz = batch.nx_ft_z.data();
-  const double* __restrict bradius_i = batch.radius_i.data();
-  const double* __restrict bradius_j = batch.radius_j.data();
-  const double dt = settings_.timestep_s;
   // Minimum image without branches: the correction vanishes along non-periodic axes.
   const Vec3 l = domain_.length();
   const double lx = domain_.periodic[0] ? l.x : 0.0, inv_lx = domain_.periodic[0] ? 1.0 / l.x : 0.0;
@@ -200,7 +171,8 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
     // the touching pairs, and a pair that has come apart forgets its history.
     const std::uint32_t k_begin = offsets[chunk], k_end = offsets[chunk_end];
     const ScreenResult screened = screen_pairs({packed, other, owner_in_chunk, chunk, k_begin, k_end, lx, ly, lz, inv_lx, inv_ly, inv_lz, deep_pair, reinterpret_cast<const char*>(history), sizeof(StoredHistory)},
-                                               {owner, partner, entry, bdx, bdy, bdz});
+                                               {batch.owner.data(), batch.partner.data(), batch.entry.data(), batch.dx.data(),
+                                                batch.dy.data(), batch.dz.data()});
     const std::uint32_t m = screened.touching;
     too_deep |= screened.too_deep ? 1u : 0u;
     for (std::uint32_t c = 0; c < m; ++c) bhistory[c] = widen_history<History>(history[entry[c]]);
@@ -210,45 +182,83 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
     evaluate_batch(batch, m);
 
     // Pass 3: the sums, in list order (flat, as pass 1), then the grain-body contacts.
-    for (std::uint32_t c = 0; c < m; ++c) {
-      // The partners' forces are the pass's scattered loads (six lines each): asked for ahead.
-      const std::uint32_t ahead = partner[std::min(c + kSumsAhead, m - 1)];
-      __builtin_prefetch(&fx[ahead], 1); __builtin_prefetch(&fy[ahead], 1); __builtin_prefetch(&fz[ahead], 1);
-      __builtin_prefetch(&tx[ahead], 1); __builtin_prefetch(&ty[ahead], 1); __builtin_prefetch(&tz[ahead], 1);
-      history[entry[c]] = narrow_history<StoredHistory>(bhistory[c]);
-      const std::uint32_t i = owner[c], j = partner[c];
-      const double ri = bradius_i[c], rj = bradius_j[c];
-      fx[i] += bfx[c]; fy[i] += bfy[c]; fz[i] += bfz[c];
-      tx[i] -= ri * btx[c]; ty[i] -= ri * bty[c]; tz[i] -= ri * btz[c];
-      fx[j] -= bfx[c]; fy[j] -= bfy[c]; fz[j] -= bfz[c];
-      tx[j] -= rj * btx[c]; ty[j] -= rj * bty[c]; tz[j] -= rj * btz[c];
-    }
-    for (std::uint32_t i = chunk; i < chunk_end; ++i) {
-      if (body_offsets[i] == body_offsets[i + 1]) continue;
-      const double ri = radius[i];
-      Vec3 force_i, torque_i;
-      for (std::uint32_t k = body_offsets[i]; k < body_offsets[i + 1]; ++k) {
-        const std::uint16_t b = body_index[k];
-        const Body& body = bodies_[b];
-        const SurfacePoint s = body.closest({x[i], y[i], z[i]});
-        if (s.distance >= ri) {
-          if (body_history[k].active()) body_history[k] = History{};
-          continue;
-        }
-        too_deep |= static_cast<unsigned>(s.distance < deep_body * ri);
-        const ContactForce f = laws_.with_body(material[i], b).evaluate(body_kinematics(i, body, s), dt, body_history[k]);
-        force_i += f.on_i;
-        torque_i -= cross(s.normal, f.tangential) * ri;
-        BodyLoad& load = slab_loads[b];
-        load.force -= f.on_i;
-        load.torque -= cross(s.point - body.origin, f.on_i);
-        ++load.contacts;
-      }
-      fx[i] += force_i.x; fy[i] += force_i.y; fz[i] += force_i.z;
-      tx[i] += torque_i.x; ty[i] += torque_i.y; tz[i] += torque_i.z;
-    }
+    sum_batch(batch, m);
+    too_deep |= body_contacts(chunk, chunk_end, slab_loads, deep_body) ? 1u : 0u;
   }
   deep = too_deep != 0 ? 1 : 0;
+}
+
+template <class Law>
+void Engine<Law>::sum_batch(const ContactBatch<History>& batch, std::uint32_t m) {
+  Particles& p = particles_;
+  double* __restrict fx = p.fx.data();
+  double* __restrict fy = p.fy.data();
+  double* __restrict fz = p.fz.data();
+  double* __restrict tx = p.tx.data();
+  double* __restrict ty = p.ty.data();
+  double* __restrict tz = p.tz.data();
+  StoredHistory* __restrict history = pair_history_.data();
+  const std::uint32_t* __restrict owner = batch.owner.data();
+  const std::uint32_t* __restrict partner = batch.partner.data();
+  const std::uint32_t* __restrict entry = batch.entry.data();
+  const History* __restrict bhistory = batch.history.data();
+  const double* __restrict bfx = batch.fx.data();
+  const double* __restrict bfy = batch.fy.data();
+  const double* __restrict bfz = batch.fz.data();
+  const double* __restrict btx = batch.nx_ft_x.data();
+  const double* __restrict bty = batch.nx_ft_y.data();
+  const double* __restrict btz = batch.nx_ft_z.data();
+  const double* __restrict bradius_i = batch.radius_i.data();
+  const double* __restrict bradius_j = batch.radius_j.data();
+  for (std::uint32_t c = 0; c < m; ++c) {
+    // The partners' forces are the pass's scattered loads (six lines each): asked for ahead.
+    const std::uint32_t ahead = partner[std::min(c + kSumsAhead, m - 1)];
+    __builtin_prefetch(&fx[ahead], 1); __builtin_prefetch(&fy[ahead], 1); __builtin_prefetch(&fz[ahead], 1);
+    __builtin_prefetch(&tx[ahead], 1); __builtin_prefetch(&ty[ahead], 1); __builtin_prefetch(&tz[ahead], 1);
+    history[entry[c]] = narrow_history<StoredHistory>(bhistory[c]);
+    const std::uint32_t i = owner[c], j = partner[c];
+    const double ri = bradius_i[c], rj = bradius_j[c];
+    fx[i] += bfx[c]; fy[i] += bfy[c]; fz[i] += bfz[c];
+    tx[i] -= ri * btx[c]; ty[i] -= ri * bty[c]; tz[i] -= ri * btz[c];
+    fx[j] -= bfx[c]; fy[j] -= bfy[c]; fz[j] -= bfz[c];
+    tx[j] -= rj * btx[c]; ty[j] -= rj * bty[c]; tz[j] -= rj * btz[c];
+  }
+}
+
+template <class Law>
+bool Engine<Law>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body) {
+  Particles& p = particles_;
+  const double* __restrict radius = p.radius.data();
+  const std::uint32_t* __restrict body_offsets = lists_.body_offsets.data();
+  const std::uint16_t* __restrict body_index = lists_.body_index.data();
+  History* __restrict body_history = body_history_.data();
+  const double dt = settings_.timestep_s;
+  bool too_deep = false;
+  for (std::uint32_t i = chunk; i < chunk_end; ++i) {
+    if (body_offsets[i] == body_offsets[i + 1]) continue;
+    const double ri = radius[i];
+    Vec3 force_i, torque_i;
+    for (std::uint32_t k = body_offsets[i]; k < body_offsets[i + 1]; ++k) {
+      const std::uint16_t b = body_index[k];
+      const Body& body = bodies_[b];
+      const SurfacePoint s = body.closest({p.x[i], p.y[i], p.z[i]});
+      if (s.distance >= ri) {
+        if (body_history[k].active()) body_history[k] = History{};
+        continue;
+      }
+      too_deep |= s.distance < deep_body * ri;
+      const ContactForce f = laws_.with_body(p.material[i], b).evaluate(body_kinematics(i, body, s), dt, body_history[k]);
+      force_i += f.on_i;
+      torque_i -= cross(s.normal, f.tangential) * ri;
+      BodyLoad& load = slab_loads[b];
+      load.force -= f.on_i;
+      load.torque -= cross(s.point - body.origin, f.on_i);
+      ++load.contacts;
+    }
+    p.fx[i] += force_i.x; p.fy[i] += force_i.y; p.fz[i] += force_i.z;
+    p.tx[i] += torque_i.x; p.ty[i] += torque_i.y; p.tz[i] += torque_i.z;
+  }
+  return too_deep;
 }
 
 template <class Law>
@@ -367,6 +377,8 @@ void Engine<Law>::compute_forces() {
   template ContactKinematics Engine<L>::body_kinematics(std::uint32_t i, const Body& b, const SurfacePoint& s) const; \
   template void Engine<L>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts); \
   template void Engine<L>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch); \
+  template void Engine<L>::sum_batch(const ContactBatch<History>& batch, std::uint32_t m); \
+  template bool Engine<L>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body); \
   template void Engine<L>::forces_of_thread(int thread, int team); \
   template void Engine<L>::reset_forces(std::size_t begin, std::size_t end); \
   template void Engine<L>::prepare_forces(); \
