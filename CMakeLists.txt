@@ -73,6 +73,25 @@ foreach(layer ${INTRUDE_LAYERS})
   endforeach()
 endforeach()
 target_compile_definitions(intrude_app PRIVATE INTRUDE_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/report/intrude_report.py")
+
+# The build's provenance (core/build_info.hpp): written at every build from git, so that the
+# commit and its -dirty mark are those of the build, not of the last configure.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type_upper)
+set(INTRUDE_BUILD_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type_upper}}")
+if(INTRUDE_NATIVE)
+  string(APPEND INTRUDE_BUILD_FLAGS " -march=native")
+endif()
+string(APPEND INTRUDE_BUILD_FLAGS " -fno-math-errno")
+string(STRIP "${INTRUDE_BUILD_FLAGS}" INTRUDE_BUILD_FLAGS)
+set(INTRUDE_BUILD_INFO ${CMAKE_BINARY_DIR}/generated/build_info.cpp)
+add_custom_target(intrude_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${INTRUDE_BUILD_INFO} -DVERSION=${PROJECT_VERSION}
+          "-DCOMPILER=${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}" "-DFLAGS=${INTRUDE_BUILD_FLAGS}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/write_build_info.cmake
+  BYPRODUCTS ${INTRUDE_BUILD_INFO}
+  COMMENT "build info")
+target_sources(intrude_core PRIVATE ${INTRUDE_BUILD_INFO})
+add_dependencies(intrude_core intrude_build_info)
 # Everything, for the programs, tests, benchmarks and fuzzers, which may include any layer.
 add_library(intrude_lib INTERFACE)
 target_include_directories(intrude_lib INTERFACE src)

@@ -20,7 +20,14 @@ namespace fs = std::filesystem;
 
 std::string hash_of(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  // The build's provenance (version and commit, issue 21) is the one part that changes from
+  // commit to commit by design; the pin holds for everything else, as written before it.
+  for (const char* key : {"version", "commit"}) {
+    const std::string line_start = std::string(",\n  \"") + key + "\": \"";
+    const auto at = bytes.find(line_start);
+    if (at != std::string::npos) bytes.erase(at, bytes.find('"', at + line_start.size()) + 1 - at);
+  }
   return bytes.empty() ? "(missing)" : std::to_string(intrude::fnv1a(bytes.data(), bytes.size()));
 }
 

@@ -17,6 +17,7 @@
 #include "app/impact_command.hpp"
 #include "app/report_command.hpp"
 #include "app/run_command.hpp"
+#include "core/build_info.hpp"
 #include "core/error.hpp"
 
 namespace {
@@ -24,7 +25,7 @@ namespace {
 // CLI11 reports an unknown sub-command only as a missing one; this names it instead. Empty if
 // `first` is a sub-command or a help flag.
 std::string unknown_command_message(CLI::App& app, std::string_view first) {
-  if (first == "-h" || first == "--help" || first == "--help-all") return "";
+  if (first == "-h" || first == "--help" || first == "--help-all" || first == "--version") return "";
   std::string allowed;
   for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
     if (sub->get_name() == first) return "";
@@ -161,7 +162,10 @@ void configure_allocator() {
 int main(int argc, char** argv) {
   configure_allocator();
   CLI::App app{"intrude: discrete-element simulation of objects driven into granular beds"};
-  app.require_subcommand(1);
+  const intrude::BuildInfo& build = intrude::build_info();
+  app.set_version_flag("--version", fmt::format("intrude {}\ncommit {}\ncompiler {}\nflags {}", build.version, build.commit,
+                                                build.compiler, build.flags));
+  app.require_subcommand(0, 1);
   CommandLine c;
   add_impact_command(app, c);
   add_run_command(app, c);
@@ -180,6 +184,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
     std::cerr << "intrude: " << e.what() << " (see intrude --help)\n";
+    return 2;
+  }
+  if (app.get_subcommands().empty()) {
+    std::cerr << "intrude: a command is needed: one of \"impact\", \"run\", \"analyze\", \"report\", \"export-lammps\" (see intrude --help)\n";
     return 2;
   }
   try {

@@ -4,6 +4,7 @@
 
 #include <utility>
 
+#include "core/build_info.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "protocol/bed_file.hpp"
@@ -132,7 +133,9 @@ void Study<Law>::write_bed_outputs(const BedProfile& profile, double prep_wall, 
                    {"phi0_region", "from 3 grain diameters above the floor to 3 below the surface, whole cross-section"},
                    {"settle_time_s", bed_.settle_time_s},
                    {"preparation_wall_s", prep_wall},
-                   {"checkpoint", "bed.checkpoint"}});
+                   {"checkpoint", "bed.checkpoint"},
+                   {"version", build_info().version},
+                   {"commit", build_info().commit}});
   write_file_atomically((o_.out / "bed.json").string(), bed_json.dump(2) + "\n");
   write_bed_checkpoint(bed_path_.string(), bed_);
   remove_run_checkpoints(prepare_path_.string());

@@ -7,6 +7,7 @@
 #include <thread>
 #include <utility>
 
+#include "core/build_info.hpp"
 #include "io/atomic_file.hpp"
 #include "io/vtu_writer.hpp"
 #include "protocol/analysis_setup.hpp"
@@ -124,7 +125,9 @@ void Study<Law>::write_run_outputs(const PlannedRun& plan, const IntrusionResult
                                    {"start_tip_z_m", r.start_tip_z_m},
                                    {"max_depth_m", plan.max_depth_m},
                                    {"realization", plan.realization},
-                                   {"bed_offset_m", {plan.offset_x_m, plan.offset_y_m}}};
+                                   {"bed_offset_m", {plan.offset_x_m, plan.offset_y_m}},
+                                   {"version", build_info().version},
+                                   {"commit", build_info().commit}};
   write_file_atomically((dir / "run.json").string(), run_json.dump(2) + "\n");
 }
 
@@ -184,7 +187,9 @@ bool Study<Law>::write_summary() const {
       {"bed_json", "bed.json"},
       {"analysis_settings", settings_json(force_analysis_settings(sc_, surface_z))},
       {"analysis_geometry", geometry_json(analysis_geometry(sc_, container_.domain, surface_z), container_.domain)},
-      {"runs", run_list}};
+      {"runs", run_list},
+      {"version", build_info().version},
+      {"commit", build_info().commit}};
   write_file_atomically((o_.out / "summary.json").string(), summary.dump(2) + "\n");
   return true;
 }
