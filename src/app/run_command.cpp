@@ -10,11 +10,13 @@
 #include "app/report_command.hpp"
 #include "app/slurm_scripts.hpp"
 #include "core/error.hpp"
+#include "io/folder_lock.hpp"
 #include "io/scenario.hpp"
 #include "io/scenario_fingerprint.hpp"
 #include "io/toml_section.hpp"
 #include "protocol/bed_file.hpp"
 #include "protocol/pour.hpp"
+#include "protocol/realizations.hpp"
 #include "protocol/scenario_physics.hpp"
 #include "protocol/study.hpp"
 
@@ -59,16 +61,37 @@ Scenario scenario_of(const RunOptions& o, toml::table& table) {
   return sc;
 }
 
-// The output folder, emptied for --force; a folder that holds results needs --resume or --force.
+// The output folder; one that holds results needs --resume or --force.
 fs::path output_folder(const RunOptions& o) {
   const fs::path out = o.out_dir ? fs::path(*o.out_dir) : fs::path("runs") / fs::path(o.scenario_path).stem();
-  if (fs::exists(out) && !fs::is_empty(out) && !o.resume) {
-    if (!o.force) {
-      throw InputError("--out", out.string(), "already holds results; give --force to start over (or another --out)");
-    }
-    for (const auto& entry : fs::directory_iterator(out)) fs::remove_all(entry.path());
+  if (fs::exists(out) && !fs::is_empty(out) && !o.resume && !o.force) {
+    throw InputError("--out", out.string(), "already holds results; give --force to start over (or another --out)");
   }
   return out;
+}
+
+// The study's folder, locked: exclusively for a whole study, shared for a Slurm array task,
+// which also locks its own run folder. With --force, the folder is emptied under the lock.
+std::vector<FolderLock> lock_folder(const RunOptions& o, const Scenario& sc, const fs::path& out) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError("--out", out.string(), "cannot be created: " + ec.message());
+  std::vector<FolderLock> locks;
+  const bool task = o.speed_index && !o.prepare_only && !o.slurm;
+  locks.emplace_back(out, task ? FolderLock::Mode::shared : FolderLock::Mode::exclusive, "--out");
+  if (task) {
+    const std::vector<PlannedRun> plan = plan_runs(sc);
+    if (*o.speed_index >= 0 && static_cast<std::size_t>(*o.speed_index) < plan.size()) {
+      const fs::path run_dir = out / plan[static_cast<std::size_t>(*o.speed_index)].dir;
+      fs::create_directories(run_dir, ec);
+      if (ec) throw InputError("--out", run_dir.string(), "cannot be created: " + ec.message());
+      locks.emplace_back(run_dir, FolderLock::Mode::exclusive, "--speed-index");
+    }
+  }
+  if (o.force && !o.resume) {
+    for (const auto& entry : fs::directory_iterator(out)) fs::remove_all(entry.path());
+  }
+  return locks;
 }
 
 }  // namespace
@@ -80,9 +103,7 @@ void run_study(const RunOptions& o) {
   if (!sc.preparation.bed_file.empty()) read_bed_file(sc, make_container(sc));
   const fs::path out = output_folder(o);
   const StudyFingerprints fingerprints = study_fingerprints(table, sc);
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw InputError("--out", out.string(), "cannot be created: " + ec.message());
+  const std::vector<FolderLock> locks = lock_folder(o, sc, out);
   if (o.slurm) {
     write_slurm_scripts(o, sc, out);
     return;

@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (app.get_subcommands().empty()) {
-    std::cerr << "intrude: a command is needed: one of \"impact\", \"run\", \"analyze\", \"report\", \"export-lammps\" (see intrude --help)\n";
+    std::cerr << "intrude: subcommand = (none): a command is needed: one of \"impact\", \"run\", \"analyze\", \"report\", \"export-lammps\" (see intrude --help)\n";
     return 2;
   }
   try {
