@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <string_view>
 #include <utility>
 
 #include "core/build_info.hpp"
@@ -20,6 +21,16 @@ namespace intrude {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The rain's estimate of what is left: the deposit's cost grows with the grains already in the
+// bed, so with a fraction f of them in after wall time w the whole deposit takes about w / f^2,
+// and the stages after it took 0.7 times the deposit on the finite-size study's beds
+// (docs/scenario.md).
+std::string deposit_eta(const SettleProgress& p, std::size_t n_total, double wall_s) {
+  if (std::string_view(p.stage) != "rain" || p.n_grains == 0 || n_total == 0) return "";
+  const double f = static_cast<double>(p.n_grains) / static_cast<double>(n_total);
+  return fmt::format(", ETA {:.0f} s", std::max(0.0, 1.7 * wall_s / (f * f) - wall_s));
+}
 
 // The settled bed as its checkpoint, with the grains moved out of the engine rather than
 // copied, and the engine's arrays freed: the preparation never holds the grains twice.
@@ -209,8 +220,9 @@ void Study<Law>::prepare_by_rain() {
   const std::size_t n_total = bed_grain_count(sc_);
   const double settled = settled_speed_m_s(sc_);
   SettledBed<Law> bed = rain_and_settle(std::move(*engine), state, sc_, container_, [&](const SettleProgress& p) {
-    say_.show(fmt::format("prepare ({}): t = {:.3f} s, {} of {} grains, rms speed {:.2e} m/s (target {:.1e}), {:.0f} s",
-                          p.stage, p.time_s, p.n_grains, n_total, p.rms_speed_m_s, settled, seconds_since(t_prep)), false);
+    say_.show(fmt::format("prepare ({}): t = {:.3f} s, {} of {} grains, rms speed {:.2e} m/s (target {:.1e}), {:.0f} s{}",
+                          p.stage, p.time_s, p.n_grains, n_total, p.rms_speed_m_s, settled, seconds_since(t_prep),
+                          deposit_eta(p, n_total, seconds_since(t_prep))), false);
   }, at_boundary);
   engine.reset();
   const double prep_wall = wall_before + seconds_since(t_prep);
