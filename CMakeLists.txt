@@ -114,3 +114,22 @@ endif()
 if(INTRUDE_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+
+# Installed like a tool: the program, the report's scripts (which the installed intrude finds
+# beside itself, app/report_command.cpp), the examples and the docs; and a Debian package
+# (scripts/test-package builds, installs, runs and removes it).
+install(TARGETS intrude RUNTIME DESTINATION bin)
+install(DIRECTORY report/ DESTINATION share/intrude/report FILES_MATCHING PATTERN "*.py")
+install(DIRECTORY examples/ DESTINATION share/intrude/examples)
+install(DIRECTORY docs/ DESTINATION share/doc/intrude FILES_MATCHING PATTERN "*.md")
+install(FILES README.md DESTINATION share/doc/intrude)
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME intrude)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Discrete-element simulation of objects driven into granular beds")
+set(CPACK_PACKAGE_CONTACT "intrude developers <intrude@localhost>")
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-numpy, python3-matplotlib")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+include(CPack)
+

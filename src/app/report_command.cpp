@@ -18,6 +18,19 @@ namespace intrude {
 
 namespace {
 
+// The report script: INTRUDE_REPORT_SCRIPT if set; else the installed one beside the program
+// (<prefix>/bin/intrude and <prefix>/share/intrude/report/); else the source tree's.
+std::string report_script() {
+  if (const char* v = std::getenv("INTRUDE_REPORT_SCRIPT"); v && *v) return v;
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "intrude" / "report" / "intrude_report.py";
+    if (std::filesystem::exists(installed, ec)) return installed.string();
+  }
+  return INTRUDE_REPORT_SCRIPT;
+}
+
 std::string from_env(const char* name, const char* fallback) {
   const char* v = std::getenv(name);
   return v && *v ? std::string(v) : std::string(fallback);
@@ -27,7 +40,7 @@ std::string from_env(const char* name, const char* fallback) {
 
 void write_report(const std::string& dir, bool quiet) {
   const std::string python = from_env("INTRUDE_PYTHON", "/usr/bin/python3");
-  const std::string script = from_env("INTRUDE_REPORT_SCRIPT", INTRUDE_REPORT_SCRIPT);
+  const std::string script = report_script();
   if (!std::filesystem::exists(script)) {
     throw RunError("the report script " + script + " is missing (set INTRUDE_REPORT_SCRIPT to its path)");
   }
