@@ -26,3 +26,6 @@ foreach(check io_includes_protocol:io:TRUE io_includes_io:io:FALSE neighbor_incl
                    -I/usr/include ${CMAKE_CURRENT_SOURCE_DIR}/layers/${name}.cpp)
   set_tests_properties(layer_edge_${name} PROPERTIES WILL_FAIL ${must_fail})
 endforeach()
+# VTK's own reader on a small run's snapshots (Debian python3-vtk9, scripts/setup installs it).
+add_test(NAME vtk_reader COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk/test_vtk_reader.py $<TARGET_FILE:intrude>
+                                 ${CMAKE_CURRENT_SOURCE_DIR}/data/tiny_run.toml ${CMAKE_BINARY_DIR}/vtk_reader_test)

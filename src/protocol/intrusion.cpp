@@ -63,7 +63,7 @@ class DepthSnapshots : public Probe {
 
   void sample(const StateView& s) override {
     const double depth = surface_z_ - intruder_tip_z(spec_, s.bodies[body_]);
-    while (next_ < depths_.size() && depth >= depths_[next_]) sink_(depths_[next_++], s.particles());
+    while (next_ < depths_.size() && depth >= depths_[next_]) sink_(depths_[next_++], s);
   }
 
  private:

@@ -58,7 +58,7 @@ using IntrusionBoundary = std::function<void(const Engine<Law>& engine, const In
 // to the start and driven. The engine is consumed: pass a copy per speed.
 // `snapshot` is called with the grains when the tip first passes each of run.snapshot_depths.
 // `analysis` probes are called every step (they decide themselves when to act).
-using SnapshotSink = std::function<void(double depth_m, const Particles& grains)>;
+using SnapshotSink = std::function<void(double depth_m, const StateView& state)>;
 
 // With `resume`, the engine is the one restored from a checkpoint (intruder already placed and
 // moving) and the loop continues from that state.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <exception>
+#include <fstream>
 #include <thread>
 #include <utility>
 
@@ -83,8 +84,8 @@ void Study<Law>::run_speed(std::size_t k) {
     const double eta = p.fraction_done > 0.0 ? wall * (1.0 - p.fraction_done) / p.fraction_done : 0.0;
     say_.show(fmt::format("intrude {}: depth {:.1f} mm, t = {:.4f} s, {:.0f}% , ETA {:.0f} s", dir, 1e3 * p.depth_m, p.time_s,
                           100.0 * p.fraction_done, eta), false);
-  }, [&](double depth, const Particles& grains) {
-    write_file_atomically((o_.out / dir / fmt::format("grains_depth_{:.4f}.vtu", depth)).string(), grains_vtu(grains));
+  }, [&](double depth, const StateView& state) {
+    write_snapshot(o_.out / dir, depth, state);
   }, analysis_probes, resume_state ? &*resume_state : nullptr, at_boundary);
   engine.reset();
   const double wall = wall_before + seconds_since(t_run);
@@ -95,7 +96,37 @@ void Study<Law>::run_speed(std::size_t k) {
     say_.end_line();
   }
   write_run_outputs(plan, r, statistics, fields, wall);
+  write_snapshot_collections(o_.out / dir);
   remove_run_checkpoints(run_checkpoint.string());
+}
+
+// A snapshot: the grains, and the intruder's surface beside them (3 D of the rod above its
+// tip), each with its time for ParaView.
+template <class Law>
+void Study<Law>::write_snapshot(const fs::path& dir, double depth, const StateView& state) const {
+  write_file_atomically((dir / fmt::format("grains_depth_{:.4f}.vtu", depth)).string(), grains_vtu(state.particles(), state.time_s));
+  const SurfaceMesh mesh = body_mesh(state.bodies[intruder_index_], 3.0 * sc_.intruder.diameter_m);
+  write_file_atomically((dir / fmt::format("intruder_depth_{:.4f}.vtu", depth)).string(), surface_vtu(mesh, state.time_s));
+}
+
+// grains.pvd and intruder.pvd: a run's snapshots as two time series, from the files on disk
+// (so that those of a stopped run's first part are in them too).
+template <class Law>
+void Study<Law>::write_snapshot_collections(const fs::path& dir) const {
+  std::vector<std::pair<double, std::string>> grains, intruder;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    const bool is_grains = name.rfind("grains_depth_", 0) == 0, is_intruder = name.rfind("intruder_depth_", 0) == 0;
+    if ((!is_grains && !is_intruder) || entry.path().extension() != ".vtu") continue;
+    std::ifstream in(entry.path(), std::ios::binary);
+    std::string head(4096, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    const std::optional<double> t = vtu_time_value(head);
+    if (t) (is_grains ? grains : intruder).emplace_back(*t, name);
+  }
+  if (grains.empty()) return;
+  write_file_atomically((dir / "grains.pvd").string(), pvd_collection(grains));
+  write_file_atomically((dir / "intruder.pvd").string(), pvd_collection(intruder));
 }
 
 template <class Law>

@@ -44,6 +44,8 @@ class Study {
   void prepare_by_rain();
   void prepare_by_lattice();
   void run_speed(std::size_t k);
+  void write_snapshot(const std::filesystem::path& dir, double depth, const StateView& state) const;
+  void write_snapshot_collections(const std::filesystem::path& dir) const;
   void write_run_outputs(const PlannedRun& plan, const IntrusionResult& r, const StatisticsProbe& statistics,
                          const FieldProbe& fields, double wall) const;
 
