@@ -29,3 +29,6 @@ endforeach()
 # VTK's own reader on a small run's snapshots (Debian python3-vtk9, scripts/setup installs it).
 add_test(NAME vtk_reader COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk/test_vtk_reader.py $<TARGET_FILE:intrude>
                                  ${CMAKE_CURRENT_SOURCE_DIR}/data/tiny_run.toml ${CMAKE_BINARY_DIR}/vtk_reader_test)
+# The report in headless Chromium (Debian chromium, playwright-core from npm: scripts/setup).
+add_test(NAME report_browser COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_report_browser.sh $<TARGET_FILE:intrude>
+                                     ${CMAKE_CURRENT_SOURCE_DIR}/data/tiny_run.toml ${CMAKE_BINARY_DIR}/report_browser_test)
