@@ -16,7 +16,7 @@
 
 #include "protocol/analysis_setup.hpp"
 #include "run_executable.hpp"
-#include "synthetic_force.hpp"
+#include "synthetic_study.hpp"
 
 namespace intrude {
 namespace {
@@ -26,46 +26,13 @@ namespace fs = std::filesystem;
 using intrude::test::Outcome;
 Outcome intrude(const std::string& args) { return intrude::test::run_intrude(args); }
 
-void write(const fs::path& path, const std::string& text) {
-  fs::create_directories(path.parent_path());
-  std::ofstream(path) << text;
-}
+using test::synthetic_study;
+using test::write;
+using test::force_csv;
 
 nlohmann::json read_json(const fs::path& path) {
   std::ifstream in(path);
   return nlohmann::json::parse(in);
-}
-
-ForceAnalysisSettings settings() {
-  ForceAnalysisSettings s;
-  s.peak_search_depth_m = 0.005;
-  s.peak_exclusion_m = 0.004;
-  s.peak_fit_min_speed_m_s = 0.4;
-  return s;
-}
-
-std::string force_csv(const ForceTrace& t) {
-  std::string out = "time_s,depth_m,force_z_N\n";
-  for (std::size_t i = 0; i < t.depth_m.size(); ++i) out += fmt::format("{:.9g},{:.9g},{:.9g}\n", t.time_s[i], t.depth_m[i], t.force_N[i]);
-  return out;
-}
-
-// A folder laid out as intrude run writes it, holding synthetic curves.
-fs::path synthetic_study(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / name;
-  fs::remove_all(dir);
-  const test::SyntheticTruth truth;
-  nlohmann::json runs = nlohmann::json::array();
-  unsigned seed = 7;
-  for (double v0 : {0.3, 0.6, 1.0, 1.6}) {
-    const std::string run = fmt::format("v{:.3f}", v0);
-    write(dir / run / "force.csv", force_csv(test::synthetic_trace(truth, settings(), v0, seed++)));
-    runs.push_back({{"v0_m_s", v0}, {"dir", run}, {"force_csv", run + "/force.csv"}});
-  }
-  const nlohmann::json summary = {{"n_grains", 1000}, {"phi0", 0.605}, {"surface_z_m", 0.1},
-                                  {"analysis_settings", settings_json(settings())}, {"runs", runs}};
-  write(dir / "summary.json", summary.dump(2));
-  return dir;
 }
 
 TEST(AnalyzeCli, SyntheticStudyFillsTheTable) {
@@ -144,7 +111,7 @@ TEST(AnalyzeCli, MeasuredTraceGoesThroughTheSamePipeline) {
   const fs::path dir = fs::temp_directory_path() / "intrude_analyze_trace";
   fs::remove_all(dir);
   test::SyntheticTruth truth;
-  const ForceTrace t = test::synthetic_trace(truth, settings(), 0.5, 99);
+  const ForceTrace t = test::synthetic_trace(truth, test::synthetic_settings(), 0.5, 99);
   // A sensor's file: depth in m and force in N, with a comment line.
   std::string by_depth = "# rod 2 cm, 0.5 m/s\ndepth_m,force_N\n", by_time = "time_s,force_N\n";
   for (std::size_t i = 0; i < t.depth_m.size(); ++i) {

@@ -14,7 +14,9 @@
 
 #include "app/analyze_command.hpp"
 #include "app/export_lammps_command.hpp"
+#include "app/fit_command.hpp"
 #include "app/impact_command.hpp"
+#include "app/predict_command.hpp"
 #include "app/report_command.hpp"
 #include "app/run_command.hpp"
 #include "core/build_info.hpp"
@@ -68,6 +70,9 @@ struct CommandLine {
   std::string report_dir;
   bool report_quiet = false;
   intrude::ExportLammpsOptions exporting;
+  intrude::FitOptions fitting;
+  intrude::PredictOptions predicting;
+  CLI::App *fit = nullptr, *predict = nullptr;
   CLI::App *impact = nullptr, *run_command = nullptr, *analyze = nullptr, *report = nullptr, *export_lammps = nullptr;
 };
 
@@ -120,6 +125,24 @@ void add_report_and_export_commands(CLI::App& app, CommandLine& c) {
       ->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 }
 
+void add_model_commands(CLI::App& app, CommandLine& c) {
+  intrude::FitOptions& f = c.fitting;
+  c.fit = app.add_subcommand("fit", "The intrusion model's constants from analysed studies (docs/predictor.md)");
+  c.fit->add_option("STUDY_DIR", f.study_dirs, "study folders analysed by intrude analyze")->required();
+  c.fit->add_option("--out", f.out_path, "model file (default STUDY_DIR/model.json of the first study)");
+  intrude::PredictOptions& p = c.predicting;
+  c.predict = app.add_subcommand("predict", "The model's force curve F(z) as CSV (depth_m,time_s,force_z_N), without the engine");
+  c.predict->add_option("MODEL", p.model_path, "model file written by intrude fit")->required();
+  c.predict->add_option("--speed", p.speed_m_s, "intrusion speed, m/s")->required();
+  c.predict->add_option("--diameter", p.diameter_m, "rod or sphere diameter, m (default: the fitted one)");
+  c.predict->add_option("--gravity", p.gravity_m_s2, "gravity, m/s^2 (default: the fitted one)");
+  c.predict->add_option("--shape", p.shape, "rod, sphere or cone (default rod)");
+  c.predict->add_option("--half-angle-deg", p.half_angle_deg, "cone half-angle, degrees (default 30)");
+  c.predict->add_option("--max-depth", p.max_depth_m, "deepest row, m (default: the deepest fitted curve)");
+  c.predict->add_flag("--band", p.band, "add force_low_N and force_high_N, the +- 1 sigma band");
+  c.predict->add_option("--out", p.out_path, "CSV file (default stdout)");
+}
+
 // The parsed sub-command, run; throws InputError or RunError.
 void dispatch(CommandLine& c) {
   if (c.impact->parsed()) {
@@ -142,6 +165,10 @@ void dispatch(CommandLine& c) {
     intrude::write_report(c.report_dir, c.report_quiet);
   } else if (c.export_lammps->parsed()) {
     intrude::export_lammps(c.exporting);
+  } else if (c.fit->parsed()) {
+    intrude::fit_model(c.fitting);
+  } else if (c.predict->parsed()) {
+    intrude::predict_curve(c.predicting);
   }
 }
 
@@ -171,6 +198,7 @@ int main(int argc, char** argv) {
   add_run_command(app, c);
   add_analyze_command(app, c);
   add_report_and_export_commands(app, c);
+  add_model_commands(app, c);
   if (argc >= 2) {
     if (const std::string unknown = unknown_command_message(app, argv[1]); !unknown.empty()) {
       std::cerr << "intrude: " << unknown << "\n";
@@ -187,7 +215,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (app.get_subcommands().empty()) {
-    std::cerr << "intrude: subcommand = (none): a command is needed: one of \"impact\", \"run\", \"analyze\", \"report\", \"export-lammps\" (see intrude --help)\n";
+    std::cerr << "intrude: subcommand = (none): a command is needed: one of \"impact\", \"run\", \"analyze\", \"report\", \"export-lammps\", \"fit\", \"predict\" (see intrude --help)\n";
     return 2;
   }
   try {
