@@ -22,7 +22,7 @@ IntrusionModel known_model() {
   IntrusionModel m;
   m.constants.alpha = {35.0, 2.0};
   m.constants.crossover_t_tilde = {1.0, 0.1};
-  m.constants.decline_slope = {1.5, 0.1};
+  m.constants.collapse_exponent = {1.0, 0.1};
   m.constants.peak_prefactor = {9.0, 1.0};
   m.constants.peak_exponent = {2.0, 0.1};
   m.constants.peak_depth_m = {0.001, 0.0002};
@@ -82,8 +82,8 @@ TEST(IntrusionModel, RodReproducesTheLawItWasGiven) {
   const double fz_scale = 35.0 * 0.3 * 3000.0 * 9.81 * 0.02 * 0.02;
   const double z1 = 0.5 * std::sqrt(0.02 / 9.81);  // t~ = 1
   for (double z : {0.02, 0.03, 0.06}) {
-    // Far below the transient: F / F_z = 1 + s (t~_c - t~) before t~_c, 1 after.
-    const double expected = fz_scale * z * (1.0 + 1.5 * std::max(0.0, 1.0 - z / z1));
+    // Far below the transient: F / F_z = (t~_c / t~)^m before t~_c, 1 after (m = 1: a plateau).
+    const double expected = fz_scale * std::max(z, z1);
     EXPECT_NEAR(predicted_force(m, q, z), expected, 1e-3 * expected) << z;
   }
   // The peak: F_z(z_p) + a rho_g D^2 v0^n at z_p.
@@ -122,7 +122,7 @@ TEST(IntrusionModel, FitRecoversTheConstantsOfCurvesBuiltFromThem) {
   const ModelConstants& c = fit.constants;
   EXPECT_NEAR(c.alpha.value, 35.0, 1e-9);
   EXPECT_NEAR(c.crossover_t_tilde.value, 1.0, 1e-9);
-  EXPECT_NEAR(c.decline_slope.value, 1.5, 0.05);
+  EXPECT_NEAR(c.collapse_exponent.value, 1.0, 0.05);
   EXPECT_NEAR(c.peak_exponent.value, 2.0, 0.05);
   EXPECT_NEAR(c.peak_prefactor.value, 9.0, 0.5);
   EXPECT_FALSE(c.peak_exponent_assumed);

@@ -38,7 +38,6 @@ TEST(ModelCli, FitRecoversTheSyntheticStudysConstantsAndPredictWritesTheCurve) {
   // SyntheticTruth{}: alpha 35, F/F_z = 1 + 1.2 (1 - t~), F_peak - F_z = 10 N s^2/m^2 v0^2.
   near("alpha", 35.0, 3.0 * c["alpha"]["uncertainty"].get<double>());
   near("crossover_t_tilde", 1.0, 0.15);
-  near("decline_slope", 1.2, 0.2);
   near("peak_exponent", 2.0, 0.15);
   near("peak_prefactor", 10.0 / (3000.0 * 0.02 * 0.02), 1.5);
   EXPECT_EQ(m["sources"][0]["dir"], dir.string());

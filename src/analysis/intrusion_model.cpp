@@ -20,26 +20,6 @@ constexpr std::array<FourierTerm, 4> kAlphaZTerms{{{0, 0, 0.206, 0.0}, {1, 0, 0.
                                                    {1, 1, 0.0, 0.212}}};
 constexpr FourierTerm kAlphaZMinusTerm{-1, 1, 0.0, 0.055};
 
-// F_z [1 + s max(0, t~_c - t~)] and the transient above it.
-struct RodParts {
-  double collapse_N, transient_N;
-};
-
-RodParts rod_parts(const IntrusionModel& model, const PredictionQuery& q, double z) {
-  const ModelConstants& c = model.constants;
-  const ModelGrains& g = model.grains;
-  const double fz_scale = c.alpha.value * g.friction * g.density_kg_m3 * q.gravity_m_s2 * q.diameter_m * q.diameter_m;
-  const double time_scale_m = q.speed_m_s * std::sqrt(q.diameter_m / q.gravity_m_s2);  // z at t~ = 1
-  auto base = [&](double depth) {
-    return fz_scale * depth * (1.0 + c.decline_slope.value * std::max(0.0, c.crossover_t_tilde.value - depth / time_scale_m));
-  };
-  const double zp = c.peak_depth_m.value;
-  const double peak = fz_scale * zp + c.peak_prefactor.value * g.density_kg_m3 * q.diameter_m * q.diameter_m *
-                                          std::pow(q.speed_m_s, c.peak_exponent.value);
-  const double excess = std::max(0.0, peak - base(zp));
-  return {base(z), z <= zp ? excess * z / zp : excess * std::exp(-(z - zp) / c.decay_length_m.value)};
-}
-
 }  // namespace
 
 std::string shape_name(IntruderShapeKind shape) {
@@ -99,15 +79,28 @@ double rft_force(IntruderShapeKind shape, double zeta_N_m3, double diameter_m, d
 double predicted_force(const IntrusionModel& model, const PredictionQuery& q, double depth_m) {
   if (depth_m <= 0.0) return 0.0;
   if (q.shape == IntruderShapeKind::rod) {
-    const RodParts p = rod_parts(model, q, depth_m);
+    const RodForceParts p = rod_force_parts(model, q, depth_m);
     return p.collapse_N + p.transient_N;
   }
   const double zeta = rft_scale_from_alpha(model.constants.alpha.value, model.grains, q.gravity_m_s2);
   return rft_force(q.shape, zeta, q.diameter_m, q.half_angle_rad, depth_m);
 }
 
-double impact_transient(const IntrusionModel& model, const PredictionQuery& query, double depth_m) {
-  return depth_m > 0.0 ? rod_parts(model, query, depth_m).transient_N : 0.0;
+RodForceParts rod_force_parts(const IntrusionModel& model, const PredictionQuery& q, double z) {
+  if (z <= 0.0) return {};
+  const ModelConstants& c = model.constants;
+  const ModelGrains& g = model.grains;
+  const double fz_scale = c.alpha.value * g.friction * g.density_kg_m3 * q.gravity_m_s2 * q.diameter_m * q.diameter_m;
+  const double time_scale_m = q.speed_m_s * std::sqrt(q.diameter_m / q.gravity_m_s2);  // z at t~ = 1
+  auto collapse = [&](double depth) {
+    return fz_scale * depth * std::max(1.0, std::pow(c.crossover_t_tilde.value * time_scale_m / depth, c.collapse_exponent.value));
+  };
+  const double zp = c.peak_depth_m.value;
+  const double peak = fz_scale * zp + c.peak_prefactor.value * g.density_kg_m3 * q.diameter_m * q.diameter_m *
+                                          std::pow(q.speed_m_s, c.peak_exponent.value);
+  const double top = std::max(peak, collapse(zp));
+  if (z <= zp) return {top * z / zp, 0.0};
+  return {collapse(z), (top - collapse(zp)) * std::exp(-(z - zp) / c.decay_length_m.value)};
 }
 
 std::vector<PredictionRow> predict(const IntrusionModel& model, const PredictionQuery& q) {
@@ -121,7 +114,7 @@ std::vector<PredictionRow> predict(const IntrusionModel& model, const Prediction
     (m.constants.*member).value = e.value + e.uncertainty;
     moved.push_back(m);
   };
-  for (auto member : {&ModelConstants::alpha, &ModelConstants::crossover_t_tilde, &ModelConstants::decline_slope,
+  for (auto member : {&ModelConstants::alpha, &ModelConstants::crossover_t_tilde, &ModelConstants::collapse_exponent,
                       &ModelConstants::peak_prefactor, &ModelConstants::peak_exponent, &ModelConstants::peak_depth_m,
                       &ModelConstants::decay_length_m}) {
     move(member);

@@ -3,11 +3,11 @@
 // paper's laws as one force curve F(z; v0, D, g) for a flat rod, and resistive force theory
 // with its scale taken from alpha for the sphere and the cone.
 //
-// Rod: F(z) = F_z(z) [1 + s max(0, t~_c - t~)] + P(z), with F_z = alpha mu rho_g g D^2 z and
-// t~ = (z / v0) sqrt(g / D): the collapse of F / F_z on t~ (the paper's Fig. 3b), in the same
-// hinge form that the analysis measures the crossover with. P is the impact transient: it rises
-// linearly to the measured peak F_peak = F_z(z_p) + a rho_g D^2 v0^n (v0 in m/s) at depth z_p and
-// decays as exp(-(z - z_p) / l) below it.
+// Rod: below the peak depth z_p, F(z) = C(z) + [F_peak - C(z_p)]+ exp(-(z - z_p) / l), with the
+// collapse C(z) = F_z(z) max(1, (t~_c / t~)^m), F_z = alpha mu rho_g g D^2 z and
+// t~ = (z / v0) sqrt(g / D): F / F_z a function of t~ alone that joins 1 at t~_c (the paper's
+// Fig. 3b), and the impact peak F_peak = F_z(z_p) + a rho_g D^2 v0^n (v0 in m/s) decaying over l.
+// Above z_p the force rises linearly from 0 to max(F_peak, C(z_p)).
 #include <string>
 #include <vector>
 
@@ -26,7 +26,7 @@ struct ModelGrains {
 struct ModelConstants {
   Estimate alpha;              // F_z = alpha mu rho_g g D^2 z
   Estimate crossover_t_tilde;  // t~_c, where F / F_z joins 1
-  Estimate decline_slope;      // s: F / F_z = 1 + s (t~_c - t~) before t~_c
+  Estimate collapse_exponent;  // m: F / F_z = (t~_c / t~)^m before t~_c
   Estimate peak_prefactor;     // a: F_peak - F_z(z_p) = a rho_g D^2 v0^n, v0 in m/s
   Estimate peak_exponent;      // n
   bool peak_exponent_assumed = false;  // n = 2 (the paper's) when the studies had one speed
@@ -69,8 +69,11 @@ std::vector<PredictionRow> predict(const IntrusionModel& model, const Prediction
 // The force without its band at one depth (the building block of predict and of the fit).
 double predicted_force(const IntrusionModel& model, const PredictionQuery& query, double depth_m);
 
-// The rod's impact transient P(z) alone.
-double impact_transient(const IntrusionModel& model, const PredictionQuery& query, double depth_m);
+// The rod's force split into the collapse C(z) and the impact transient above it (below z_p).
+struct RodForceParts {
+  double collapse_N = 0.0, transient_N = 0.0;
+};
+RodForceParts rod_force_parts(const IntrusionModel& model, const PredictionQuery& query, double depth_m);
 
 // Resistive force theory (Li, Zhang & Goldman, Science 2013): the generic vertical stress
 // coefficient of a surface element tilted by beta from horizontal, moving straight down

@@ -18,29 +18,36 @@ bool same_grains(const ModelGrains& a, const ModelGrains& b) {
   return close(a.friction, b.friction) && close(a.density_kg_m3, b.density_kg_m3) && close(a.diameter_m, b.diameter_m);
 }
 
-// s of F / F_z = 1 + s (t~_c - t~): through the origin over each curve's rows before t~_c,
-// less the current model's impact transient (none on the first pass).
-Estimate fit_decline_slope(std::span<const ModelFitStudy> studies, const IntrusionModel* current, bool first_pass) {
-  const double crossover = current->constants.crossover_t_tilde.value;
+PredictionQuery query_of(const ModelFitStudy& st, double v0) {
+  PredictionQuery q;
+  q.speed_m_s = v0, q.diameter_m = st.diameter_m, q.gravity_m_s2 = st.gravity_m_s2;
+  return q;
+}
+
+// m of F / F_z = (t~_c / t~)^m before t~_c: log(F / F_z) against log(t~_c / t~) through the
+// origin over each curve's rows before t~_c, less the current model's impact transient.
+Estimate fit_collapse_exponent(std::span<const ModelFitStudy> studies, const IntrusionModel& current) {
+  const double crossover = current.constants.crossover_t_tilde.value;
   std::vector<Estimate> per_curve;
   for (const ModelFitStudy& st : studies) {
-    const double fz_scale = current->constants.alpha.value * st.grains.friction * st.grains.density_kg_m3 * st.gravity_m_s2 *
+    const double fz_scale = current.constants.alpha.value * st.grains.friction * st.grains.density_kg_m3 * st.gravity_m_s2 *
                             st.diameter_m * st.diameter_m;
     for (const ModelFitCurve& c : st.curves) {
-      PredictionQuery q;
-      q.speed_m_s = c.v0_m_s, q.diameter_m = st.diameter_m, q.gravity_m_s2 = st.gravity_m_s2;
+      const PredictionQuery q = query_of(st, c.v0_m_s);
       std::vector<double> x, y;
       for (std::size_t i = 0; i < c.t_tilde.size(); ++i) {
         if (!std::isfinite(c.f_over_fz[i]) || !(c.t_tilde[i] > 0.0) || c.t_tilde[i] >= crossover) continue;
-        const double transient = first_pass ? 0.0 : impact_transient(*current, q, c.depth_m[i]) / (fz_scale * c.depth_m[i]);
-        x.push_back(crossover - c.t_tilde[i]);
-        y.push_back(c.f_over_fz[i] - 1.0 - transient);
+        const double transient = rod_force_parts(current, q, c.depth_m[i]).transient_N / (fz_scale * c.depth_m[i]);
+        const double ratio = c.f_over_fz[i] - transient;
+        if (!(ratio > 0.0)) continue;
+        x.push_back(std::log(crossover / c.t_tilde[i]));
+        y.push_back(std::log(ratio));
       }
       if (x.size() >= 8) per_curve.push_back(fit_through_origin(x, y));
     }
   }
-  const Estimate s = weighted_mean(per_curve);
-  return std::isfinite(s.value) ? s : Estimate{0.0, kNaN};
+  const Estimate m = weighted_mean(per_curve);
+  return std::isfinite(m.value) ? m : Estimate{0.0, kNaN};
 }
 
 // The peak law over the speeds whose peak is inertial, pooled over studies as
@@ -81,39 +88,61 @@ void fit_peak_law(std::span<const ModelFitStudy> studies, ModelConstants& c) {
   c.peak_prefactor = a.empty() ? Estimate{0.0, kNaN} : mean_and_error(a);
 }
 
-// l = (integral of the force above the collapse curve below z_p) / (its excess at z_p), per
-// inertial speed; ends where the excess first falls to zero or 20 grain diameters below z_p.
-Estimate fit_decay_length(std::span<const ModelFitStudy> studies, const ModelConstants& c) {
-  std::vector<double> lengths;
+// Mean squared misfit of the model to the smoothed curves below z_p, each curve normalised by
+// its mean square force so that every speed counts alike.
+double misfit(std::span<const ModelFitStudy> studies, const IntrusionModel& model, const ModelFitCurve* only = nullptr) {
+  double total = 0.0;
   for (const ModelFitStudy& st : studies) {
-    const double fz_scale = c.alpha.value * st.grains.friction * st.grains.density_kg_m3 * st.gravity_m_s2 * st.diameter_m * st.diameter_m;
-    for (const ModelFitSpeed& sp : st.speeds) {
-      if (sp.v0_m_s < st.peak_fit_min_speed_m_s) continue;
-      const auto curve = std::find_if(st.curves.begin(), st.curves.end(), [&](const ModelFitCurve& k) { return k.v0_m_s == sp.v0_m_s; });
-      if (curve == st.curves.end()) continue;
-      const double z_scale = sp.v0_m_s * std::sqrt(st.diameter_m / st.gravity_m_s2);
-      auto excess_at = [&](std::size_t i) {
-        const double z = curve->depth_m[i];
-        const double base = fz_scale * z * (1.0 + c.decline_slope.value * std::max(0.0, c.crossover_t_tilde.value - z / z_scale));
-        return curve->force_smoothed_N[i] - base;
-      };
-      const double zp = sp.peak_depth_m;
-      const double base_p = fz_scale * zp * (1.0 + c.decline_slope.value * std::max(0.0, c.crossover_t_tilde.value - zp / z_scale));
-      const double excess_p = sp.peak_force_N.value - base_p;
-      if (!(excess_p > 0.0)) continue;
-      double area = 0.0;
-      for (std::size_t i = 1; i < curve->depth_m.size(); ++i) {
-        if (curve->depth_m[i - 1] < zp) continue;
-        if (curve->depth_m[i] > zp + 20.0 * st.grains.diameter_m) break;
-        const double e0 = excess_at(i - 1), e1 = excess_at(i);
-        if (e1 <= 0.0) break;
-        area += 0.5 * (e0 + e1) * (curve->depth_m[i] - curve->depth_m[i - 1]);
+    for (const ModelFitCurve& c : st.curves) {
+      if (only != nullptr && &c != only) continue;
+      const PredictionQuery q = query_of(st, c.v0_m_s);
+      double sum = 0.0, norm = 0.0;
+      for (std::size_t i = 0; i < c.depth_m.size(); ++i) {
+        if (c.depth_m[i] <= model.constants.peak_depth_m.value || !std::isfinite(c.force_smoothed_N[i])) continue;
+        sum += std::pow(predicted_force(model, q, c.depth_m[i]) - c.force_smoothed_N[i], 2);
+        norm += c.force_smoothed_N[i] * c.force_smoothed_N[i];
       }
-      if (area > 0.0) lengths.push_back(area / excess_p);
+      if (norm > 0.0) total += sum / norm;
     }
   }
-  if (lengths.empty()) return {2.0 * studies.front().grains.diameter_m, kNaN};
-  return mean_and_error(lengths);
+  return total;
+}
+
+// The decay lengths tried: 0.1 to 20 grain diameters, 5 % apart.
+std::vector<double> decay_grid(double grain_diameter_m) {
+  std::vector<double> grid;
+  for (double l = 0.1 * grain_diameter_m; l <= 20.0 * grain_diameter_m; l *= 1.05) grid.push_back(l);
+  return grid;
+}
+
+// l and m together: for each l on the grid, m from the curves less that transient; the pair
+// with the least misfit. l's uncertainty: the scatter of each curve's own best l at that m.
+void fit_collapse_and_decay(std::span<const ModelFitStudy> studies, IntrusionModel& model) {
+  ModelConstants& c = model.constants;
+  double best = INFINITY;
+  Estimate best_m{0.0, kNaN};
+  double best_l = 2.0 * model.grains.diameter_m;
+  const std::vector<double> grid = decay_grid(model.grains.diameter_m);
+  for (double l : grid) {
+    c.decay_length_m = {l, kNaN};
+    c.collapse_exponent = fit_collapse_exponent(studies, model);
+    const double r = misfit(studies, model);
+    if (r < best) best = r, best_m = c.collapse_exponent, best_l = l;
+  }
+  c.collapse_exponent = best_m;
+  std::vector<double> per_curve;
+  for (const ModelFitStudy& st : studies) {
+    for (const ModelFitCurve& curve : st.curves) {
+      double curve_best = INFINITY, curve_l = best_l;
+      for (double l : grid) {
+        c.decay_length_m = {l, kNaN};
+        const double r = misfit(studies, model, &curve);
+        if (r < curve_best) curve_best = r, curve_l = l;
+      }
+      per_curve.push_back(curve_l);
+    }
+  }
+  c.decay_length_m = {best_l, per_curve.size() > 1 ? mean_and_error(per_curve).uncertainty : kNaN};
 }
 
 ModelRange fitted_range(std::span<const ModelFitStudy> studies) {
@@ -161,12 +190,7 @@ IntrusionModel fit_intrusion_model(std::span<const ModelFitStudy> studies) {
   }
   fit_peak_law(studies, c);
   c.peak_depth_m = mean_and_error(depths);
-  // s and l depend on each other (the transient's tail lies under the collapse curve): a few
-  // alternations settle them.
-  for (int pass = 0; pass < 4; ++pass) {
-    c.decline_slope = fit_decline_slope(studies, &model, pass == 0);
-    c.decay_length_m = fit_decay_length(studies, c);
-  }
+  fit_collapse_and_decay(studies, model);
   model.range = fitted_range(studies);
   return model;
 }

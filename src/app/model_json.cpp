@@ -51,14 +51,14 @@ json model_to_json(const IntrusionModel& m, const std::vector<ModelSource>& sour
   for (const ModelSource& s : sources) src.push_back({{"dir", s.dir}, {"fingerprint", s.fingerprint}, {"commit", s.commit}});
   const BuildInfo& build = build_info();
   return {
-      {"model", "rod: F_z [1 + s max(0, t~_c - t~)] + impact transient; sphere, cone: RFT with zeta from alpha"},
+      {"model", "rod: F_z max(1, (t~_c / t~)^m) + impact transient; sphere, cone: RFT with zeta from alpha"},
       {"version", build.version},
       {"commit", build.commit},
       {"grains", {{"friction", m.grains.friction}, {"density_kg_m3", m.grains.density_kg_m3}, {"diameter_m", m.grains.diameter_m}}},
       {"constants",
        {{"alpha", estimate_json(c.alpha)},
         {"crossover_t_tilde", estimate_json(c.crossover_t_tilde)},
-        {"decline_slope", estimate_json(c.decline_slope)},
+        {"collapse_exponent", estimate_json(c.collapse_exponent)},
         {"peak_prefactor", estimate_json(c.peak_prefactor)},
         {"peak_exponent", estimate_json(c.peak_exponent)},
         {"peak_exponent_assumed", c.peak_exponent_assumed},
@@ -92,7 +92,7 @@ IntrusionModel read_model(const std::filesystem::path& path) {
   ModelConstants& k = m.constants;
   k.alpha = r.estimate(c, "alpha", true);
   k.crossover_t_tilde = r.estimate(c, "crossover_t_tilde", true);
-  k.decline_slope = r.estimate(c, "decline_slope", false);
+  k.collapse_exponent = r.estimate(c, "collapse_exponent", false);
   k.peak_prefactor = r.estimate(c, "peak_prefactor", false);
   k.peak_exponent = r.estimate(c, "peak_exponent", false);
   k.peak_depth_m = r.estimate(c, "peak_depth_m", true);

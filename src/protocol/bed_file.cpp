@@ -40,7 +40,8 @@ Particles read_bed_file(const Scenario& s, const Container& container) {
     if (g.material != 0) {
       throw InputError(key, prep.bed_file, fmt::format("has atom type {}; only one grain type (1) is supported", g.material + 1));
     }
-    if (!(g.position.z - g.radius >= -1e-3 * g.radius) || g.position.z + g.radius > d.hi.z) {
+    // A settled grain presses into the floor a little (up to the overlap the run accepts).
+    if (!(g.position.z - g.radius >= -s.run.max_overlap * 2.0 * g.radius) || g.position.z + g.radius > d.hi.z) {
       throw InputError(key, prep.bed_file,
                        fmt::format("has a grain at z = {:g} m, outside the container's [0, {:g}] m", g.position.z, d.hi.z));
     }
