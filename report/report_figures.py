@@ -121,13 +121,25 @@ def force_depth(an, st):
         z, f = t.col("depth_m"), t.col("force_z_N")
         m = _finite(z, f)
         ax.plot(z[m] * MM, f[m], color=st.color(v0), lw=0.8, label=vlabel(v0))
+    predicted = ""
+    try:
+        pr = an.csv("predictions.csv")
+    except Skip:
+        pr = None
+    if pr is not None:
+        for v0 in pr.speeds():
+            t = pr.for_speed(v0)
+            ax.plot(t.col("depth_m") * MM, t.col("force_z_N"), color=st.color(v0), lw=1.2, ls="--")
+        predicted = (" Dashed: the model of <code>model.json</code> in the study folder "
+                     "(<code>intrude fit</code>, <code>intrude predict</code>; "
+                     "<code>analysis/predictions.csv</code>).")
     ax.axhline(0, color="0.6", lw=0.5)
     ax.set_xlabel(r"depth $z$ (mm)")
     ax.set_ylabel(r"force on the rod $F$ (N)")
     _speed_legend(ax, loc="upper left")
     cap = ("Drag force on the rod against the depth of its tip below the free surface, one line "
            "per intrusion speed $v_0$ (raw force rows, <code>force_curves.csv</code> "
-           "<code>force_z_N</code>). Paper Fig. 1(e).")
+           "<code>force_z_N</code>). Paper Fig. 1(e)." + predicted)
     return fig, cap
 
 

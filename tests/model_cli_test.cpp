@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -47,6 +48,15 @@ TEST(ModelCli, FitRecoversTheSyntheticStudysConstantsAndPredictWritesTheCurve) {
   std::string header;
   std::getline(in, header);
   EXPECT_EQ(header, "depth_m,time_s,force_z_N,force_low_N,force_high_N");
+  // The report of a study holding a model draws the prediction over every force curve.
+  const Outcome report = intrude("report --quiet " + dir.string());
+  ASSERT_EQ(report.exit_code, 0) << report.err;
+  std::ifstream predictions(dir / "analysis" / "predictions.csv");
+  std::getline(predictions, header);
+  EXPECT_EQ(header, "v0_m_s,depth_m,time_s,force_z_N,force_low_N,force_high_N");
+  std::ifstream page(dir / "report" / "index.html");
+  const std::string html((std::istreambuf_iterator<char>(page)), std::istreambuf_iterator<char>());
+  EXPECT_NE(html.find("intrude fit"), std::string::npos);
   // Outside the fitted speeds: a warning, still a curve.
   const Outcome far = intrude("predict " + (dir / "model.json").string() + " --speed 5");
   EXPECT_EQ(far.exit_code, 0);

@@ -3,12 +3,21 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <sstream>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "app/predict_command.hpp"
 #include "core/error.hpp"
+#include "io/atomic_file.hpp"
 
 #ifndef INTRUDE_REPORT_SCRIPT
 #define INTRUDE_REPORT_SCRIPT "report/intrude_report.py"
@@ -36,6 +45,31 @@ std::string from_env(const char* name, const char* fallback) {
   return v && *v ? std::string(v) : std::string(fallback);
 }
 
+// With DIR/model.json (intrude fit), the model's curve for every speed of the study, at the
+// study's rod diameter and gravity, into DIR/analysis/predictions.csv for the report to draw.
+void write_predictions(const std::filesystem::path& dir) {
+  const std::filesystem::path model = dir / "model.json";
+  if (!std::filesystem::exists(model)) return;
+  std::ifstream in(dir / "analysis" / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+  if (s.is_discarded() || !s.contains("speeds") || !s.contains("inputs")) return;
+  std::string csv = "v0_m_s,depth_m,time_s,force_z_N,force_low_N,force_high_N\n";
+  for (const nlohmann::json& sp : s["speeds"]) {
+    PredictOptions o;
+    o.model_path = model.string();
+    o.speed_m_s = sp.value("v0_m_s", 0.0);
+    o.diameter_m = s["inputs"].value("diameter_m", 0.02);
+    o.gravity_m_s2 = s["inputs"].value("gravity_m_s2", 9.81);
+    o.max_depth_m = std::max(sp.value("max_t_tilde", 0.0) * o.speed_m_s * std::sqrt(*o.diameter_m / *o.gravity_m_s2), 1e-3);
+    o.band = true;
+    std::istringstream rows(prediction_csv(o, false));
+    std::string line;
+    std::getline(rows, line);  // the header
+    while (std::getline(rows, line)) csv += fmt::format("{:g},{}\n", o.speed_m_s, line);
+  }
+  write_file_atomically((dir / "analysis" / "predictions.csv").string(), csv);
+}
+
 }  // namespace
 
 void write_report(const std::string& dir, bool quiet) {
@@ -48,6 +82,7 @@ void write_report(const std::string& dir, bool quiet) {
     throw InputError((std::filesystem::path(dir) / "analysis" / "summary.json").string(), "(missing)",
                      "run intrude analyze DIR first");
   }
+  write_predictions(dir);
   const pid_t pid = fork();
   if (pid < 0) throw RunError("cannot start " + python);
   if (pid == 0) {
