@@ -1,6 +1,8 @@
 // Scenario parsing and validation: defaults, overrides, and bad input naming its key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <filesystem>
 
@@ -125,11 +127,19 @@ TEST(Scenario, Roth2021HasThePapersGeometry) {
   const double D = s.intruder.diameter_m;
   // Side boundaries at least 2.5 D from the rod surface.
   EXPECT_GE(0.5 * (s.container.length_x_m - D), 2.5 * D - 1e-12);
-  // Deep enough for the crossover at 1.6 m/s, z* = v0 sqrt(D/g), with 2 cm below the tip.
-  const double z_star = 1.6 * std::sqrt(D / s.gravity_m_s2);
-  EXPECT_GE(s.intruder.max_depth_m, z_star);
-  EXPECT_GE(s.preparation.bed_height_m - s.intruder.max_depth_m, 0.02);
-  EXPECT_EQ(s.intruder.speeds_m_s, (std::vector<double>{0.2, 0.5, 1.0, 1.6, 2.0}));
+  // The paper's five speeds, and at least 5 from 0.5 to 3 m/s for the peak law (issue 18).
+  const std::vector<double>& v = s.intruder.speeds_m_s;
+  for (double paper : {0.2, 0.5, 1.0, 1.6, 2.0}) EXPECT_NE(std::find(v.begin(), v.end(), paper), v.end()) << paper;
+  EXPECT_GE(std::count_if(v.begin(), v.end(), [](double x) { return x >= 0.5 && x <= 3.0; }), 5);
+  EXPECT_GE(s.intruder.realizations, 4);
+  // 1.6 and 2 m/s reach t~ = (z / v0) sqrt(g / D) = 1.5; every speed ends 2 D above the floor.
+  ASSERT_EQ(s.intruder.max_depths_m.size(), v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (v[i] == 1.6 || v[i] == 2.0) {
+      EXPECT_GE(s.intruder.max_depths_m[i], 1.5 * v[i] * std::sqrt(D / s.gravity_m_s2) - 1e-3) << v[i];
+    }
+    EXPECT_GE(s.preparation.bed_height_m - s.intruder.max_depths_m[i], 2.0 * D - 1e-12) << v[i];
+  }
 }
 
 }  // namespace
