@@ -32,9 +32,8 @@ template <class History>
 struct ContactBatch {
   // Owner grains per chunk: at most 256, as an entry's owner is kept as its place in the chunk
   // in one byte. The batch holds only the touching pairs, so it stays in L1/L2 even so, and the
-  // law's loop runs long enough to pay for itself: 256 was 8-9 % faster than 64 and 2 % faster
-  // than 128 on the side-by-side bed, 4 % faster than 64 on the poured quick bed (in-process
-  // A/B, the two variants alternating every 50 steps of one run).
+  // law's loop runs long enough to pay for itself (measured: docs/performance.md, "Tuning
+  // constants").
   static constexpr std::uint32_t kChunkGrains = 256;
 
   std::vector<std::uint32_t> owner, partner, entry;  // i, j, list entry k

@@ -55,7 +55,7 @@ struct ScreenResult {
 };
 
 // The partner's record is the loop's one scattered load: it is asked for this many entries
-// ahead (measured: 16 was 3 % slower, 48 and 64 level with 32).
+// ahead (the distance chosen by measurement: docs/performance.md, "Tuning constants").
 inline constexpr std::uint32_t kScreenPrefetchAhead = 32;
 
 inline ScreenResult screen_pairs_portable(const ScreenInput& in, const ScreenOutput& out) {
