@@ -56,6 +56,11 @@ foreach(layer ${INTRUDE_LAYERS})
     target_compile_options(intrude_${layer} PRIVATE ${INTRUDE_WARNINGS})
     # No errno from sqrt: lets the compiler use the instruction alone and vectorise the contact law.
     target_compile_options(intrude_${layer} PUBLIC -fno-math-errno)
+    # No fused multiply-adds but those the code asks for (std::fma, intrinsics): the compiler's
+    # own contractions follow the CPU it tunes for, and -march=native then gave other bits on
+    # another machine (docs/reliability.md); without them the outputs are the same bytes on
+    # every AVX-512 machine.
+    target_compile_options(intrude_${layer} PUBLIC -ffp-contract=off)
     if(INTRUDE_NATIVE)
       target_compile_options(intrude_${layer} PUBLIC -march=native)
     endif()
@@ -81,7 +86,7 @@ set(INTRUDE_BUILD_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type_upper
 if(INTRUDE_NATIVE)
   string(APPEND INTRUDE_BUILD_FLAGS " -march=native")
 endif()
-string(APPEND INTRUDE_BUILD_FLAGS " -fno-math-errno")
+string(APPEND INTRUDE_BUILD_FLAGS " -fno-math-errno -ffp-contract=off")
 string(STRIP "${INTRUDE_BUILD_FLAGS}" INTRUDE_BUILD_FLAGS)
 set(INTRUDE_BUILD_INFO ${CMAKE_BINARY_DIR}/generated/build_info.cpp)
 add_custom_target(intrude_build_info

@@ -2,7 +2,8 @@
 // laws, pinned when the architecture work of issue 22 began, so that a restructuring that
 // changes a trajectory or an output by a single bit fails here. The expected hashes were taken
 // from intrude's own output; a deliberate change of an output updates them, and says why in
-// its commit.
+// its commit. Re-pinned for issue 20 (force.csv's speed_m_s column, summary.json's mode) and
+// -ffp-contract=off (the bits no longer follow the CPU that -march=native tunes for).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -54,11 +55,11 @@ TEST_P(OutputPin, SmallStudyWritesThePinnedBytes) {
 
 INSTANTIATE_TEST_SUITE_P(
     Laws, OutputPin,
-    ::testing::Values(Pinned{"hertz_history", "", "17588976361876064233", "6814941876379619471", "7527042661051514618",
-                             "17568697847127162994"},
+    ::testing::Values(Pinned{"hertz_history", "", "7053633756634606014", "5117854103443534144", "15037409670358651383",
+                             "1060731854222610650"},
                       Pinned{"hertz_mindlin",
                              "--set 'contact.law=\"hertz-mindlin\"' --set contact.young_modulus=1.4e9 --set contact.poisson_ratio=0.2",
-                             "13755960965691231236", "18272471761747417208", "5858351788927376432", "8973252692831508868"}),
+                             "10941416079701461999", "8694218733474912693", "14913447039225206052", "13269276019698985406"}),
     [](const ::testing::TestParamInfo<Pinned>& param) { return std::string(param.param.name); });
 
 }  // namespace
