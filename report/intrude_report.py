@@ -219,6 +219,10 @@ def main(argv):
     except OSError as e:
         fail("%s: cannot be created (%s)" % (outdir, e))
 
+    if summary.get("mode") in ("free-flight", "constant-force"):
+        import penetration_report
+        print(penetration_report.write(root, summary, outdir))
+        return 0
     an = Analysis(adir, summary)
     st = rf.Style(all_speeds(an))
     blocks = []

@@ -2,6 +2,7 @@
 
 #include "app/analysis_outputs.hpp"
 #include "app/analysis_table.hpp"
+#include "app/penetration_analysis.hpp"
 
 #include <fmt/format.h>
 
@@ -40,6 +41,10 @@ void analyze_study(const std::string& dir_name) {
   const json summary = read_json(summary_path);
   if (!summary.contains("analysis_settings") || !summary.contains("runs") || !summary["runs"].is_array()) {
     throw InputError(summary_path.string(), "(no analysis_settings or runs)", "must be a summary.json written by intrude run");
+  }
+  if (summary.contains("mode") && summary["mode"].is_string() && summary["mode"].get<std::string>() != "constant-speed") {
+    analyze_penetration_study(dir, summary);
+    return;
   }
   const ForceAnalysisSettings settings = settings_from_json(summary["analysis_settings"], summary_path.string());
   const double phi0 = json_number(summary, "phi0", summary_path);

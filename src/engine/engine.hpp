@@ -160,6 +160,7 @@ class Engine {
   // A step that leaves its second half kick pending (step_state_.kick_pending), and the kick applied.
   void advance();
   void complete_kick();
+  void kick_free_bodies(double half_dt);  // the bodies that the grains move (BodyDynamics)
   // The grains for StateView: complete_grains reads them as they are (between public calls
   // nothing is pending), pending_grains applies a pending kick first (the view run() hands
   // its probes; run() owns the engine, so the cast only restores its own non-const access).

@@ -351,6 +351,12 @@ void Engine<Law>::finish_forces() {
       body_loads_[b].contacts += slab[b].contacts;
     }
   }
+  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+    BodyDynamics& d = bodies_[b].dynamics;
+    if (!d.free()) continue;
+    d.grain_force_N = body_loads_[b].force;
+    d.grain_torque_N_m = body_loads_[b].torque;
+  }
   step_state_.forces_current = true;
   for (std::uint8_t deep : slab_deep_) {
     if (deep) report_deep_overlap();

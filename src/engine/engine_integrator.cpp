@@ -213,6 +213,7 @@ void Engine<Law>::advance() {
   for (double r : thread_result_) max2 = std::max(max2, r);
   for (double v2 : thread_speed2_) speed2 = std::max(speed2, v2);
   near_travel_m_ += dt * std::sqrt(speed2);
+  kick_free_bodies(0.5 * dt);
   for (Body& b : bodies_) b.origin += b.velocity * dt;
   step_state_.motion_current = record;
   list_state_.drift.known = have_origin;
@@ -223,7 +224,26 @@ void Engine<Law>::advance() {
   if (max2 == INFINITY) report_bad_grain("position");
 
   evaluate_forces();
+  kick_free_bodies(0.5 * dt);
   step_state_.kick_pending = true;
+}
+
+// A free body's velocity Verlet, both half kicks within the step (a body is one record, so
+// there is no pass to save by carrying its second half into the next step): the probes and a
+// checkpoint see its velocity at the step's end.
+template <class Law>
+void Engine<Law>::kick_free_bodies(double half_dt) {
+  for (Body& b : bodies_) {
+    const BodyDynamics& d = b.dynamics;
+    if (!d.free()) continue;
+    const Vec3 acceleration = (d.grain_force_N + d.applied_force_N) * (1.0 / d.mass_kg) + settings_.gravity;
+    if (d.guided) {
+      b.velocity.z += half_dt * acceleration.z;
+      continue;
+    }
+    b.velocity += acceleration * half_dt;
+    if (d.inertia_kg_m2 > 0.0) b.angular_velocity += d.grain_torque_N_m * (half_dt / d.inertia_kg_m2);
+  }
 }
 
 template <class Law>
@@ -251,6 +271,7 @@ void Engine<Law>::scale_velocities(double factor) {
 
 #define INTRUDE_ENGINE_MEMBERS(L) \
   template void Engine<L>::complete_kick(); \
+  template void Engine<L>::kick_free_bodies(double half_dt); \
   template bool Engine<L>::kick_range(double half_dt, std::size_t begin, std::size_t end, KickPass pass); \
   template void Engine<L>::record_motion(std::size_t begin, std::size_t end); \
   template double Engine<L>::drift_range(double dt, std::size_t begin, std::size_t end, double& speed2); \

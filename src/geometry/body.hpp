@@ -2,8 +2,10 @@
 // Analytic solids the grains touch: fixed or moving walls and intruders. Each shape answers,
 // for a grain centre, the signed distance to its surface (positive on the grains' side), the
 // unit normal pointing from the surface towards the grain, and the closest surface point.
-// Bodies move rigidly with a prescribed velocity and angular velocity about `origin`.
+// Bodies move rigidly about `origin`: with a prescribed velocity and angular velocity, or, with
+// a mass (BodyDynamics), as the grains, gravity and an applied force move them.
 #include <cmath>
+#include <cstdint>
 
 #include "core/vec3.hpp"
 
@@ -25,6 +27,21 @@ struct SurfacePoint {
   Vec3 point;       // closest surface point
 };
 
+// A body that the grains move (mass_kg > 0): the engine integrates it with the grains' velocity
+// Verlet from the grains' load, the applied force and gravity. The load of the last force
+// evaluation is kept here, with the body, so that a checkpoint of the bodies carries it.
+struct BodyDynamics {
+  double mass_kg = 0.0;        // 0: the motion is prescribed (velocity and angular_velocity held)
+  double inertia_kg_m2 = 0.0;  // about origin, the same about every axis (a sphere); 0: no rotation
+  // 1: moves along z only, without rotation (a rod on a linear guide). A byte, not a bool: the
+  // bodies are checkpointed as their bytes, and any byte read back must be a valid value.
+  std::uint8_t guided = 1;
+  Vec3 applied_force_N;        // besides gravity and the grains
+  Vec3 grain_force_N, grain_torque_N_m;  // the grains' load at the last force evaluation
+
+  bool free() const { return mass_kg > 0.0; }
+};
+
 struct Body {
   BodyShape shape = BodyShape::plane;
   Vec3 origin;
@@ -33,6 +50,7 @@ struct Body {
   double half_angle = 0.0;  // cone, rad
   Vec3 velocity;          // m/s
   Vec3 angular_velocity;  // rad/s, about origin
+  BodyDynamics dynamics;
 
   static Body plane(const Vec3& point, const Vec3& normal) {
     Body b;

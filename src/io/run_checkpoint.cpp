@@ -19,7 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr char kMagic[12] = {'I', 'N', 'T', 'R', 'U', 'D', 'E', '-', 'R', 'U', 'N', '\0'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: bodies carry their dynamics, force rows their speed
 
 template <class P>
 auto grain_arrays(P& p) {
@@ -68,6 +68,13 @@ void check_consistency(const ByteReader& r, const RunCheckpoint<History>& c) {
                      b.velocity.y, b.velocity.z, b.angular_velocity.x, b.angular_velocity.y, b.angular_velocity.z}) {
       if (!std::isfinite(v)) r.fail("a body value is not a finite number");
     }
+    const BodyDynamics& d = b.dynamics;
+    for (double v : {d.mass_kg, d.inertia_kg_m2, d.applied_force_N.x, d.applied_force_N.y, d.applied_force_N.z, d.grain_force_N.x,
+                     d.grain_force_N.y, d.grain_force_N.z, d.grain_torque_N_m.x, d.grain_torque_N_m.y, d.grain_torque_N_m.z}) {
+      if (!std::isfinite(v)) r.fail("a body's dynamics hold a value that is not a finite number");
+    }
+    if (d.mass_kg < 0.0 || d.inertia_kg_m2 < 0.0) r.fail("a body has a negative mass or moment of inertia");
+    if (d.guided > 1) r.fail("a body's guided flag is neither 0 nor 1");
     if (static_cast<unsigned>(b.shape) > static_cast<unsigned>(BodyShape::cone)) r.fail("a body has an unknown shape");
   }
 }

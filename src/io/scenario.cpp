@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "core/error.hpp"
 #include "io/toml_section.hpp"
@@ -129,6 +130,51 @@ PreparationSpec read_preparation(TomlSection s) {
   return p;
 }
 
+// intruder.mode and the keys of the two dynamic modes (docs/scenario.md).
+void read_intruder_motion(TomlSection& s, IntruderSpec& in) {
+  const std::string mode = s.string_or("mode", "constant-speed");
+  if (mode == "constant-speed") in.mode = IntruderMode::constant_speed;
+  else if (mode == "free-flight") in.mode = IntruderMode::free_flight;
+  else if (mode == "constant-force") in.mode = IntruderMode::constant_force;
+  else throw InputError(s.path_of("mode"), '"' + mode + '"', "must be \"constant-speed\", \"free-flight\" or \"constant-force\"");
+  const char* dynamic_keys[] = {"mass", "density", "forces", "guided", "max_time", "sample_interval"};
+  if (!in.dynamic()) {
+    for (const char* key : dynamic_keys) {
+      if (s.has(key)) throw InputError(s.path_of(key), "(set)", "is for intruder.mode = \"free-flight\" or \"constant-force\" only");
+    }
+    return;
+  }
+  const std::optional<double> mass = s.optional_number("mass"), density = s.optional_number("density");
+  if (mass && density) throw InputError(s.path_of("density"), g(*density), "give intruder.mass or intruder.density, not both");
+  if (mass) {
+    in.mass_kg = require_positive(s.path_of("mass"), *mass, "kg");
+  } else if (density) {
+    if (in.shape != IntruderShape::sphere) {
+      throw InputError(s.path_of("density"), g(*density), "needs a solid of finite volume: for a rod or a cone (endless upwards) give intruder.mass");
+    }
+    in.mass_kg = require_positive(s.path_of("density"), *density, "kg/m^3") * M_PI / 6.0 * std::pow(in.diameter_m, 3);
+  } else {
+    throw InputError(s.path_of("mass"), "(missing)", "a free-flight or constant-force intruder needs intruder.mass (kg) or intruder.density (kg/m^3)");
+  }
+  in.guided = s.boolean_or("guided", true);
+  if (!in.guided && in.shape != IntruderShape::sphere) {
+    throw InputError(s.path_of("guided"), "false", "only a sphere can fly free (a rod or a cone has no orientation of its own here)");
+  }
+  in.max_time_s = require_positive(s.path_of("max_time"), s.number_or("max_time", in.max_time_s), "s");
+  in.sample_interval_s = require_positive(s.path_of("sample_interval"), s.number_or("sample_interval", in.sample_interval_s), "s");
+  if (in.mode == IntruderMode::constant_force) {
+    const std::optional<std::vector<double>> forces = s.optional_numbers("forces");
+    if (!forces || forces->empty()) throw InputError(s.path_of("forces"), "(missing)", "constant-force needs a list of at least one force (N)");
+    for (double f : *forces) {
+      if (!(f >= 0.0) || !std::isfinite(f)) throw InputError(s.path_of("forces"), g(f), "every force must be >= 0 (N, downward, besides the weight)");
+    }
+    in.forces_N = *forces;
+    if (s.has("max_depths")) throw InputError(s.path_of("max_depths"), "(set)", "is not read in constant-force mode (its runs are intruder.forces)");
+  } else if (s.has("forces")) {
+    throw InputError(s.path_of("forces"), "(set)", "is for intruder.mode = \"constant-force\" only (free-flight reads intruder.speeds as impact speeds)");
+  }
+}
+
 IntruderSpec read_intruder(TomlSection s) {
   IntruderSpec in;
   const std::string shape = s.string_or("shape", "rod");
@@ -172,6 +218,7 @@ IntruderSpec read_intruder(TomlSection s) {
       throw InputError(s.path_of("realization_depth"), g(*depth), fmt::format("must be at most intruder.max_depth ({:g} m)", in.max_depth_m));
     }
   }
+  read_intruder_motion(s, in);
   s.finish();
   return in;
 }
@@ -227,6 +274,10 @@ AnalysisSpec read_analysis(TomlSection s) {
   a.floor_clearance_m = positive("floor_clearance", "m");
   a.peak_fit_min_speed_m_s = positive("peak_fit_min_speed", "m/s");
   a.report = s.boolean_or("report", a.report);
+  if (auto from = s.optional_string("alpha_from")) {
+    if (from->empty()) throw InputError(s.path_of("alpha_from"), "\"\"", "must name a finished constant-speed study folder");
+    a.alpha_from = std::filesystem::absolute(*from).lexically_normal().string();
+  }
   s.finish();
   return a;
 }

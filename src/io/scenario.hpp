@@ -76,6 +76,11 @@ struct PreparationSpec {
 
 enum class IntruderShape { rod, sphere, cone };
 
+// How the intruder moves: driven at each of `speeds`; launched at each of `speeds` (impact
+// speeds) and stopped by the grains; or released at rest on the surface under each of `forces`
+// besides its weight.
+enum class IntruderMode { constant_speed, free_flight, constant_force };
+
 struct IntruderSpec {
   IntruderShape shape = IntruderShape::rod;
   double diameter_m = 0.02;
@@ -91,6 +96,16 @@ struct IntruderSpec {
   // realization_depth (default max_depth).
   int realizations = 1;
   std::optional<double> realization_depth_m;
+
+  IntruderMode mode = IntruderMode::constant_speed;
+  // The free-flight and constant-force modes' intruder (the two dynamic modes):
+  double mass_kg = 0.0;        // from intruder.mass, or intruder.density times a sphere's volume
+  std::vector<double> forces_N;  // constant-force: the downward force besides the weight, one run each
+  bool guided = true;          // along z only; false: a free sphere (3 translations and rotation)
+  double max_time_s = 0.5;     // the longest a dynamic run goes on after its start
+  double sample_interval_s = 1e-5;  // a dynamic run's force.csv row spacing in time
+
+  bool dynamic() const { return mode != IntruderMode::constant_speed; }
 };
 
 struct RunSpec {
@@ -127,6 +142,9 @@ struct AnalysisSpec {
   std::optional<double> alpha_min_window_m;           // shorter late parts give no alpha; default 5 d
   std::optional<double> peak_fit_min_speed_m_s;       // default 2 v_c
   bool report = true;                                 // intrude run ends with analyze + report
+  // A dynamic study's reference: a finished constant-speed study on the same bed, whose alpha
+  // gives the quasi-static depth of a constant-force run (absolute path once read).
+  std::string alpha_from;
 };
 
 struct Scenario {

@@ -35,7 +35,10 @@ StudyFingerprints study_fingerprints(const toml::table& table, const Scenario& s
   if (auto* t = run_keys["analysis"].as_table()) t->erase("report");
   toml::table bed_keys = run_keys;
   if (auto* t = bed_keys["intruder"].as_table()) {
-    for (const char* k : {"speeds", "max_depth", "max_depths", "start_gap", "realizations", "realization_depth"}) t->erase(k);
+    for (const char* k : {"speeds", "max_depth", "max_depths", "start_gap", "realizations", "realization_depth", "mode", "mass",
+                          "density", "forces", "guided", "max_time", "sample_interval"}) {
+      t->erase(k);
+    }
   }
   if (auto* t = bed_keys["run"].as_table()) {
     for (const char* k : {"sample_depth", "snapshot_depths"}) t->erase(k);

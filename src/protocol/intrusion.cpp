@@ -21,6 +21,16 @@ double intruder_tip_z(const IntruderSpec& spec, const Body& body) {
   return spec.shape == IntruderShape::sphere ? body.origin.z - body.radius : body.origin.z;
 }
 
+BodyDynamics intruder_dynamics(const IntruderSpec& spec, double load_N) {
+  BodyDynamics d;
+  d.mass_kg = spec.mass_kg;
+  d.guided = spec.guided ? 1 : 0;
+  // A free sphere is a solid one: I = m D^2 / 10 about its centre.
+  if (!spec.guided) d.inertia_kg_m2 = 0.1 * spec.mass_kg * spec.diameter_m * spec.diameter_m;
+  d.applied_force_N = {0.0, 0.0, -load_N};
+  return d;
+}
+
 namespace {
 
 // Accumulates the intruder's load every step and emits the mean every `every` steps.
@@ -38,7 +48,7 @@ class LoadAverager : public Probe {
     const double inv = 1.0 / static_cast<double>(sums_.count);
     const double tip = intruder_tip_z(spec_, s.bodies[body_]);
     samples.push_back({s.time_s, surface_z_ - tip, tip, sums_.force * inv, sums_.torque * inv,
-                       static_cast<double>(sums_.contacts) * inv});
+                       static_cast<double>(sums_.contacts) * inv, -s.bodies[body_].velocity.z});
     sums_ = LoadSums{};
   }
 
@@ -50,6 +60,32 @@ class LoadAverager : public Probe {
   const IntruderSpec& spec_;
   double surface_z_;
   std::uint64_t every_;
+};
+
+// Watches a dynamic run's intruder for its first stop (StopState).
+class StopWatch : public Probe {
+ public:
+  StopWatch(std::size_t body, const IntruderSpec& spec, double surface_z, double start_time_s, double impact_speed_m_s)
+      : body_(body), spec_(spec), surface_z_(surface_z), start_time_s_(start_time_s), impact_speed_(impact_speed_m_s) {}
+
+  void sample(const StateView& s) override {
+    if (state.stopped) return;
+    const double speed = -s.bodies[body_].velocity.z;
+    state.peak_speed_m_s = std::max(state.peak_speed_m_s, speed);
+    const double reference = spec_.mode == IntruderMode::free_flight ? impact_speed_ : state.peak_speed_m_s;
+    if (reference > 0.0 && speed < 0.01 * reference) {
+      state.stopped = 1;
+      state.stop_time_s = s.time_s - start_time_s_;
+      state.stop_depth_m = surface_z_ - intruder_tip_z(spec_, s.bodies[body_]);
+    }
+  }
+
+  StopState state;
+
+ private:
+  std::size_t body_;
+  const IntruderSpec& spec_;
+  double surface_z_, start_time_s_, impact_speed_;
 };
 
 }  // namespace
@@ -84,6 +120,8 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
                                const IntrusionBoundary<Law>& at_boundary) {
   const IntruderSpec& spec = s.intruder;
   const double dt = engine.settings().timestep_s;
+  const bool dynamic = spec.dynamic();
+  const bool at_rest = spec.mode == IntruderMode::constant_force;
   IntrusionState state;
   if (resume) {
     state = *resume;
@@ -95,23 +133,36 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (std::hypot(p.x[i], p.y[i]) < reach) top = std::max(top, p.z[i] + p.radius[i]);
     }
-    state.start_tip_z_m = top + spec.start_gap_m;
+    // Released at rest, the intruder starts on the grains rather than falling onto them.
+    state.start_tip_z_m = top + (at_rest ? 0.0 : spec.start_gap_m);
     Body& intruder = engine.mutable_bodies()[intruder_index];
     intruder = make_intruder(spec, {0.0, 0.0, state.start_tip_z_m});
-    intruder.velocity = {0.0, 0.0, -v0};
+    intruder.velocity = {0.0, 0.0, at_rest ? 0.0 : -v0};
+    if (dynamic) intruder.dynamics = intruder_dynamics(spec, at_rest ? spec.forces_N.front() : 0.0);
     state.total_steps =
-        static_cast<std::uint64_t>(std::ceil((state.start_tip_z_m - surface_z + spec.max_depth_m) / (v0 * dt)));
+        dynamic ? static_cast<std::uint64_t>(std::ceil(spec.max_time_s / dt))
+                : static_cast<std::uint64_t>(std::ceil((state.start_tip_z_m - surface_z + spec.max_depth_m) / (v0 * dt)));
     state.start_step = engine.step_count();
   }
-  const auto every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(s.run.sample_depth_m / (v0 * dt))));
+  const double row_steps = dynamic ? spec.sample_interval_s / dt : s.run.sample_depth_m / (v0 * dt);
+  const auto every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(row_steps)));
   LoadAverager averager(intruder_index, spec, surface_z, every);
   averager.samples = std::move(state.samples);
   averager.sums_ = state.sums;
   const std::vector<double> no_depths;
   DepthSnapshots snapshots(intruder_index, spec, surface_z, snapshot ? s.run.snapshot_depths_m : no_depths, snapshot);
   snapshots.next_ = static_cast<std::size_t>(state.snapshots_next);
+  StopWatch stop_watch(intruder_index, spec, surface_z, static_cast<double>(state.start_step) * dt, v0);
+  stop_watch.state = state.stop;
   std::vector<ProbeSchedule> schedule{{&averager, 1}, {&snapshots, 1}};
+  if (dynamic) schedule.push_back({&stop_watch, 1});
   for (Probe* probe : analysis) schedule.push_back({probe, 1});
+  // A dynamic run ends at the first chunk boundary after the stop, or where it reaches max_depth.
+  auto finished_early = [&] {
+    if (!dynamic) return false;
+    const double depth = surface_z - intruder_tip_z(spec, engine.bodies()[intruder_index]);
+    return stop_watch.state.stopped != 0 || depth >= spec.max_depth_m;
+  };
   // Chunk boundaries are where checkpoints may be taken; they are fixed by the scenario alone.
   const std::uint64_t chunk = std::max<std::uint64_t>(every, 1000);
   const std::uint64_t total_steps = state.total_steps;
@@ -123,18 +174,21 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
       const double tip = intruder_tip_z(spec, engine.bodies()[intruder_index]);
       progress({engine.time(), surface_z - tip, static_cast<double>(done) / static_cast<double>(total_steps)});
     }
+    if (finished_early()) break;
     if (done < total_steps) {
       if (at_boundary) {
         state.done = done;
         state.sums = averager.sums_;
         state.samples = averager.samples;
         state.snapshots_next = snapshots.next_;
+        state.stop = stop_watch.state;
         at_boundary(engine, state);
       }
       engine.renew_lists();
     }
   }
-  return {std::move(averager.samples), state.start_tip_z_m, engine.step_count() - state.start_step};
+  return {std::move(averager.samples), state.start_tip_z_m, engine.step_count() - state.start_step, stop_watch.state,
+          static_cast<double>(state.start_step) * dt};
 }
 
 template IntrusionResult drive_intruder(Engine<HertzHistoryLaw>, std::size_t, const Scenario&, double, double,

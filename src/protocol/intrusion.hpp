@@ -1,7 +1,12 @@
 #pragma once
-// Constant-speed intrusion: the intruder starts just above the grains beneath it and is driven
-// down at v0 until its lowest point is max_depth below the free surface. Each sample row is the
-// mean load over the steps since the previous row (one row per sample_depth of travel).
+// Intrusion in one of three modes (intruder.mode). Constant speed: the intruder starts just
+// above the grains beneath it and is driven down at v0 until its lowest point is max_depth below
+// the free surface; one row per sample_depth of travel. Free flight: it starts there at v0 (the
+// impact speed) and moves under gravity and the grains' load until it has stopped. Constant
+// force: it starts at rest on the grains with a downward force besides its weight, until it has
+// stopped. The dynamic modes write one row per sample_interval of time and end at the first
+// chunk boundary after the stop, at max_depth, or after max_time. Each row is the mean load
+// over the steps since the previous row, with the tip and the speed at the row's end.
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -22,7 +27,20 @@ struct ForceSample {
   double time_s, depth_m, tip_z_m;
   Vec3 force_N, torque_N_m;  // mean load of the grains on the intruder since the last row
   double contacts;            // mean number of touching grains
+  double speed_m_s;           // downward speed of the intruder
 };
+
+// When a dynamic run's intruder first stops: its downward speed first below 1 % of the
+// reference, which is the impact speed in free flight and the peak speed under a constant force.
+struct StopState {
+  double peak_speed_m_s = 0.0;
+  std::uint8_t stopped = 0;  // a byte: checkpointed as its bytes
+  double stop_time_s = 0.0;  // since the run's start
+  double stop_depth_m = 0.0;
+};
+
+// The mass, guide, moment of inertia and applied force of a dynamic intruder.
+BodyDynamics intruder_dynamics(const IntruderSpec& spec, double load_N);
 
 struct IntrusionProgress {
   double time_s, depth_m, fraction_done;
@@ -32,6 +50,8 @@ struct IntrusionResult {
   std::vector<ForceSample> samples;
   double start_tip_z_m;
   std::uint64_t steps;
+  StopState stop;  // dynamic modes
+  double start_time_s;
 };
 
 // The loop's own state at a chunk boundary: everything a checkpoint needs besides the engine
@@ -47,6 +67,7 @@ struct IntrusionState {
   LoadSums sums;                    // the row being averaged
   std::vector<ForceSample> samples;  // rows so far
   std::uint64_t snapshots_next = 0;  // snapshot depths already written
+  StopState stop;
 };
 
 // Called at every chunk boundary before the last, before the engine renews its lists there
@@ -55,7 +76,8 @@ template <class Law>
 using IntrusionBoundary = std::function<void(const Engine<Law>& engine, const IntrusionState& state)>;
 
 // `engine` holds the settled bed; body `intruder_index` is the intruder (parked); it is moved
-// to the start and driven. The engine is consumed: pass a copy per speed.
+// to the start and driven. The engine is consumed: pass a copy per speed. In constant-force
+// mode the run's force is scenario.intruder.forces_N.front().
 // `snapshot` is called with the grains when the tip first passes each of run.snapshot_depths.
 // `analysis` probes are called every step (they decide themselves when to act).
 using SnapshotSink = std::function<void(double depth_m, const StateView& state)>;

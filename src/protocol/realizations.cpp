@@ -10,14 +10,19 @@ std::vector<PlannedRun> plan_runs(const Scenario& s) {
   const IntruderSpec& in = s.intruder;
   const int m = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(in.realizations))));
   std::vector<PlannedRun> runs;
-  for (std::size_t i = 0; i < in.speeds_m_s.size(); ++i) {
-    const double v0 = in.speeds_m_s[i];
-    const double depth = in.max_depths_m.empty() ? in.max_depth_m : in.max_depths_m[i];
+  // Constant-force runs are one per force (named f<force>), the others one per speed.
+  const bool by_force = in.mode == IntruderMode::constant_force;
+  const std::vector<double>& values = by_force ? in.forces_N : in.speeds_m_s;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const double v0 = by_force ? 0.0 : values[i];
+    const double depth = in.max_depths_m.empty() || by_force ? in.max_depth_m : in.max_depths_m[i];
+    const std::string name = fmt::format("{}{:.3f}", by_force ? 'f' : 'v', values[i]);
     for (int k = 0; k < in.realizations; ++k) {
       const double dx = s.container.length_x_m * static_cast<double>(k % m) / m;
       const double dy = s.container.length_y_m * static_cast<double>(k / m) / m;
-      const std::string dir = k == 0 ? fmt::format("v{:.3f}", v0) : fmt::format("v{:.3f}_r{}", v0, k);
-      runs.push_back({v0, k, dx, dy, k == 0 ? depth : std::min(depth, in.realization_depth_m.value_or(depth)), dir});
+      const std::string dir = k == 0 ? name : fmt::format("{}_r{}", name, k);
+      runs.push_back({v0, k, dx, dy, k == 0 ? depth : std::min(depth, in.realization_depth_m.value_or(depth)), dir,
+                      by_force ? values[i] : 0.0});
     }
   }
   return runs;

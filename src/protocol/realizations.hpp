@@ -1,5 +1,5 @@
 #pragma once
-// The runs of a study: every speed, each in intruder.realizations realizations. Realization k
+// The runs of a study: every speed (every force in constant-force mode), each in intruder.realizations realizations. Realization k
 // of a speed drives the rod into the same settled bed shifted sideways by offset k in the
 // periodic box (the rod stays on the z axis, so every in-situ field keeps its axis): offsets on
 // an m x m grid of the box, m = ceil(sqrt(realizations)), the first at zero. Grains under the
@@ -18,7 +18,8 @@ struct PlannedRun {
   int realization;
   double offset_x_m, offset_y_m;
   double max_depth_m;
-  std::string dir;  // v<speed>, or v<speed>_r<k> after the first realization
+  std::string dir;  // v<speed> (f<force>), or v<speed>_r<k> after the first realization
+  double load_N = 0.0;  // constant-force mode: the downward force besides the weight (v0 is 0)
 };
 
 std::vector<PlannedRun> plan_runs(const Scenario& scenario);

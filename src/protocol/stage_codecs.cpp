@@ -81,6 +81,10 @@ std::string encode_intrusion_state(const IntrusionState& st, const StatisticsPro
   w.value(st.sums);
   w.array(st.samples);
   w.value(st.snapshots_next);
+  w.value(st.stop.peak_speed_m_s);
+  w.value(st.stop.stopped);
+  w.value(st.stop.stop_time_s);
+  w.value(st.stop.stop_depth_m);
   w.array(statistics.rows);
   w.value<std::uint64_t>(statistics.next_index());
   w.value<std::uint64_t>(fields.frames.size());
@@ -108,6 +112,11 @@ IntrusionState decode_intrusion_state(const std::string& payload, const std::str
   st.sums = r.value<LoadSums>();
   st.samples = r.array<ForceSample>();
   st.snapshots_next = r.value<std::uint64_t>();
+  st.stop.peak_speed_m_s = r.value<double>();
+  st.stop.stopped = r.value<std::uint8_t>();
+  if (st.stop.stopped > 1) r.fail("its stop flag is neither 0 nor 1");
+  st.stop.stop_time_s = r.value<double>();
+  st.stop.stop_depth_m = r.value<double>();
   statistics.rows = r.array<StatisticsRow>();
   statistics.resume_at(static_cast<std::size_t>(r.value<std::uint64_t>()));
   const auto n_frames = r.value<std::uint64_t>();

@@ -32,6 +32,15 @@ const char* shape_name(IntruderShape s) {
   return "rod";
 }
 
+const char* mode_name(IntruderMode m) {
+  switch (m) {
+    case IntruderMode::constant_speed: return "constant-speed";
+    case IntruderMode::free_flight: return "free-flight";
+    case IntruderMode::constant_force: return "constant-force";
+  }
+  return "constant-speed";
+}
+
 }  // namespace
 
 // One planned run, from a fresh copy of the bed (read back from bed.checkpoint, fresh or
@@ -44,13 +53,18 @@ void Study<Law>::run_speed(std::size_t k) {
   const std::string& dir = plan.dir;
   Scenario run_scenario = sc_;
   run_scenario.intruder.max_depth_m = plan.max_depth_m;
+  if (sc_.intruder.mode == IntruderMode::constant_force) run_scenario.intruder.forces_N = {plan.load_N};
+  // The in-situ analysis follows a tip at constant speed: in the dynamic modes it is not run
+  // (its probes are made with a nominal speed and never called).
+  const bool in_situ = !sc_.intruder.dynamic();
+  const double probe_v0 = v0 > 0.0 ? v0 : 1.0;
   fs::create_directories(o_.out / dir);
   if (o_.resume && finished(dir)) return;
   const double surface_z = bed_.surface_z_m;
   const TipDepth tip{intruder_index_, &sc_.intruder, surface_z};
   const AnalysisGeometry geometry = analysis_geometry(sc_, container_.domain, surface_z);
-  StatisticsProbe statistics(tip, container_.domain, geometry.statistics, v0, sc_.gravity_m_s2, sc_.analysis.sample_depth_m);
-  FieldProbe fields(tip, container_.domain, geometry.statistics.axis, geometry.grid, geometry.statistics.kernel_width_m, v0,
+  StatisticsProbe statistics(tip, container_.domain, geometry.statistics, probe_v0, sc_.gravity_m_s2, sc_.analysis.sample_depth_m);
+  FieldProbe fields(tip, container_.domain, geometry.statistics.axis, geometry.grid, geometry.statistics.kernel_width_m, probe_v0,
                     sc_.gravity_m_s2, sc_.intruder.diameter_m, sc_.analysis.field_t_tilde);
   Probe* const analysis_probes[] = {&statistics, &fields};
   const fs::path run_checkpoint = o_.out / dir / "run.checkpoint";
@@ -86,7 +100,8 @@ void Study<Law>::run_speed(std::size_t k) {
                           100.0 * p.fraction_done, eta), false);
   }, [&](double depth, const StateView& state) {
     write_snapshot(o_.out / dir, depth, state);
-  }, analysis_probes, resume_state ? &*resume_state : nullptr, at_boundary);
+  }, in_situ ? std::span<Probe* const>(analysis_probes) : std::span<Probe* const>(), resume_state ? &*resume_state : nullptr,
+     at_boundary);
   engine.reset();
   const double wall = wall_before + seconds_since(t_run);
   {
@@ -141,7 +156,7 @@ void Study<Law>::write_run_outputs(const PlannedRun& plan, const IntrusionResult
     write_file_atomically((dir / slice_file_name(f.t_tilde)).string(), slice_csv(f.slice));
   }
   write_file_atomically((dir / "frames.csv").string(), frames_index_csv(fields.frames));
-  const nlohmann::json run_json = {{"v0_m_s", plan.v0_m_s},
+  nlohmann::json run_json = {{"v0_m_s", plan.v0_m_s},
                                    {"shape", shape_name(sc_.intruder.shape)},
                                    {"diameter_m", sc_.intruder.diameter_m},
                                    {"gravity_m_s2", sc_.gravity_m_s2},
@@ -157,8 +172,24 @@ void Study<Law>::write_run_outputs(const PlannedRun& plan, const IntrusionResult
                                    {"max_depth_m", plan.max_depth_m},
                                    {"realization", plan.realization},
                                    {"bed_offset_m", {plan.offset_x_m, plan.offset_y_m}},
+                                   {"mode", mode_name(sc_.intruder.mode)},
+                                   {"final_depth_m", r.samples.empty() ? 0.0 : r.samples.back().depth_m},
+                                   {"stop_time_s", nullptr},
                                    {"version", build_info().version},
                                    {"commit", build_info().commit}};
+  if (sc_.intruder.dynamic()) {
+    // The final depth of a dynamic run is where the intruder first stopped (StopState).
+    if (r.stop.stopped) {
+      run_json["final_depth_m"] = r.stop.stop_depth_m;
+      run_json["stop_time_s"] = r.stop.stop_time_s;
+    }
+    run_json["intruder_mass_kg"] = sc_.intruder.mass_kg;
+    run_json["start_time_s"] = r.start_time_s;
+    run_json["guided"] = sc_.intruder.guided;
+    run_json["load_N"] = plan.load_N;
+    run_json["peak_speed_m_s"] = r.stop.peak_speed_m_s;
+    run_json["stopped"] = r.stop.stopped != 0;
+  }
   write_file_atomically((dir / "run.json").string(), run_json.dump(2) + "\n");
 }
 
@@ -205,12 +236,13 @@ bool Study<Law>::write_summary() const {
   nlohmann::json run_list = nlohmann::json::array();
   for (const PlannedRun& run : all_runs_) {
     const std::string& dir = run.dir;
-    run_list.push_back({{"v0_m_s", run.v0_m_s}, {"realization", run.realization}, {"dir", dir}, {"force_csv", dir + "/force.csv"},
+    run_list.push_back({{"v0_m_s", run.v0_m_s}, {"load_N", run.load_N}, {"realization", run.realization}, {"dir", dir}, {"force_csv", dir + "/force.csv"},
                         {"run_json", dir + "/run.json"}, {"statistics_csv", dir + "/statistics.csv"},
                         {"frames_csv", dir + "/frames.csv"}});
   }
   const double surface_z = bed_.surface_z_m;
   const nlohmann::json summary = {
+      {"mode", mode_name(sc_.intruder.mode)},
       {"n_grains", n_grains_},
       {"bed_mass_kg", bed_mass_kg_},
       {"phi0", bed_.phi0},
@@ -219,6 +251,7 @@ bool Study<Law>::write_summary() const {
       {"analysis_settings", settings_json(force_analysis_settings(sc_, surface_z))},
       {"analysis_geometry", geometry_json(analysis_geometry(sc_, container_.domain, surface_z), container_.domain)},
       {"runs", run_list},
+      {"alpha_from", sc_.analysis.alpha_from.empty() ? nlohmann::json(nullptr) : nlohmann::json(sc_.analysis.alpha_from)},
       {"version", build_info().version},
       {"commit", build_info().commit}};
   write_file_atomically((o_.out / "summary.json").string(), summary.dump(2) + "\n");

@@ -1,0 +1,101 @@
+// A body that the grains move (BodyDynamics), against mechanics worked out by hand: free fall
+// under gravity and an applied force (velocity Verlet is exact for a constant force), and a
+// collision with one grain that keeps the total momentum (Newton's third law between the
+// grain's and the body's integrators; the contact law dissipates energy, not momentum) and the
+// angular momentum (to the contact law's lever-arm convention).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/engine.hpp"
+
+namespace intrude {
+namespace {
+
+const HertzHistoryLaw paper_law{1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false};
+
+Engine<HertzHistoryLaw> engine_with(Particles p, Body body, const Vec3& gravity) {
+  EngineSettings s;
+  s.gravity = gravity;
+  s.timestep_s = 1e-6;
+  return Engine<HertzHistoryLaw>(std::move(p), Domain{{-0.05, -0.05, -0.05}, {0.05, 0.05, 0.05}}, {body},
+                                 LawTable<HertzHistoryLaw>::uniform(paper_law, 1), s);
+}
+
+Particles one_grain(const Vec3& at, const Vec3& velocity = {}) {
+  Particles p;
+  p.add({at, velocity, {}, 1e-3, 3000.0, 0});
+  return p;
+}
+
+TEST(FreeBody, FallsAsTheParabolaUnderGravityAndAnAppliedForce) {
+  Body rod = Body::rod({0, 0, 0.03}, {0, 0, 1}, 0.005);
+  rod.velocity = {0, 0, -1.0};
+  rod.dynamics.mass_kg = 2.0;
+  rod.dynamics.applied_force_N = {0, 0, -4.0};  // a = -9.81 - 2
+  Engine<HertzHistoryLaw> e = engine_with(one_grain({0.04, 0.04, -0.04}), rod, {0, 0, -9.81});
+  e.run(20000);
+  const double t = 0.02, a = -11.81;
+  EXPECT_NEAR(e.bodies()[0].origin.z, 0.03 - 1.0 * t + 0.5 * a * t * t, 1e-12);
+  EXPECT_NEAR(e.bodies()[0].velocity.z, -1.0 + a * t, 1e-10);  // 40,000 rounded half kicks
+  EXPECT_EQ(e.bodies()[0].origin.x, 0.0);  // guided: along z only
+}
+
+TEST(FreeBody, PrescribedBodyKeepsItsVelocity) {
+  Body rod = Body::rod({0, 0, 0.03}, {0, 0, 1}, 0.005);
+  rod.velocity = {0, 0, -1.0};
+  Engine<HertzHistoryLaw> e = engine_with(one_grain({0.04, 0.04, -0.04}), rod, {0, 0, -9.81});
+  e.run(1000);
+  EXPECT_EQ(e.bodies()[0].velocity.z, -1.0);
+}
+
+double grain_mass() { return 3000.0 * 4.0 / 3.0 * M_PI * 1e-9; }
+
+TEST(FreeBody, GuidedRodStruckByAGrainKeepsTheMomentumAlongZ) {
+  Body rod = Body::rod({0, 0, 0}, {0, 0, 1}, 0.005);
+  rod.dynamics.mass_kg = 10.0 * grain_mass();
+  Engine<HertzHistoryLaw> e = engine_with(one_grain({0.001, 0, -0.0015}, {0, 0, 1.0}), rod, {});
+  const double before = grain_mass() * 1.0;
+  e.run(3000);  // the grain meets the bottom after 0.5 ms and leaves again
+  const double after = grain_mass() * e.particles().vz[0] + rod.dynamics.mass_kg * e.bodies()[0].velocity.z;
+  ASSERT_GT(e.bodies()[0].velocity.z, 0.0) << "no collision happened";
+  EXPECT_LT(e.particles().vz[0], 1.0);
+  EXPECT_NEAR(after, before, 1e-9 * before);
+}
+
+TEST(FreeBody, FreeSphereStruckObliquelyKeepsMomentumAndAngularMomentum) {
+  const double R = 0.004, M = 5.0 * grain_mass(), I = 0.4 * M * R * R;
+  Body ball = Body::solid_sphere({0, 0, 0}, R);
+  ball.dynamics.mass_kg = M;
+  ball.dynamics.inertia_kg_m2 = I;
+  ball.dynamics.guided = 0;
+  // The grain comes in off centre and spinning, so that friction acts at the contact.
+  Particles p;
+  p.add({{-0.0065, 0.002, 0}, {1.5, 0, 0}, {0, 0, 300.0}, 1e-3, 3000.0, 0});
+  Engine<HertzHistoryLaw> e = engine_with(std::move(p), ball, {});
+  const double m = grain_mass(), i_g = 0.4 * m * 1e-6;
+  auto momentum = [&] {
+    const Particles& q = e.particles();
+    return Vec3{m * q.vx[0], m * q.vy[0], m * q.vz[0]} + e.bodies()[0].velocity * M;
+  };
+  auto angular = [&] {
+    const Particles& q = e.particles();
+    const Vec3 r{q.x[0], q.y[0], q.z[0]}, v{q.vx[0], q.vy[0], q.vz[0]}, w{q.wx[0], q.wy[0], q.wz[0]};
+    const Body& b = e.bodies()[0];
+    return cross(r, v * m) + w * i_g + cross(b.origin, b.velocity * M) + b.angular_velocity * I;
+  };
+  const Vec3 p0 = momentum(), l0 = angular();
+  e.run(4000);
+  ASSERT_GT(norm(e.bodies()[0].velocity), 0.1) << "no collision happened";
+  ASSERT_GT(norm(e.bodies()[0].angular_velocity), 0.0) << "no friction at the contact";
+  const Vec3 p1 = momentum(), l1 = angular();
+  EXPECT_NEAR(norm(p1 - p0), 0.0, 1e-9 * norm(p0));
+  // The contact law puts the grain's friction torque at the grain's full radius and the body's at
+  // the surface point, so the two arms add up to the centre distance plus the overlap: L moves by
+  // O(overlap / radius) of the angular impulse. Without the body's rotation the change would be
+  // its whole spin, I w; it is held to 1 % of that.
+  EXPECT_LT(norm(l1 - l0), 0.01 * norm(e.bodies()[0].angular_velocity) * I);
+}
+
+}  // namespace
+}  // namespace intrude
