@@ -122,7 +122,9 @@ TEST_P(DynamicBadKeys, ExitTwoNamingTheKey) {
     args.push_back("--set");
     args.push_back(s);
   }
-  const Finished f = run_intrude(args, fs::temp_directory_path() / "intrude_dynamic_bad.err");
+  const fs::path err = fs::temp_directory_path() / ("intrude_dynamic_bad_" + std::to_string(::getpid()) + ".err");
+  const Finished f = run_intrude(args, err);
+  fs::remove(err);
   EXPECT_EQ(f.exit_code, 2) << f.err;
   EXPECT_NE(f.err.find(GetParam().key), std::string::npos) << f.err;
   EXPECT_FALSE(fs::exists(dir)) << "a refused scenario wrote its folder";
