@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "io/bed_checkpoint.hpp"
 #include "io/csv_table.hpp"
@@ -89,6 +90,25 @@ TEST_F(DynamicIntrusion, StoppedFreeFlightResumesToTheSameBytes) {
   f = run_intrude(with(with({"--out", cut.string(), "--resume"}, kFreeFlight), frequent), root_ / "err");
   ASSERT_EQ(f.exit_code, 0) << f.err;
   EXPECT_EQ(slurp(cut / "v0.600" / "force.csv"), slurp(whole / "v0.600" / "force.csv"));
+}
+
+// SIGKILL part way through a run, then --resume: the bytes of an uninterrupted run, in both
+// dynamic modes.
+TEST_F(DynamicIntrusion, KilledDynamicRunsResumeToTheSameBytes) {
+  const std::vector<std::string> frequent{"--set", "run.checkpoint_interval=0.001"};
+  const std::vector<std::string> constant_force{"--set", "intruder.mode=\"constant-force\"", "--set", "intruder.mass=0.002",
+                                                "--set", "intruder.forces=[0.05]",            "--set", "intruder.max_depth=0.0055"};
+  for (const auto& [name, sets, run_dir] : {std::tuple{"free", kFreeFlight, "v0.600"}, std::tuple{"force", constant_force, "f0.050"}}) {
+    const fs::path whole = from_bed(std::string("killwhole_") + name), cut = from_bed(std::string("killcut_") + name);
+    ASSERT_EQ(run_intrude(with({"--out", whole.string(), "--resume"}, sets), root_ / "err").exit_code, 0);
+    const auto args = with(with({"--out", cut.string(), "--resume"}, sets), frequent);
+    Finished f = run_intrude(args, root_ / "err", [&] { return fs::exists(cut / run_dir / "run.checkpoint"); });
+    ASSERT_TRUE(f.killed) << name << ": " << f.err;
+    f = run_intrude(args, root_ / "err");
+    ASSERT_EQ(f.exit_code, 0) << f.err;
+    EXPECT_EQ(slurp(cut / run_dir / "force.csv"), slurp(whole / run_dir / "force.csv")) << name;
+    EXPECT_EQ(slurp(cut / "analysis" / "penetration.csv"), slurp(whole / "analysis" / "penetration.csv")) << name;
+  }
 }
 
 TEST_F(DynamicIntrusion, ConstantForceRunStopsDeeperUnderMoreLoad) {

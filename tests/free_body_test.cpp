@@ -97,5 +97,59 @@ TEST(FreeBody, FreeSphereStruckObliquelyKeepsMomentumAndAngularMomentum) {
   EXPECT_LT(norm(l1 - l0), 0.01 * norm(e.bodies()[0].angular_velocity) * I);
 }
 
+// A free rod meeting one free grain head on, without damping or gravity, is Hertz's elastic
+// impact: F = K delta^(3/2), K = kn sqrt(R) for a grain on a flat face. With the reduced mass
+// mu = M m / (M + m): delta_max = (5 mu v^2 / (4 K))^(2/5), duration 2.94316 delta_max / v (2 times
+// the integral of 1/sqrt(1 - x^(5/2)) over [0, 1]), and the velocities of an elastic collision.
+TEST(FreeBody, RodStrikingAGrainIsHertzsElasticImpact) {
+  const double R = 1e-3, m = grain_mass(), M = 4.0 * m, v = 1.0, kn = 1e9;
+  const HertzHistoryLaw elastic{kn, 2.0 / 7.0 * kn, 0.0, 0.0, 0.3, false};
+  Body rod = Body::rod({0, 0, 0}, {0, 0, 1}, 0.005);
+  rod.velocity = {0, 0, -v};
+  rod.dynamics.mass_kg = M;
+  Particles p;
+  p.add({{0, 0, -R - 1e-6}, {}, {}, R, 3000.0, 0});
+  EngineSettings s;
+  s.gravity = {};
+  s.timestep_s = 2e-9;
+  Engine<HertzHistoryLaw> e(std::move(p), Domain{{-0.05, -0.05, -0.05}, {0.05, 0.05, 0.05}}, {rod},
+                            LawTable<HertzHistoryLaw>::uniform(elastic, 1), s);
+  double overlap_max = 0.0, touching_s = 0.0;
+  for (int k = 0; k < 100000 && (touching_s == 0.0 || e.body_loads()[0].contacts > 0); ++k) {
+    e.step();
+    const double overlap = R - (e.bodies()[0].origin.z - e.particles().z[0]);
+    overlap_max = std::max(overlap_max, overlap);
+    if (e.body_loads()[0].contacts > 0) touching_s += s.timestep_s;
+  }
+  const double mu = M * m / (M + m), K = kn * std::sqrt(R);
+  const double overlap_expected = std::pow(5.0 * mu * v * v / (4.0 * K), 0.4);
+  EXPECT_NEAR(overlap_max, overlap_expected, 2e-3 * overlap_expected);
+  EXPECT_NEAR(touching_s, 2.94316 * overlap_expected / v, 2e-3 * 2.94316 * overlap_expected / v);
+  EXPECT_NEAR(-e.bodies()[0].velocity.z, (M - m) / (M + m) * v, 1e-3 * v);
+  EXPECT_NEAR(-e.particles().vz[0], 2.0 * M / (M + m) * v, 1e-3 * v);
+}
+
+// A rod under its weight and a constant force, released on a grain that rests on a rigid floor,
+// comes to rest where each contact carries what lies above it: K delta_top^(3/2) = F + M g and
+// K delta_floor^(3/2) = F + M g + m g, so the rod's bottom rests at 2R - delta_top - delta_floor.
+TEST(FreeBody, ConstantForceRodOnAGrainOnTheFloorRestsAtTheStaticOverlap) {
+  const double R = 1e-3, m = grain_mass(), M = 1e-4, F = 1.0, g = 9.81, kn = 1e9;
+  Body rod = Body::rod({0, 0, 2.0 * R}, {0, 0, 1}, 0.005);
+  rod.dynamics.mass_kg = M;
+  rod.dynamics.applied_force_N = {0, 0, -F};
+  Particles p;
+  p.add({{0, 0, R}, {}, {}, R, 3000.0, 0});
+  EngineSettings s;
+  s.gravity = {0, 0, -g};
+  s.timestep_s = 1e-7;
+  Engine<HertzHistoryLaw> e(std::move(p), Domain{{-0.05, -0.05, -0.05}, {0.05, 0.05, 0.05}},
+                            {rod, Body::plane({0, 0, 0}, {0, 0, 1})}, LawTable<HertzHistoryLaw>::uniform(paper_law, 2), s);
+  e.run(200000);  // 20 ms: the bounce of the rod on the grain dies away within about 1 ms
+  const double K = kn * std::sqrt(R);
+  const double top = std::pow((F + M * g) / K, 2.0 / 3.0), floor = std::pow((F + M * g + m * g) / K, 2.0 / 3.0);
+  EXPECT_NEAR(e.bodies()[0].origin.z, 2.0 * R - top - floor, 1e-3 * top);
+  EXPECT_LT(std::fabs(e.bodies()[0].velocity.z), 1e-4);
+}
+
 }  // namespace
 }  // namespace intrude

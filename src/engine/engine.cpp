@@ -1,6 +1,8 @@
 // The engine's construction and the edits between steps: new grains, the hand-over of the grains.
 #include "engine/engine.hpp"
 
+#include <stdexcept>
+
 #include <omp.h>
 
 #include <fmt/format.h>
@@ -27,6 +29,10 @@ Engine<Law>::Engine(Particles particles, Domain domain, std::vector<Body> bodies
       bodies_(std::move(bodies)),
       laws_(std::move(laws)),
       settings_(settings) {
+  // A body beyond the law table would read another body's law, or past the table's end.
+  if (laws_.n_bodies < bodies_.size()) {
+    throw std::invalid_argument(fmt::format("the law table covers {} bodies, the engine has {}", laws_.n_bodies, bodies_.size()));
+  }
   if (settings_.threads <= 0) settings_.threads = omp_get_max_threads();
   if (settings_.max_impact_speed_m_s > 0.0 && particles_.size() > 0) {
     const double t_c = shortest_contact_time(particles_, laws_, settings_.max_impact_speed_m_s);

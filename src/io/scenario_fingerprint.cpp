@@ -35,8 +35,10 @@ StudyFingerprints study_fingerprints(const toml::table& table, const Scenario& s
   if (auto* t = run_keys["analysis"].as_table()) t->erase("report");
   toml::table bed_keys = run_keys;
   if (auto* t = bed_keys["intruder"].as_table()) {
-    for (const char* k : {"speeds", "max_depth", "max_depths", "start_gap", "realizations", "realization_depth", "mode", "mass",
-                          "density", "forces", "guided", "max_time", "sample_interval"}) {
+    // The intruder is parked far above the container while the bed is made: none of its keys
+    // shape the bed, so one bed serves every intruder (a rod's study and a sphere's impacts).
+    for (const char* k : {"shape", "diameter", "half_angle_deg", "speeds", "max_depth", "max_depths", "start_gap", "realizations",
+                          "realization_depth", "mode", "mass", "density", "forces", "guided", "max_time", "sample_interval"}) {
       t->erase(k);
     }
   }
