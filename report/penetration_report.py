@@ -37,11 +37,13 @@ def write(root, summary, outdir):
     blocks = []
 
     fig, (ax_z, ax_v) = plt.subplots(1, 2, figsize=(9, 3.6))
+    t_end = 0.0
     for k, r in enumerate(table):
         run = json.load(open(os.path.join(root, r["dir"], "run.json")))
         t0 = run.get("start_time_s", 0.0)
         dem = _rows(os.path.join(root, r["dir"], "force.csv"))
         t = [1e3 * (float(x["time_s"]) - t0) for x in dem]
+        t_end = max([t_end] + t)
         c = "C%d" % (k % 10)
         ax_z.plot(t, [1e3 * float(x["depth_m"]) for x in dem], color=c, lw=1, label=r["dir"])
         ax_v.plot(t, [float(x["speed_m_s"]) for x in dem], color=c, lw=1)
@@ -50,6 +52,9 @@ def write(root, summary, outdir):
             tf = [1e3 * float(x["time_s"]) for x in mine]
             ax_z.plot(tf, [1e3 * float(x["depth_m"]) for x in mine], color=c, ls="--", lw=1)
             ax_v.plot(tf, [float(x["speed_m_s"]) for x in mine], color=c, ls="--", lw=1)
+    # The fitted law may run on far past the DEM's stop (or never stop): the DEM's span is shown.
+    for ax in (ax_z, ax_v):
+        ax.set_xlim(0, 1.5 * t_end)
     ax_z.set_xlabel("time since release (ms)")
     ax_z.set_ylabel("tip depth (mm)")
     ax_v.set_xlabel("time since release (ms)")

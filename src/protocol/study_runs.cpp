@@ -95,6 +95,11 @@ void Study<Law>::run_speed(std::size_t k) {
   const IntrusionResult r = drive_intruder<Law>(std::move(*engine), intruder_index_, run_scenario, v0, surface_z, [&](const IntrusionProgress& p) {
     if (jobs_ > 1) return;
     const double wall = seconds_since(t_run);
+    if (!in_situ) {  // a dynamic run ends when its intruder stops: no estimate of when
+      say_.show(fmt::format("intrude {}: depth {:.1f} mm, t = {:.4f} s (until the intruder stops, at most {:g} s), {:.0f} s", dir,
+                            1e3 * p.depth_m, p.time_s, sc_.intruder.max_time_s, wall), false);
+      return;
+    }
     const double eta = p.fraction_done > 0.0 ? wall * (1.0 - p.fraction_done) / p.fraction_done : 0.0;
     say_.show(fmt::format("intrude {}: depth {:.1f} mm, t = {:.4f} s, {:.0f}% , ETA {:.0f} s", dir, 1e3 * p.depth_m, p.time_s,
                           100.0 * p.fraction_done, eta), false);
