@@ -11,6 +11,7 @@
 #include "io/bed_checkpoint.hpp"
 #include "io/csv_table.hpp"
 #include "kill_test_support.hpp"
+#include "run_executable.hpp"
 #include "contact/hertz_history.hpp"
 
 namespace {
@@ -124,6 +125,34 @@ TEST_F(DynamicIntrusion, ConstantForceRunStopsDeeperUnderMoreLoad) {
   EXPECT_GT(heavy["final_depth_m"].get<double>(), light["final_depth_m"].get<double>());
   const nlohmann::json a = nlohmann::json::parse(slurp(dir / "analysis" / "summary.json"));
   for (const auto& r : a["runs"]) EXPECT_LT(std::fabs(r["energy_balance_error"].get<double>()), 0.01);
+}
+
+// export-lammps writes the free-flight case with the sphere as one more atom of its own size,
+// density, start and speed (bench/compare-impact runs it); the cases it cannot write exit 2.
+TEST_F(DynamicIntrusion, ExportLammpsWritesTheFreeSphereAsAnAtom) {
+  const std::string scenario = std::string(INTRUDE_TEST_DATA_DIR) + "/tiny_run.toml";
+  const std::string sphere =
+      " --set 'intruder.mode=\"free-flight\"' --set 'intruder.shape=\"sphere\"' --set intruder.diameter=0.006"
+      " --set intruder.density=7800 --set intruder.max_depth=0.0055";
+  const fs::path out = root_ / "lammps";
+  auto o = intrude::test::run_intrude("export-lammps " + scenario + " " + bed_.string() + " --out " + out.string() +
+                                      " --speed 2" + sphere + " --set intruder.guided=false");
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const std::string script = slurp(out / "in.intrude");
+  for (const char* line : {"read_data bed.data extra/atom/types 1", "create_atoms 2 single 0 0 ${zc0} units box",
+                           "velocity ball set 0 0 -${v0} units box", " multi\ncomm_modify mode multi vel yes", "variable v0 index 2\n",
+                           "fix halt all halt 1000 v_speed < ${vstop}"}) {
+    EXPECT_NE(script.find(line), std::string::npos) << line;
+  }
+  // The density that gives the intruder's mass: 7800 kg/m^3.
+  EXPECT_NE(script.find("set type 2 diameter 0.0060000000000000001 density 7800"), std::string::npos) << script;
+  o = intrude::test::run_intrude("export-lammps " + scenario + " " + bed_.string() + " --out " + out.string() + " --speed 2" + sphere);
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("intruder.shape"), std::string::npos) << o.err;
+  o = intrude::test::run_intrude("export-lammps " + scenario + " " + bed_.string() + " --out " + out.string() +
+                                 " --speed 2 --set 'intruder.mode=\"constant-force\"' --set intruder.mass=0.01 --set 'intruder.forces=[1]'");
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("intruder.mode"), std::string::npos) << o.err;
 }
 
 struct BadKey {
