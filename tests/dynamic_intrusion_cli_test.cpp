@@ -192,7 +192,11 @@ INSTANTIATE_TEST_SUITE_P(
                       BadKey{"negative_force", {"intruder.mode=\"constant-force\"", "intruder.mass=0.1", "intruder.forces=[-1]"}, "intruder.forces"},
                       BadKey{"forces_in_free_flight", {"intruder.mode=\"free-flight\"", "intruder.mass=0.1", "intruder.forces=[1]"}, "intruder.forces"},
                       BadKey{"mass_at_constant_speed", {"intruder.mass=0.1"}, "intruder.mass"},
-                      BadKey{"zero_max_time", {"intruder.mode=\"free-flight\"", "intruder.mass=0.1", "intruder.max_time=0"}, "intruder.max_time"}),
+                      BadKey{"zero_max_time", {"intruder.mode=\"free-flight\"", "intruder.mass=0.1", "intruder.max_time=0"}, "intruder.max_time"},
+                      BadKey{"huge_max_time", {"intruder.mode=\"free-flight\"", "intruder.mass=0.1", "intruder.max_time=1e300"}, "intruder.max_time"},
+                      BadKey{"rows_longer_than_the_run",
+                             {"intruder.mode=\"free-flight\"", "intruder.mass=0.1", "intruder.max_time=0.01", "intruder.sample_interval=0.1"},
+                             "intruder.sample_interval"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

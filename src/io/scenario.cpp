@@ -161,7 +161,11 @@ void read_intruder_motion(TomlSection& s, IntruderSpec& in) {
     throw InputError(s.path_of("guided"), "false", "only a sphere can fly free (a rod or a cone has no orientation of its own here)");
   }
   in.max_time_s = require_positive(s.path_of("max_time"), s.number_or("max_time", in.max_time_s), "s");
+  if (in.max_time_s > 100.0) throw InputError(s.path_of("max_time"), g(in.max_time_s), "must be at most 100 s");
   in.sample_interval_s = require_positive(s.path_of("sample_interval"), s.number_or("sample_interval", in.sample_interval_s), "s");
+  if (in.sample_interval_s > in.max_time_s) {
+    throw InputError(s.path_of("sample_interval"), g(in.sample_interval_s), fmt::format("must be at most intruder.max_time ({:g} s)", in.max_time_s));
+  }
   if (in.mode == IntruderMode::constant_force) {
     const std::optional<std::vector<double>> forces = s.optional_numbers("forces");
     if (!forces || forces->empty()) throw InputError(s.path_of("forces"), "(missing)", "constant-force needs a list of at least one force (N)");
