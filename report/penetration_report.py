@@ -37,13 +37,14 @@ def write(root, summary, outdir):
     blocks = []
 
     fig, (ax_z, ax_v) = plt.subplots(1, 2, figsize=(9, 3.6))
-    t_end = 0.0
+    t_end, z_top = 0.0, 0.0
     for k, r in enumerate(table):
         run = json.load(open(os.path.join(root, r["dir"], "run.json")))
         t0 = run.get("start_time_s", 0.0)
         dem = _rows(os.path.join(root, r["dir"], "force.csv"))
         t = [1e3 * (float(x["time_s"]) - t0) for x in dem]
         t_end = max([t_end] + t)
+        z_top = max([z_top] + [1e3 * float(x["depth_m"]) for x in dem])
         c = "C%d" % (k % 10)
         ax_z.plot(t, [1e3 * float(x["depth_m"]) for x in dem], color=c, lw=1, label=r["dir"])
         ax_v.plot(t, [float(x["speed_m_s"]) for x in dem], color=c, lw=1)
@@ -55,6 +56,7 @@ def write(root, summary, outdir):
     # The fitted law may run on far past the DEM's stop (or never stop): the DEM's span is shown.
     for ax in (ax_z, ax_v):
         ax.set_xlim(0, 1.5 * t_end)
+    ax_z.set_ylim(top=1.3 * z_top if z_top > 0 else None)
     ax_z.set_xlabel("time since release (ms)")
     ax_z.set_ylabel("tip depth (mm)")
     ax_v.set_xlabel("time since release (ms)")
