@@ -30,6 +30,18 @@ def _num(v):
         return None
 
 
+def _finish(fig, axes, outdir, name, xlabel, ylabel, title, legend=True):
+    """Labels, saves NAME.png (150 dpi) and returns the HTML block that shows it."""
+    axes.set_xlabel(xlabel)
+    axes.set_ylabel(ylabel)
+    if legend:
+        axes.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(outdir, name + ".png"), dpi=150)
+    plt.close(fig)
+    return '<h3>%s</h3><img src="%s.png" alt="%s">' % (E(title), name, name)
+
+
 def write(root, summary, outdir):
     adir = os.path.join(root, "analysis")
     table = _rows(os.path.join(adir, "penetration.csv"))
@@ -81,13 +93,8 @@ def write(root, summary, outdir):
                       label="slope 1/3 (Uehara et al.)")
             if u:
                 ax.set_title("fitted slope %.2f \u00b1 %.2f" % (u["slope"], u["uncertainty"]), fontsize=9)
-            ax.set_xlabel("H = drop height + depth (mm)")
-            ax.set_ylabel("final depth (mm)")
-            ax.legend(fontsize=7)
-            fig.tight_layout()
-            fig.savefig(os.path.join(outdir, "uehara.png"), dpi=150)
-            plt.close(fig)
-            blocks.append('<h3>Depth against H</h3><img src="uehara.png" alt="uehara">')
+            blocks.append(_finish(fig, ax, outdir, "uehara", "H = drop height + depth (mm)", "final depth (mm)",
+                                  "Depth against H"))
     else:
         pts = [(_num(r["quasistatic_depth_m"]), _num(r["final_depth_m"])) for r in table]
         pts = [(q, d) for q, d in pts if q is not None and d is not None]
@@ -96,13 +103,8 @@ def write(root, summary, outdir):
             ax.plot([1e3 * q for q, _ in pts], [1e3 * d for _, d in pts], "o")
             top = 1e3 * max(max(q for q, _ in pts), max(d for _, d in pts))
             ax.plot([0, top], [0, top], "k--", lw=1, label="final depth = (F + m g) / (\u03b1 \u03bc \u03c1 g D\u00b2)")
-            ax.set_xlabel("quasi-static depth (mm)")
-            ax.set_ylabel("final depth (mm)")
-            ax.legend(fontsize=7)
-            fig.tight_layout()
-            fig.savefig(os.path.join(outdir, "constant_force.png"), dpi=150)
-            plt.close(fig)
-            blocks.append('<h3>Final depth against the quasi-static law</h3><img src="constant_force.png" alt="constant force">')
+            blocks.append(_finish(fig, ax, outdir, "constant_force", "quasi-static depth (mm)", "final depth (mm)",
+                                  "Final depth against the quasi-static law"))
         else:
             blocks.append("<p class=skip>Not drawn: no alpha (set analysis.alpha_from to a constant-speed study on the same bed).</p>")
 

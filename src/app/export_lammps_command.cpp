@@ -21,6 +21,24 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The lines both scripts share: the grains' law, the floor, and the top of the grains under
+// the intruder's footprint (within D/2 + d of the axis, as intrude starts it).
+std::string pair_law(const ContactSpec& c) {
+  return fmt::format("pair_style gran/hertz/history {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 1\npair_coeff * *\n", c.kn_pa, c.kt_pa,
+                     c.gamma_n, c.gamma_t, c.friction);
+}
+
+std::string floor_wall(const ContactSpec& c) {
+  return fmt::format("fix floor all wall/gran hertz/history {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 1 zplane 0.0 NULL\n", c.kn_pa,
+                     c.kt_pa, c.gamma_n, c.gamma_t, c.wall_friction);
+}
+
+std::string highest_grain_under_intruder(const Scenario& sc) {
+  return fmt::format("compute prad all property/atom radius\n"
+                     "variable top atom (x^2+y^2<(v_R+{:.17g})^2)*(z+c_prad)\ncompute ctop all reduce max v_top\n",
+                     sc.grains.diameter_m);
+}
+
 // The LAMMPS input: the grains' law (gran/hertz/history, tangential damping on), the floor as
 // wall/gran, the rod as a moving cylinder region (side out: flat bottom and side) with
 // wall/gran/region, nve/sphere, and the rod's force averaged over each sample's steps.
@@ -40,15 +58,11 @@ std::string input_script(const Scenario& sc, double surface_z, double v0, bool p
   // Ranks split the bed sideways only: split in z, most of them would hold empty space.
   s += "processors * * 1\n";
   s += "newton off\ncomm_modify vel yes\nread_data bed.data\n";
-  s += fmt::format("pair_style gran/hertz/history {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 1\npair_coeff * *\n", c.kn_pa, c.kt_pa,
-                   c.gamma_n, c.gamma_t, c.friction);
+  s += pair_law(c);
   s += fmt::format("neighbor {:.17g} bin\nneigh_modify delay 0 every 1 check yes\ntimestep ${{dt}}\n", sc.run.skin_m);
   s += fmt::format("fix grav all gravity {:.17g} vector 0 0 -1\nfix integ all nve/sphere\n", sc.gravity_m_s2);
-  s += fmt::format("fix floor all wall/gran hertz/history {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 1 zplane 0.0 NULL\n", c.kn_pa, c.kt_pa,
-                   c.gamma_n, c.gamma_t, c.wall_friction);
-  s += "compute prad all property/atom radius\n";
-  s += fmt::format("variable top atom (x^2+y^2<(v_R+{:.17g})^2)*(z+c_prad)\ncompute ctop all reduce max v_top\n",
-                   sc.grains.diameter_m);
+  s += floor_wall(c);
+  s += highest_grain_under_intruder(sc);
   s += "thermo_style custom step time atoms ke c_ctop cpu\nrun 0\n";
   s += fmt::format("variable ztip0 equal $(c_ctop+{:.17g})\n", sc.intruder.start_gap_m);
   s += "variable dz equal -${v0}*step*${dt}\nvariable ztip equal ${ztip0}+v_dz\nvariable depth equal ${zsurf}-v_ztip\n";
@@ -89,18 +103,15 @@ std::string free_flight_script(const Scenario& sc, double surface_z, double v0) 
   s += "units si\natom_style sphere\natom_modify map array\nboundary p p f\nprocessors * * 1\n";
   s += "newton off\nread_data bed.data extra/atom/types 1\n";
   s += fmt::format("neighbor {:.17g} multi\ncomm_modify mode multi vel yes\nneigh_modify delay 0 every 1 check yes\n", sc.run.skin_m);
-  s += fmt::format("pair_style gran/hertz/history {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 1\npair_coeff * *\ntimestep ${{dt}}\n",
-                   c.kn_pa, c.kt_pa, c.gamma_n, c.gamma_t, c.friction);
-  s += "compute prad all property/atom radius\n";
-  s += fmt::format("variable top atom (x^2+y^2<(v_R+{:.17g})^2)*(z+c_prad)\ncompute ctop all reduce max v_top\n", sc.grains.diameter_m);
+  s += pair_law(c) + "timestep ${dt}\n";
+  s += highest_grain_under_intruder(sc);
   s += "thermo_style custom step time atoms c_ctop\nrun 0\n";
   s += fmt::format("variable zc0 equal $(c_ctop+{:.17g}+v_R)\n", in.start_gap_m);
   s += "create_atoms 2 single 0 0 ${zc0} units box\ngroup ball type 2\n";
   s += fmt::format("set type 2 diameter {:.17g} density {:.17g}\n", in.diameter_m, density);
   s += "velocity ball set 0 0 -${v0} units box\n";
   s += fmt::format("fix grav all gravity {:.17g} vector 0 0 -1\nfix integ all nve/sphere\n", sc.gravity_m_s2);
-  s += fmt::format("fix floor all wall/gran hertz/history {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 1 zplane 0.0 NULL\n", c.kn_pa, c.kt_pa,
-                   c.gamma_n, c.gamma_t, c.wall_friction);
+  s += floor_wall(c);
   s += "compute zb ball reduce max z\ncompute vb ball reduce sum vz\ncompute fb ball reduce sum fz\n";
   s += "variable depth equal ${zsurf}-(c_zb-${R})\nvariable speed equal -c_vb\n";
   s += fmt::format("fix fout all ave/time 1 {0} {0} v_depth v_speed c_fb file ball_lammps.dat\n", every);

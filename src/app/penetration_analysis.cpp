@@ -9,6 +9,7 @@
 
 #include "analysis/penetration_fit.hpp"
 #include "app/analysis_outputs.hpp"
+#include "app/analysis_table.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_table.hpp"
@@ -19,8 +20,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 PenetrationTrace read_penetration_trace(const fs::path& path, double start_time_s) {
   const CsvTable t = CsvTable::read(path.string());
@@ -72,15 +71,16 @@ void analyze_penetration_study(const fs::path& dir, const json& summary) {
   std::vector<double> drops, depths;
   for (const json& run : summary["runs"]) {
     const std::string run_dir = run.value("dir", "");
-    const json r = read_json(dir / run_dir / "run.json");
-    const double m = json_number(r, "intruder_mass_kg", dir / run_dir / "run.json"), g = json_number(r, "gravity_m_s2", dir / run_dir / "run.json");
-    const double v0 = json_number(r, "v0_m_s", dir / run_dir / "run.json"), load = r.value("load_N", 0.0);
+    const fs::path run_path = dir / run_dir / "run.json";
+    const json r = read_json(run_path);
+    const double m = json_number(r, "intruder_mass_kg", run_path), g = json_number(r, "gravity_m_s2", run_path);
+    const double v0 = json_number(r, "v0_m_s", run_path), load = r.value("load_N", 0.0);
     const double start_time = r.value("start_time_s", 0.0);
-    const double start_depth = json_number(r, "surface_z_m", dir / run_dir / "run.json") - json_number(r, "start_tip_z_m", dir / run_dir / "run.json");
+    const double start_depth = json_number(r, "surface_z_m", run_path) - json_number(r, "start_tip_z_m", run_path);
     const PenetrationTrace trace = read_penetration_trace(dir / run_dir / "force.csv", start_time);
     const bool stopped = r.value("stopped", false);
     const double stop_time = stopped ? r["stop_time_s"].get<double>() : (trace.time_s.empty() ? 0.0 : trace.time_s.back());
-    const double final_depth = json_number(r, "final_depth_m", dir / run_dir / "run.json");
+    const double final_depth = json_number(r, "final_depth_m", run_path);
     // Energy: what the intruder brought in (kinetic, and the work of gravity and the applied
     // force down to the stop) against the grains' work, sum of F dz.
     const double energy_in = 0.5 * m * v0 * v0 + (m * g + load) * (final_depth - start_depth);
