@@ -178,10 +178,12 @@ TEST_F(Determinism, ThreadCountDoesNotChangeTrajectory) {
 TEST_F(Determinism, CarriedHalfKickIsInvisibleToProbesAndCallers) {
   struct GrainRecorder : Probe {
     std::vector<std::vector<GrainState>> states;
+    ProbeReads reads() const override { return ProbeReads::grains; }
     void sample(const StateView& s) override { states.push_back(state_by_id(s.particles())); }
   };
   struct LoadRecorder : Probe {
     std::vector<std::uint64_t> floor_force_z_bits;
+    ProbeReads reads() const override { return ProbeReads::bodies; }
     void sample(const StateView& s) override {
       floor_force_z_bits.push_back(std::bit_cast<std::uint64_t>(s.body_loads[0].force.z));
     }

@@ -100,6 +100,7 @@ TEST(Engine, ProbesSampleEveryKStepsAndSeeBodyLoads) {
   struct Recorder : Probe {
     std::vector<std::uint64_t> steps;
     double last_floor_force_z = 0.0;
+    ProbeReads reads() const override { return ProbeReads::bodies; }
     void sample(const StateView& s) override {
       steps.push_back(s.step);
       last_floor_force_z = s.body_loads[0].force.z;
@@ -120,6 +121,28 @@ TEST(Engine, ProbesSampleEveryKStepsAndSeeBodyLoads) {
   EXPECT_EQ(recorder.steps.back(), 20000u);
   const double weight = engine.particles().mass[0] * 9.81;
   EXPECT_NEAR(recorder.last_floor_force_z, -weight, 1e-3 * weight);  // the grain pushes the floor down
+}
+
+// A probe sees the grains only if it declared that it reads them: one that said it reads only
+// the bodies and reads the grains anyway is stopped, rather than seeing a step half kicked.
+TEST(Engine, ProbeThatDeclaredBodiesOnlyCannotReadGrains) {
+  struct Reader : Probe {
+    ProbeReads declared = ProbeReads::bodies;
+    double z = 0.0;
+    ProbeReads reads() const override { return declared; }
+    void sample(const StateView& s) override { z = s.particles().z[0]; }
+  } reader;
+  const double r = 1e-3;
+  EngineSettings s;
+  s.timestep_s = 1e-6;
+  Engine<HertzHistoryLaw> engine(one_grain({0, 0, 2 * r}, r), Domain{{-0.01, -0.01, 0}, {0.01, 0.01, 0.01}},
+                                 {Body::plane({0, 0, 0}, {0, 0, 1})}, LawTable<HertzHistoryLaw>::uniform(paper_law, 1), s);
+  const ProbeSchedule schedule[] = {{&reader, 1}};
+  EXPECT_THROW(engine.run(1, schedule), std::logic_error);
+  reader.declared = ProbeReads::grains;
+  engine.run(1, schedule);
+  EXPECT_EQ(reader.z, engine.particles().z[0]);
+  EXPECT_LT(reader.z, 2 * r);  // it fell
 }
 
 }  // namespace

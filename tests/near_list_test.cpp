@@ -202,7 +202,7 @@ TEST(NearList, EngineVisitsEveryTouchingPairOfAMovingBed) {
       }
     }
     engine.for_each_contact([&](const auto& c) {
-      if (c.other >= 0) got.insert({std::min(g.id[c.i], g.id[c.other]), std::max(g.id[c.i], g.id[c.other])});
+      if (c.other.is_grain()) got.insert({std::min(g.id[c.i], g.id[c.other.index()]), std::max(g.id[c.i], g.id[c.other.index()])});
     });
     EXPECT_EQ(got, want) << "after " << engine.step_count() << " steps";
     checked += want.size();

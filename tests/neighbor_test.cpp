@@ -431,7 +431,7 @@ TEST(EngineRebuild, StaticTangentialSpringSurvivesRebuilds) {
     Vec3 spring;
     int found = 0;
     engine.for_each_contact([&](const auto& c) {
-      if (c.other == -1) { spring = c.history.spring; ++found; }
+      if (c.other.is_body(0)) { spring = c.history.spring; ++found; }
     });
     EXPECT_EQ(found, 1);
     return spring;

@@ -62,8 +62,8 @@ Batch screen(const Case& c, std::uint32_t begin, std::uint32_t end, double deep_
   for (auto* v : {&b.owner, &b.partner, &b.entry}) v->assign(room, 0);
   for (auto* v : {&b.dx, &b.dy, &b.dz}) v->assign(room, 0.0);
   const double l = c.length;
-  b.result = how(ScreenInput{c.packed.data(), c.other.data(), c.owner_in_chunk.data(), c.chunk, begin, end, l, l, 0.0,
-                             1.0 / l, 1.0 / l, 0.0, deep_pair},
+  b.result = how(ScreenInput{c.packed.data(), c.other.data(), c.owner_in_chunk.data(), c.chunk, begin, end,
+                             MinimumImage{l, l, 0.0, 1.0 / l, 1.0 / l, 0.0}, deep_pair},
                  ScreenOutput{b.owner.data(), b.partner.data(), b.entry.data(), b.dx.data(), b.dy.data(), b.dz.data()});
   for (auto* v : {&b.owner, &b.partner, &b.entry}) v->resize(b.result.touching);
   for (auto* v : {&b.dx, &b.dy, &b.dz}) v->resize(b.result.touching);

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "contact/kinematics.hpp"
+#include "contact/law_parts.hpp"
 
 namespace intrude {
 
@@ -42,27 +43,27 @@ struct HertzHistoryLaw {
   ContactForce evaluate(const ContactKinematics& c, double dt, History& h) const {
     ContactForce f;
     evaluate_components(c.normal.x, c.normal.y, c.normal.z, c.overlap, c.v_rel.x, c.v_rel.y, c.v_rel.z, c.spin_sum.x,
-                        c.spin_sum.y, c.spin_sum.z, c.r_eff, c.m_eff, dt, h.spring.x, h.spring.y, h.spring.z, f.on_i.x,
-                        f.on_i.y, f.on_i.z, f.tangential.x, f.tangential.y, f.tangential.z, f.normal);
+                        c.spin_sum.y, c.spin_sum.z, c.r_eff, c.m_eff, dt, h, f.on_i.x, f.on_i.y, f.on_i.z,
+                        f.tangential.x, f.tangential.y, f.tangential.z, f.normal);
     return f;
   }
 
-  // evaluate() on plain numbers (n, delta, v_rel, spin_sum, R*, m*, dt; the spring in and out;
-  // the force on i, its tangential part and the signed normal force out). GCC vectorises a loop
-  // over contacts only if no struct is copied inside it, so the batched force loop calls this.
+  // The per-pair evaluator (contact/pair_batch.hpp): evaluate() on plain numbers (n, delta,
+  // v_rel, spin_sum, R*, m*, dt; the history in and out; the force on i, its tangential part and
+  // the signed normal force out). GCC vectorises a loop over contacts only if no struct is
+  // copied inside it, so the batched force loop calls this, and evaluate() is built on it.
   void evaluate_components(double nx, double ny, double nz, double overlap, double vx, double vy, double vz,
-                           double sx, double sy, double sz, double r_eff, double m_eff, double dt, double& xi_x,
-                           double& xi_y, double& xi_z, double& fx, double& fy, double& fz, double& ftx, double& fty,
-                           double& ftz, double& normal_out) const {
+                           double sx, double sy, double sz, double r_eff, double m_eff, double dt, History& h,
+                           double& fx, double& fy, double& fz, double& ftx, double& fty, double& ftz,
+                           double& normal_out) const {
+    double& xi_x = h.spring.x;
+    double& xi_y = h.spring.y;
+    double& xi_z = h.spring.z;
     const double v_normal = vx * nx + vy * ny + vz * nz;
-    const double hertz_factor = std::sqrt(overlap * r_eff);
-    double normal = hertz_factor * (kn * overlap - m_eff * gamma_n * v_normal);
-    if (no_attraction && normal < 0.0) normal = 0.0;
-
-    // Slip: v_rel - n v_n + n x spin_sum.
-    const double slip_x = (vx - nx * v_normal) + (ny * sz - nz * sy);
-    const double slip_y = (vy - ny * v_normal) + (nz * sx - nx * sz);
-    const double slip_z = (vz - nz * v_normal) + (nx * sy - ny * sx);
+    const double hertz_factor = hertz_contact_radius(overlap, r_eff);
+    const double normal = clip_attraction(hertz_factor * (kn * overlap - m_eff * gamma_n * v_normal), no_attraction);
+    double slip_x, slip_y, slip_z;
+    slip_velocity(nx, ny, nz, v_normal, vx, vy, vz, sx, sy, sz, slip_x, slip_y, slip_z);
     double spring_x = xi_x + slip_x * dt, spring_y = xi_y + slip_y * dt, spring_z = xi_z + slip_z * dt;
     const double spring_length = std::sqrt(spring_x * spring_x + spring_y * spring_y + spring_z * spring_z);
     const double spring_n = spring_x * nx + spring_y * ny + spring_z * nz;
@@ -75,7 +76,7 @@ struct HertzHistoryLaw {
     double t_y = -hertz_factor * (spring_y * kt + damping_y);
     double t_z = -hertz_factor * (spring_z * kt + damping_z);
     const double tangential_mag = std::sqrt(t_x * t_x + t_y * t_y + t_z * t_z);
-    const double coulomb_limit = friction * std::fabs(normal);
+    const double coulomb_limit = coulomb_cap(friction, normal);
     if (tangential_mag > coulomb_limit) {
       if (spring_length != 0.0 && kt > 0.0) {
         // Rescale the spring so that it holds exactly the capped force.
@@ -98,7 +99,7 @@ struct HertzHistoryLaw {
 
   // Elastic energy stored in the contact (normal Hertz part plus the tangential spring), J.
   double stored_energy(const ContactKinematics& c, const History& h) const {
-    const double hertz_factor = std::sqrt(c.overlap * c.r_eff);
+    const double hertz_factor = hertz_contact_radius(c.overlap, c.r_eff);
     return 0.4 * kn * hertz_factor * c.overlap * c.overlap + 0.5 * kt * hertz_factor * norm2(h.spring);
   }
 };

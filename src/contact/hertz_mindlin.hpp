@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "contact/kinematics.hpp"
+#include "contact/law_parts.hpp"
 
 namespace intrude {
 
@@ -31,40 +32,58 @@ struct HertzMindlinLaw {
   bool no_attraction = false;
 
   ContactForce evaluate(const ContactKinematics& c, double dt, History& h) const {
-    const Vec3& n = c.normal;
-    const double v_normal = dot(c.v_rel, n);
-    const double a = std::sqrt(c.overlap * c.r_eff);
-    const double eta_n = damping_alpha * std::sqrt(c.m_eff * kn * a);
-    double normal = kn * a * c.overlap - eta_n * v_normal;
-    if (no_attraction && normal < 0.0) normal = 0.0;
+    ContactForce f;
+    evaluate_components(c.normal.x, c.normal.y, c.normal.z, c.overlap, c.v_rel.x, c.v_rel.y, c.v_rel.z, c.spin_sum.x,
+                        c.spin_sum.y, c.spin_sum.z, c.r_eff, c.m_eff, dt, h, f.on_i.x, f.on_i.y, f.on_i.z,
+                        f.tangential.x, f.tangential.y, f.tangential.z, f.normal);
+    return f;
+  }
 
-    const Vec3 slip = contact_slip_velocity(c, v_normal);
-    Vec3 elastic = h.elastic_force;
-    const double stored_mag = norm(elastic);
+  // The per-pair evaluator on plain numbers, as HertzHistoryLaw's (contact/pair_batch.hpp).
+  void evaluate_components(double nx, double ny, double nz, double overlap, double vx, double vy, double vz,
+                           double sx, double sy, double sz, double r_eff, double m_eff, double dt, History& h,
+                           double& fx, double& fy, double& fz, double& ftx, double& fty, double& ftz,
+                           double& normal_out) const {
+    const double v_normal = vx * nx + vy * ny + vz * nz;
+    const double a = hertz_contact_radius(overlap, r_eff);
+    const double eta_n = damping_alpha * std::sqrt(m_eff * kn * a);
+    const double normal = clip_attraction(kn * a * overlap - eta_n * v_normal, no_attraction);
+    double slip_x, slip_y, slip_z;
+    slip_velocity(nx, ny, nz, v_normal, vx, vy, vz, sx, sy, sz, slip_x, slip_y, slip_z);
+
+    // The stored force rotated into the tangent plane at its own magnitude, shrunk with a.
+    double e_x = h.elastic_force.x, e_y = h.elastic_force.y, e_z = h.elastic_force.z;
+    const double stored_mag = std::sqrt(e_x * e_x + e_y * e_y + e_z * e_z);
     if (stored_mag > 0.0) {
-      elastic -= n * dot(elastic, n);
-      const double in_plane_mag = norm(elastic);
+      const double e_n = e_x * nx + e_y * ny + e_z * nz;
+      e_x -= nx * e_n; e_y -= ny * e_n; e_z -= nz * e_n;
+      const double in_plane_mag = std::sqrt(e_x * e_x + e_y * e_y + e_z * e_z);
       double scale = in_plane_mag > 0.0 ? stored_mag / in_plane_mag : 0.0;
       if (a < h.contact_radius) scale *= a / h.contact_radius;
-      elastic *= scale;
+      e_x *= scale; e_y *= scale; e_z *= scale;
     }
-    elastic -= slip * (shear_stiffness * a * dt);
+    const double stiffness_step = shear_stiffness * a * dt;
+    e_x -= slip_x * stiffness_step; e_y -= slip_y * stiffness_step; e_z -= slip_z * stiffness_step;
 
-    const Vec3 damping = slip * (tangential_damping_ratio * eta_n);
-    Vec3 tangential = elastic - damping;
-    const double tangential_mag = norm(tangential);
-    const double coulomb_limit = friction * std::fabs(normal);
+    const double eta_t = tangential_damping_ratio * eta_n;
+    const double damping_x = slip_x * eta_t, damping_y = slip_y * eta_t, damping_z = slip_z * eta_t;
+    double t_x = e_x - damping_x, t_y = e_y - damping_y, t_z = e_z - damping_z;
+    const double tangential_mag = std::sqrt(t_x * t_x + t_y * t_y + t_z * t_z);
+    const double coulomb_limit = coulomb_cap(friction, normal);
     if (tangential_mag > coulomb_limit) {
-      tangential *= coulomb_limit / tangential_mag;
-      elastic = tangential + damping;
+      const double ratio = coulomb_limit / tangential_mag;
+      t_x *= ratio; t_y *= ratio; t_z *= ratio;
+      e_x = t_x + damping_x; e_y = t_y + damping_y; e_z = t_z + damping_z;
     }
-    h.elastic_force = elastic;
+    h.elastic_force = {e_x, e_y, e_z};
     h.contact_radius = a;
-    return {n * normal + tangential, tangential, normal};
+    fx = nx * normal + t_x; fy = ny * normal + t_y; fz = nz * normal + t_z;
+    ftx = t_x; fty = t_y; ftz = t_z;
+    normal_out = normal;
   }
 
   double stored_energy(const ContactKinematics& c, const History& h) const {
-    const double a = std::sqrt(c.overlap * c.r_eff);
+    const double a = hertz_contact_radius(c.overlap, c.r_eff);
     const double tangential = a > 0.0 ? 0.5 * norm2(h.elastic_force) / (shear_stiffness * a) : 0.0;
     return 0.4 * kn * a * c.overlap * c.overlap + tangential;
   }

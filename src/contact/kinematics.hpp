@@ -21,9 +21,4 @@ struct ContactForce {
   double normal = 0.0;  // signed normal force along n, N (positive = repulsive)
 };
 
-// Relative tangential velocity at the contact point, including spin.
-inline Vec3 contact_slip_velocity(const ContactKinematics& c, double v_normal) {
-  return c.v_rel - c.normal * v_normal + cross(c.normal, c.spin_sum);
-}
-
 }  // namespace intrude

@@ -14,6 +14,7 @@
 #define INTRUDE_BATCH_MOTION_AVX512 1
 #endif
 
+#include "contact/effective_pair.hpp"
 #include "engine/contact_batch.hpp"
 
 namespace intrude {
@@ -44,8 +45,8 @@ inline void batch_motion_portable(const GrainMotion* motion, const std::uint32_t
     const double radius_sum = a.radius + b.radius;
     out.radius_i[c] = a.radius; out.radius_j[c] = b.radius;
     out.radius_sum[c] = radius_sum;
-    out.effective_radius[c] = a.radius * b.radius / radius_sum;
-    out.effective_mass[c] = a.mass * b.mass / (a.mass + b.mass);
+    out.effective_radius[c] = effective_radius(a.radius, b.radius);
+    out.effective_mass[c] = effective_mass(a.mass, b.mass);
   }
 }
 
@@ -111,9 +112,8 @@ inline void batch_motion_avx512(const GrainMotion* motion, const std::uint32_t* 
     _mm512_storeu_pd(out.radius_i + c, a.field[6]);
     _mm512_storeu_pd(out.radius_j + c, b.field[6]);
     _mm512_storeu_pd(out.radius_sum + c, radius_sum);
-    _mm512_storeu_pd(out.effective_radius + c, _mm512_div_pd(_mm512_mul_pd(a.field[6], b.field[6]), radius_sum));
-    _mm512_storeu_pd(out.effective_mass + c,
-                     _mm512_div_pd(_mm512_mul_pd(a.field[7], b.field[7]), _mm512_add_pd(a.field[7], b.field[7])));
+    _mm512_storeu_pd(out.effective_radius + c, effective_radius(a.field[6], b.field[6]));
+    _mm512_storeu_pd(out.effective_mass + c, effective_mass(a.field[7], b.field[7]));
   }
 }
 #pragma GCC diagnostic pop

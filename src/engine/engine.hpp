@@ -17,8 +17,10 @@
 #include "contact/hertz_mindlin.hpp"
 #include "contact/kinematics.hpp"
 #include "contact/law_table.hpp"
+#include "contact/pair_batch.hpp"
 #include "core/particles.hpp"
 #include "engine/contact_batch.hpp"
+#include "engine/contact_partner.hpp"
 #include "engine/probe.hpp"
 #include "engine/slab_claims.hpp"
 #include "geometry/body.hpp"
@@ -62,7 +64,7 @@ struct EngineSettings {
 template <class Law>
 struct ContactRecord {
   std::uint32_t i;
-  std::int64_t other;  // grain index, or -1 - body index
+  ContactPartner other;
   ContactKinematics kinematics;
   typename Law::History history;  // a copy: the engine may store it in another precision
 };
@@ -118,7 +120,7 @@ class Engine {
   std::uint64_t rebuild_count() const { return rebuilds_; }
   std::uint64_t body_rebuild_count() const { return body_rebuilds_; }
   std::uint64_t near_rebuild_count() const { return near_rebuilds_; }
-  StateView view() const { return {&complete_grains, this, bodies_, body_loads_, time_, step_}; }
+  StateView view() const { return {particles_, bodies_, body_loads_, time_, step_}; }
 
   // Visits every touching contact of the current configuration (positions and velocities as
   // they are now) with its stored history.
@@ -161,15 +163,18 @@ class Engine {
   void advance();
   void complete_kick();
   void kick_free_bodies(double half_dt);  // the bodies that the grains move (BodyDynamics)
-  // The grains for StateView: complete_grains reads them as they are (between public calls
-  // nothing is pending), pending_grains applies a pending kick first (the view run() hands
-  // its probes; run() owns the engine, so the cast only restores its own non-const access).
-  static const Particles& complete_grains(const void* engine) { return static_cast<const Engine*>(engine)->particles_; }
-  static const Particles& pending_grains(const void* engine) {
-    Engine& e = *static_cast<Engine*>(const_cast<void*>(engine));
-    e.complete_kick();
-    return e.particles_;
-  }
+  // The grains run() hands its probes: the step's pending kick applied on the first read.
+  class RunGrains final : public PendingGrains {
+   public:
+    explicit RunGrains(Engine& engine) : engine_(engine) {}
+    const Particles& complete() override {
+      engine_.complete_kick();
+      return engine_.particles_;
+    }
+
+   private:
+    Engine& engine_;
+  };
   bool use_threads() const;
   int team_size() const;  // threads in the parallel regions (1 without threads)
   // The slabs [first, last) of a thread of a team, and their grains: what it kicks, drifts and
@@ -196,11 +201,9 @@ class Engine {
   double drift_range(double dt, std::size_t begin, std::size_t end, double& speed2);
   // Fills motion_ for grains [begin, end) from their current velocities.
   void record_motion(std::size_t begin, std::size_t end);
-  // Whether the law has a vectorised form (evaluate_components), which runs for one material
-  // and reads motion_.
-  static constexpr bool kVectorisable = requires(const Law& law, double& out) {
-    law.evaluate_components(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, out, out, out, out, out, out, out, out, out, out);
-  };
+  // Whether the law has a per-pair evaluator for the vectorised batch (contact/pair_batch.hpp),
+  // which runs for one material and reads motion_.
+  static constexpr bool kVectorisable = PairEvaluator<Law>;
   bool reads_motion() const { return kVectorisable && laws_.n_materials == 1; }
   [[noreturn]] void report_bad_grain(const char* where) const;
   [[noreturn]] void report_deep_overlap() const;
@@ -304,13 +307,13 @@ void Engine<Law>::for_each_contact(Visitor&& visit) const {
       const Vec3 d = domain_.displacement(particles_.position(i), particles_.position(j));
       const double r = norm(d);
       if (r >= particles_.radius[i] + particles_.radius[j]) continue;
-      visit(ContactRecord<Law>{i, j, pair_kinematics(i, j, d, r), widen_history<History>(pair_history_[k])});
+      visit(ContactRecord<Law>{i, ContactPartner::grain(j), pair_kinematics(i, j, d, r), widen_history<History>(pair_history_[k])});
     }
     for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
       const Body& b = bodies_[lists_.body_index[k]];
       const SurfacePoint s = b.closest(particles_.position(i));
       if (s.distance >= particles_.radius[i]) continue;
-      visit(ContactRecord<Law>{i, -1 - static_cast<std::int64_t>(lists_.body_index[k]),
+      visit(ContactRecord<Law>{i, ContactPartner::body(lists_.body_index[k]),
                                body_kinematics(i, b, s), body_history_[k]});
     }
   }

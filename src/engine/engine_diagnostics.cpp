@@ -64,8 +64,9 @@ template <class Law>
 void Engine<Law>::report_deep_overlap() const {
   const Particles& p = particles_;
   double worst = -1.0;
-  GrainId a = 0;
-  std::int64_t b = 0;  // grain id, or -1 - body index
+  GrainId a = 0, b = 0;  // the deepest pair's grain ids (a lower), or a grain and a body
+  bool with_body = false;
+  std::size_t body = 0;
   for (std::uint32_t i = 0; i < p.size(); ++i) {
     for (std::uint32_t k = near_.offsets[i]; k < near_.offsets[i + 1]; ++k) {
       const std::uint32_t j = near_.other[k];
@@ -73,10 +74,11 @@ void Engine<Law>::report_deep_overlap() const {
       const double sum = p.radius[i] + p.radius[j];
       const double f = (sum - r) / sum;
       const GrainId lo = std::min(p.id[i], p.id[j]), hi = std::max(p.id[i], p.id[j]);
-      if (f > worst || (f == worst && b >= 0 && (lo < a || (lo == a && hi < b)))) {
+      if (f > worst || (f == worst && !with_body && (lo < a || (lo == a && hi < b)))) {
         worst = f;
         a = lo;
         b = hi;
+        with_body = false;
       }
     }
     for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
@@ -85,15 +87,16 @@ void Engine<Law>::report_deep_overlap() const {
       if (f > worst) {
         worst = f;
         a = p.id[i];
-        b = -1 - static_cast<std::int64_t>(lists_.body_index[k]);
+        body = lists_.body_index[k];
+        with_body = true;
       }
     }
   }
   const double limit = 100.0 * settings_.max_overlap_fraction;
-  if (b >= 0) {
+  if (!with_body) {
     fail(fmt::format("grains {} and {} overlap by {:.3g}% of their mean diameter (limit {:g}%)", a, b, 100.0 * worst, limit));
   }
-  fail(fmt::format("grain {} overlaps body {} by {:.3g}% of its diameter (limit {:g}%)", a, -1 - b, 100.0 * worst, limit));
+  fail(fmt::format("grain {} overlaps body {} by {:.3g}% of its diameter (limit {:g}%)", a, body, 100.0 * worst, limit));
 }
 
 #define INTRUDE_ENGINE_MEMBERS(L) \

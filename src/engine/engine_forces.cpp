@@ -9,8 +9,10 @@
 #include <cmath>
 #include <type_traits>
 
+#include "contact/effective_pair.hpp"
 #include "contact/hertz_history.hpp"
 #include "contact/hertz_mindlin.hpp"
+#include "contact/pair_batch.hpp"
 #include "core/error.hpp"
 #include "core/release_storage.hpp"
 #include "engine/batch_motion.hpp"
@@ -20,41 +22,11 @@
 
 namespace intrude {
 
-
 namespace {
 
 // How far ahead the sums ask for a partner's force lines (in-process A/B on the 104k bed:
 // 0.955 of the time at 8, 0.923 at 16, 0.927 at 32).
 constexpr std::uint32_t kSumsAhead = 16;
-
-// The contact law over a batch, one loop the compiler vectorises. A free function with
-// restrict parameters and the law by value: GCC vectorises it only when it can see that nothing
-// aliases (restrict on local pointers and a law held by reference are not enough).
-template <class Law>
-void evaluate_pairs_vectorised(const Law law, std::uint32_t n_contacts, double dt, const double* __restrict dvx,
-                               const double* __restrict dvy, const double* __restrict dvz, const double* __restrict sx,
-                               const double* __restrict sy, const double* __restrict sz,
-                               const double* __restrict radius_sum, const double* __restrict effective_radius,
-                               const double* __restrict effective_mass,
-                               const double* __restrict dx, const double* __restrict dy, const double* __restrict dz,
-                               typename Law::History* __restrict history,
-                               double* __restrict fx, double* __restrict fy, double* __restrict fz,
-                               double* __restrict tx, double* __restrict ty, double* __restrict tz) {
-#pragma omp simd
-  for (std::uint32_t c = 0; c < n_contacts; ++c) {
-    // r from the separation again rather than a stored r^2: one store fewer per screened entry.
-    // The screening may have rounded r^2 otherwise, so the overlap is clamped at 0 (a pair just
-    // touching by an ulp would otherwise take the square root of a negative overlap).
-    const double r = std::sqrt(dx[c] * dx[c] + dy[c] * dy[c] + dz[c] * dz[c]);
-    const double inv_r = 1.0 / r;
-    const double nx = dx[c] * inv_r, ny = dy[c] * inv_r, nz = dz[c] * inv_r;
-    double ft_x, ft_y, ft_z, normal;
-    law.evaluate_components(nx, ny, nz, std::max(radius_sum[c] - r, 0.0), dvx[c], dvy[c], dvz[c], sx[c], sy[c], sz[c],
-                            effective_radius[c], effective_mass[c], dt, history[c].spring.x, history[c].spring.y,
-                            history[c].spring.z, fx[c], fy[c], fz[c], ft_x, ft_y, ft_z, normal);
-    tx[c] = ny * ft_z - nz * ft_y; ty[c] = nz * ft_x - nx * ft_z; tz[c] = nx * ft_y - ny * ft_x;
-  }
-}
 
 }  // namespace
 
@@ -67,8 +39,8 @@ ContactKinematics Engine<Law>::pair_kinematics(std::uint32_t i, std::uint32_t j,
           radius_sum - r,
           p.velocity(i) - p.velocity(j),
           p.angular_velocity(i) * ri + p.angular_velocity(j) * rj,
-          ri * rj / radius_sum,
-          p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j])};
+          effective_radius(ri, rj),
+          effective_mass(p.mass[i], p.mass[j])};
 }
 
 template <class Law>
@@ -112,7 +84,7 @@ void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_c
       batch_motion(motion_.data(), owner, partner, n_contacts,
                    {batch.dvx.data(), batch.dvy.data(), batch.dvz.data(), batch.sx.data(), batch.sy.data(), batch.sz.data(),
                     batch.radius_i.data(), batch.radius_j.data(), batch.radius_sum.data(), batch.effective_radius.data(), batch.effective_mass.data()});
-      evaluate_pairs_vectorised(laws_.grain_grain.front(), n_contacts, dt, batch.dvx.data(), batch.dvy.data(),
+      evaluate_pair_batch(laws_.grain_grain.front(), n_contacts, dt, batch.dvx.data(), batch.dvy.data(),
                                 batch.dvz.data(), batch.sx.data(), batch.sy.data(), batch.sz.data(), batch.radius_sum.data(),
                                 batch.effective_radius.data(), batch.effective_mass.data(), dx, dy, dz, history, fx, fy,
                                 fz, tx, ty, tz);
@@ -130,8 +102,8 @@ void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_c
                                        std::max(radius_sum - r, 0.0),
                                        {vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j]},
                                        {wx[i] * ri + wx[j] * rj, wy[i] * ri + wy[j] * rj, wz[i] * ri + wz[j] * rj},
-                                       ri * rj / radius_sum,
-                                       mi * mj / (mi + mj)};
+                                       effective_radius(ri, rj),
+                                       effective_mass(mi, mj)};
     const ContactForce f = laws_.between(material[i], material[j]).evaluate(kinematics, dt, history[c]);
     batch.radius_i[c] = ri; batch.radius_j[c] = rj;
     const Vec3 n_cross_ft = cross(n, f.tangential);
@@ -150,11 +122,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   const std::uint8_t* __restrict owner_in_chunk = owner_in_chunk_.data();
   const std::uint32_t* __restrict entry = batch.entry.data();
   History* __restrict bhistory = batch.history.data();
-  // Minimum image without branches: the correction vanishes along non-periodic axes.
-  const Vec3 l = domain_.length();
-  const double lx = domain_.periodic[0] ? l.x : 0.0, inv_lx = domain_.periodic[0] ? 1.0 / l.x : 0.0;
-  const double ly = domain_.periodic[1] ? l.y : 0.0, inv_ly = domain_.periodic[1] ? 1.0 / l.y : 0.0;
-  const double lz = domain_.periodic[2] ? l.z : 0.0, inv_lz = domain_.periodic[2] ? 1.0 / l.z : 0.0;
+  const MinimumImage image = domain_.minimum_image();
   // Overlap guard: a pair is too deep when r < (1 - f) (r_i + r_j), a grain on a body when
   // its distance < (1 - 2 f) r_i; with the guard off neither can hold.
   const double f_deep = settings_.max_overlap_fraction;
@@ -170,7 +138,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
     // into the batch. The chunk's histories are then all cleared: pass 3 writes back those of
     // the touching pairs, and a pair that has come apart forgets its history.
     const std::uint32_t k_begin = offsets[chunk], k_end = offsets[chunk_end];
-    const ScreenResult screened = screen_pairs({packed, other, owner_in_chunk, chunk, k_begin, k_end, lx, ly, lz, inv_lx, inv_ly, inv_lz, deep_pair, reinterpret_cast<const char*>(history), sizeof(StoredHistory)},
+    const ScreenResult screened = screen_pairs({packed, other, owner_in_chunk, chunk, k_begin, k_end, image, deep_pair, reinterpret_cast<const char*>(history), sizeof(StoredHistory)},
                                                {batch.owner.data(), batch.partner.data(), batch.entry.data(), batch.dx.data(),
                                                 batch.dy.data(), batch.dz.data()});
     const std::uint32_t m = screened.touching;

@@ -248,11 +248,13 @@ void Engine<Law>::kick_free_bodies(double half_dt) {
 
 template <class Law>
 void Engine<Law>::run(std::uint64_t n_steps, std::span<const ProbeSchedule> probes) {
+  RunGrains grains(*this);
   for (std::uint64_t s = 0; s < n_steps; ++s) {
     advance();
     for (const auto& schedule : probes) {
       if (schedule.every > 0 && step_ % schedule.every == 0) {
-        schedule.probe->sample(StateView{&pending_grains, this, bodies_, body_loads_, time_, step_});
+        PendingGrains* read = schedule.probe->reads() == ProbeReads::grains ? &grains : nullptr;
+        schedule.probe->sample(StateView{read, bodies_, body_loads_, time_, step_});
       }
     }
   }

@@ -3,6 +3,7 @@
 // the state, so analysis can sample fields without the run storing frames.
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 
 #include "core/particles.hpp"
 #include "geometry/body.hpp"
@@ -15,17 +16,32 @@ struct BodyLoad {
   std::uint32_t contacts = 0;
 };
 
-// What a probe sees after a step. The grains come through an accessor: within Engine::run the
-// second half kick of a step is carried over into the next step's first (one pass over the
-// grains instead of two), and the accessor applies it first, so a probe that reads the grains
-// sees the step completed and one that reads only the loads costs nothing.
+// Grains whose step is not yet complete: within Engine::run the second half kick of a step is
+// carried over into the next step's first (one pass over the grains instead of two). complete()
+// applies it and returns the grains as the step left them.
+class PendingGrains {
+ public:
+  virtual const Particles& complete() = 0;
+
+ protected:
+  ~PendingGrains() = default;
+};
+
+// What a probe sees after a step: the bodies and their loads always, the grains as the probe
+// declared (Probe::reads). Grains still pending are completed on the first read, so a probe
+// that reads them on only some steps costs a pass over the grains only on those.
 class StateView {
  public:
-  using GrainAccess = const Particles& (*)(const void* source);
-  StateView(GrainAccess grains, const void* source, std::span<const Body> bodies_in,
-            std::span<const BodyLoad> body_loads_in, double time, std::uint64_t step_in)
-      : bodies(bodies_in), body_loads(body_loads_in), time_s(time), step(step_in), grains_(grains), source_(source) {}
-  const Particles& particles() const { return grains_(source_); }
+  // Grains complete as they are.
+  StateView(const Particles& grains, std::span<const Body> bodies_in, std::span<const BodyLoad> body_loads_in, double time,
+            std::uint64_t step_in)
+      : bodies(bodies_in), body_loads(body_loads_in), time_s(time), step(step_in), complete_(&grains) {}
+  // Grains that `pending` completes when first read; null for a probe that reads no grains.
+  StateView(PendingGrains* pending, std::span<const Body> bodies_in, std::span<const BodyLoad> body_loads_in, double time,
+            std::uint64_t step_in)
+      : bodies(bodies_in), body_loads(body_loads_in), time_s(time), step(step_in), pending_(pending) {}
+  // The grains; a logic_error for a probe that declared it reads none.
+  const Particles& particles() const;
 
   std::span<const Body> bodies;
   std::span<const BodyLoad> body_loads;
@@ -33,15 +49,27 @@ class StateView {
   std::uint64_t step;
 
  private:
-  GrainAccess grains_;
-  const void* source_;
+  const Particles* complete_ = nullptr;
+  PendingGrains* pending_ = nullptr;
+};
+
+enum class ProbeReads : std::uint8_t {
+  bodies,  // the bodies and their loads only
+  grains,  // the grains too
 };
 
 class Probe {
  public:
   virtual ~Probe() = default;
+  virtual ProbeReads reads() const = 0;
   virtual void sample(const StateView& state) = 0;
 };
+
+inline const Particles& StateView::particles() const {
+  if (complete_ != nullptr) return *complete_;
+  if (pending_ == nullptr) throw std::logic_error("a probe read the grains after declaring that it reads only the bodies");
+  return pending_->complete();
+}
 
 struct ProbeSchedule {
   Probe* probe;

@@ -1,7 +1,7 @@
 #pragma once
 // The force loop's first pass over a chunk of pair-list entries: which pairs touch. Each
 // entry's separation is computed from the two grains' packed records (minimum image along
-// periodic axes), and the touching entries are compacted, in list order, into the batch
+// periodic axes, core/domain.hpp), and the touching entries are compacted, in list order, into the batch
 // (owner, partner, entry, separation), which the contact law then runs over.
 //
 // Two implementations that give identical batches: one with AVX-512 that screens eight entries
@@ -16,6 +16,7 @@
 #define INTRUDE_SCREEN_AVX512 1
 #endif
 
+#include "core/domain.hpp"
 #include "engine/contact_batch.hpp"
 
 namespace intrude {
@@ -29,7 +30,7 @@ struct ScreenInput {
   const std::uint8_t* owner_in_chunk;
   std::uint32_t chunk;  // the chunk's first grain
   std::uint32_t begin, end;
-  double lx, ly, lz, inv_lx, inv_ly, inv_lz;
+  MinimumImage image;
   // A touching pair is too deep when r^2 < deep_pair (r_i + r_j)^2 (0: never).
   double deep_pair;
   // An array with one record of `stride` bytes per list entry that the caller reads next
@@ -72,9 +73,9 @@ inline ScreenResult screen_pairs_portable(const ScreenInput& in, const ScreenOut
     const PositionRadius gj = in.packed[j];
     // The same operations, fused the same way, as the vector version.
     double dx = gi.x - gj.x, dy = gi.y - gj.y, dz = gi.z - gj.z;
-    dx = std::fma(-in.lx, std::rint(dx * in.inv_lx), dx);
-    dy = std::fma(-in.ly, std::rint(dy * in.inv_ly), dy);
-    dz = std::fma(-in.lz, std::rint(dz * in.inv_lz), dz);
+    dx = MinimumImage::along(dx, in.image.lx, in.image.inv_lx);
+    dy = MinimumImage::along(dy, in.image.ly, in.image.inv_ly);
+    dz = MinimumImage::along(dz, in.image.lz, in.image.inv_lz);
     const double rsq = std::fma(dz, dz, std::fma(dy, dy, dx * dx));
     const double radius_sum = gi.radius + gj.radius;
     const double radius_sum2 = radius_sum * radius_sum;
@@ -114,8 +115,9 @@ inline Columns load_columns(const PositionRadius* packed, const std::uint32_t (&
 }
 
 inline ScreenResult screen_pairs_avx512(const ScreenInput& in, const ScreenOutput& out) {
-  const __m512d lx = _mm512_set1_pd(in.lx), ly = _mm512_set1_pd(in.ly), lz = _mm512_set1_pd(in.lz);
-  const __m512d inv_lx = _mm512_set1_pd(in.inv_lx), inv_ly = _mm512_set1_pd(in.inv_ly), inv_lz = _mm512_set1_pd(in.inv_lz);
+  const MinimumImage& image = in.image;
+  const __m512d lx = _mm512_set1_pd(image.lx), ly = _mm512_set1_pd(image.ly), lz = _mm512_set1_pd(image.lz);
+  const __m512d inv_lx = _mm512_set1_pd(image.inv_lx), inv_ly = _mm512_set1_pd(image.inv_ly), inv_lz = _mm512_set1_pd(image.inv_lz);
   const __m512d deep_pair = _mm512_set1_pd(in.deep_pair);
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   constexpr int kAsRint = _MM_FROUND_CUR_DIRECTION;

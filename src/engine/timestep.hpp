@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "contact/effective_pair.hpp"
 #include "contact/law_table.hpp"
 #include "contact/materials.hpp"
 #include "core/particles.hpp"
@@ -26,8 +27,8 @@ double shortest_contact_time(const Particles& p, const LawTable<Law>& laws, doub
     if (!std::isfinite(smallest[a])) continue;
     for (std::size_t b = 0; b < laws.n_materials; ++b) {
       if (!std::isfinite(smallest[b])) continue;
-      const double r_eff = smallest[a] * smallest[b] / (smallest[a] + smallest[b]);
-      const double m_eff = mass_of[a] * mass_of[b] / (mass_of[a] + mass_of[b]);
+      const double r_eff = effective_radius(smallest[a], smallest[b]);
+      const double m_eff = effective_mass(mass_of[a], mass_of[b]);
       t_c = std::min(t_c, hertz_contact_time(laws.between(static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b)).kn,
                                              r_eff, m_eff, max_impact_speed));
     }

@@ -1,16 +1,13 @@
 #include "io/run_checkpoint.hpp"
 
-#include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 
 #include "contact/hertz_history.hpp"
 #include "contact/hertz_mindlin.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
-#include "io/byte_codec.hpp"
+#include "io/checkpoint_codec.hpp"
 
 namespace intrude {
 
@@ -21,48 +18,10 @@ namespace fs = std::filesystem;
 constexpr char kMagic[12] = {'I', 'N', 'T', 'R', 'U', 'D', 'E', '-', 'R', 'U', 'N', '\0'};
 constexpr std::uint32_t kVersion = 2;  // 2: bodies carry their dynamics, force rows their speed
 
-template <class P>
-auto grain_arrays(P& p) {
-  return std::array{&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz,
-                    &p.tx, &p.ty, &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia};
-}
-
-// What the engine relies on: equal lengths, finite values, positive sizes, unique ids,
-// contacts between grains that exist and bodies that exist.
+// The grains and contacts as for a bed (checkpoint_codec.hpp), then the bodies' own values.
 template <class History>
 void check_consistency(const ByteReader& r, const RunCheckpoint<History>& c) {
-  const Particles& p = c.particles;
-  const std::size_t n = p.id.size();
-  for (const auto* a : grain_arrays(p)) {
-    if (a->size() != n) r.fail("its grain arrays differ in length");
-    for (double v : *a) {
-      if (!std::isfinite(v)) r.fail("a grain value is not a finite number");
-    }
-  }
-  if (p.material.size() != n) r.fail("its grain arrays differ in length");
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!(p.radius[i] > 0.0 && p.mass[i] > 0.0 && p.inv_mass[i] > 0.0 && p.inv_inertia[i] > 0.0)) {
-      r.fail("a grain has a radius or mass that is not > 0");
-    }
-  }
-  std::vector<GrainId> ids = p.id;
-  std::sort(ids.begin(), ids.end());
-  if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) r.fail("two grains share an id");
-  if (!ids.empty() && ids.back() >= p.next_id()) r.fail("a grain id is not below the next free id");
-  const auto exists = [&ids](GrainId g) { return std::binary_search(ids.begin(), ids.end(), g); };
-  const SavedContacts<History>& s = c.contacts;
-  if (s.pair_high.size() != s.pair_low.size() || s.pair_history.size() != s.pair_low.size() ||
-      s.body_index.size() != s.body_grain.size() || s.body_history.size() != s.body_grain.size()) {
-    r.fail("its contact arrays differ in length");
-  }
-  for (std::size_t k = 0; k < s.pair_low.size(); ++k) {
-    if (!(s.pair_low[k] < s.pair_high[k] && exists(s.pair_low[k]) && exists(s.pair_high[k]))) {
-      r.fail("a contact names a grain that is not in the bed");
-    }
-  }
-  for (std::size_t k = 0; k < s.body_grain.size(); ++k) {
-    if (!exists(s.body_grain[k]) || s.body_index[k] >= c.bodies.size()) r.fail("a contact names a grain or body that is absent");
-  }
+  check_grains_and_contacts(r, c.particles, c.contacts, c.bodies.size());
   for (const Body& b : c.bodies) {
     for (double v : {b.origin.x, b.origin.y, b.origin.z, b.axis.x, b.axis.y, b.axis.z, b.radius, b.half_angle, b.velocity.x,
                      b.velocity.y, b.velocity.z, b.angular_velocity.x, b.angular_velocity.y, b.angular_velocity.z}) {
@@ -91,19 +50,10 @@ void write_run_checkpoint(const std::string& path, const RunCheckpoint<History>&
   w.text(c.fingerprint);
   w.value(c.v0_m_s);
   w.value(c.step);
-  for (const auto* a : grain_arrays(c.particles)) w.array(*a);
-  w.array(c.particles.id);
-  w.array(c.particles.material);
-  w.value(c.particles.next_id());
-  w.array(c.contacts.pair_low);
-  w.array(c.contacts.pair_high);
-  w.array(c.contacts.pair_history);
-  w.array(c.contacts.body_grain);
-  w.array(c.contacts.body_index);
-  w.array(c.contacts.body_history);
+  write_grains_and_contacts(w, c.particles, c.contacts);
   w.array(c.bodies);
   w.text(c.payload);
-  w.value(fnv1a(w.out.data(), w.out.size()));
+  seal_checkpoint(w);
   std::error_code ec;
   if (fs::exists(path, ec)) {
     fs::rename(path, path + ".previous", ec);
@@ -114,15 +64,7 @@ void write_run_checkpoint(const std::string& path, const RunCheckpoint<History>&
 
 template <class History>
 RunCheckpoint<History> read_run_checkpoint_from_bytes(const std::string& bytes, const std::string& name) {
-  if (bytes.size() < sizeof(kMagic) + sizeof(std::uint64_t) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
-    throw InputError(name, "(checkpoint)", "is not an intrude run checkpoint");
-  }
-  std::uint64_t stored = 0;
-  std::memcpy(&stored, bytes.data() + bytes.size() - sizeof(stored), sizeof(stored));
-  if (stored != fnv1a(bytes.data(), bytes.size() - sizeof(stored))) {
-    throw InputError(name, "(checkpoint)", "is damaged: its checksum does not match (truncated or altered)");
-  }
-  ByteReader r(std::string_view(bytes).substr(sizeof(kMagic), bytes.size() - sizeof(kMagic) - sizeof(stored)), name);
+  ByteReader r = open_checkpoint(bytes, name, std::string_view(kMagic, sizeof(kMagic)), "run");
   if (r.value<std::uint32_t>() != kVersion) r.fail("it has another format version");
   if (r.value<std::uint32_t>() != sizeof(History)) r.fail("it was written for another contact law");
   RunCheckpoint<History> c;
@@ -134,16 +76,7 @@ RunCheckpoint<History> read_run_checkpoint_from_bytes(const std::string& bytes, 
   c.fingerprint = r.text();
   c.v0_m_s = r.value<double>();
   c.step = r.value<std::uint64_t>();
-  for (auto* a : grain_arrays(c.particles)) *a = r.array<double>();
-  c.particles.id = r.array<GrainId>();
-  c.particles.material = r.array<std::uint8_t>();
-  c.particles.set_next_id(r.value<GrainId>());
-  c.contacts.pair_low = r.array<GrainId>();
-  c.contacts.pair_high = r.array<GrainId>();
-  c.contacts.pair_history = r.array<History>();
-  c.contacts.body_grain = r.array<GrainId>();
-  c.contacts.body_index = r.array<std::uint16_t>();
-  c.contacts.body_history = r.array<History>();
+  read_grains_and_contacts(r, c.particles, c.contacts);
   c.bodies = r.array<Body>();
   c.payload = r.text();
   if (!r.at_end()) r.fail("it has bytes after its last array");
@@ -154,13 +87,7 @@ RunCheckpoint<History> read_run_checkpoint_from_bytes(const std::string& bytes, 
 
 template <class History>
 RunCheckpoint<History> read_run_checkpoint(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError(path, "(checkpoint)", "is not a regular file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "(checkpoint)", "cannot be read");
-  std::string bytes((std::istreambuf_iterator<char>(in)), {});
-  if (in.bad()) throw InputError(path, "(checkpoint)", "cannot be read");
-  return read_run_checkpoint_from_bytes<History>(bytes, path);
+  return read_run_checkpoint_from_bytes<History>(read_checkpoint_file(path), path);
 }
 
 template <class History>

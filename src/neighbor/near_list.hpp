@@ -44,15 +44,11 @@ void build_near_list(std::span<const Record> grains, const Domain& domain, const
   const Record* __restrict g = grains.data();
   const std::uint32_t* __restrict v_offsets = verlet.pair_offsets.data();
   const std::uint32_t* __restrict v_other = verlet.pair_other.data();
-  const Vec3 l = domain.length();
-  const double lx = domain.periodic[0] ? l.x : 0.0, inv_lx = domain.periodic[0] ? 1.0 / l.x : 0.0;
-  const double ly = domain.periodic[1] ? l.y : 0.0, inv_ly = domain.periodic[1] ? 1.0 / l.y : 0.0;
-  const double lz = domain.periodic[2] ? l.z : 0.0, inv_lz = domain.periodic[2] ? 1.0 / l.z : 0.0;
+  const MinimumImage image = domain.minimum_image();
   auto near = [=](const Record& a, const Record& b) {
-    double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-    dx -= lx * std::rint(dx * inv_lx);
-    dy -= ly * std::rint(dy * inv_ly);
-    dz -= lz * std::rint(dz * inv_lz);
+    const double dx = MinimumImage::along(a.x - b.x, image.lx, image.inv_lx);
+    const double dy = MinimumImage::along(a.y - b.y, image.ly, image.inv_ly);
+    const double dz = MinimumImage::along(a.z - b.z, image.lz, image.inv_lz);
     const double reach = a.radius + b.radius + gap_m;
     return dx * dx + dy * dy + dz * dz < reach * reach;
   };

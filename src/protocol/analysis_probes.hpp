@@ -32,6 +32,7 @@ class StatisticsProbe : public Probe {
  public:
   StatisticsProbe(TipDepth tip, const Domain& domain, StatisticsGeometry geometry, double v0_m_s, double gravity_m_s2,
                   double sample_depth_m);
+  ProbeReads reads() const override { return ProbeReads::grains; }
   void sample(const StateView& s) override;
   std::vector<StatisticsRow> rows;
   // For checkpoints: the next depth index to act at, and its restoration with the rows.
@@ -56,6 +57,7 @@ class FieldProbe : public Probe {
  public:
   FieldProbe(TipDepth tip, const Domain& domain, Axis axis, MeridianGrid grid, double kernel_width_m, double v0_m_s,
              double gravity_m_s2, double rod_diameter_m, std::vector<double> t_tilde);
+  ProbeReads reads() const override { return ProbeReads::grains; }
   void sample(const StateView& s) override;
   std::vector<FieldFrame> frames;
   // For checkpoints: the next t~ index to act at, and its restoration with the frames.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "contact/effective_pair.hpp"
 #include "contact/hertz_history.hpp"
 #include "contact/hertz_mindlin.hpp"
 #include "contact/law_table.hpp"
@@ -109,7 +110,7 @@ std::vector<PotentialContact> potential_contacts(const ImpactSpec& spec, const L
       }
       const Vec3 v = sa.velocity - sb.velocity;
       add(laws.between(static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b)).kn,
-          p.radius[a] * p.radius[b] / (p.radius[a] + p.radius[b]), p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]),
+          effective_radius(p.radius[a], p.radius[b]), effective_mass(p.mass[a], p.mass[b]),
           v, time_to_touch(d, v, sa.radius + sb.radius));
     }
     if (spec.plane) {
@@ -181,10 +182,10 @@ class PrimaryContact {
     double force = 0.0;
     engine_.for_each_contact([&](const ContactRecord<Law>& c) {
       const auto& p = engine_.particles();
-      const bool is_primary = pair_ ? c.other >= 0 : (c.other == -1 && p.id[c.i] == 0);
+      const bool is_primary = pair_ ? c.other.is_grain() : (c.other.is_body(0) && p.id[c.i] == 0);
       if (!is_primary) return;
       auto history = c.history;
-      const Law& law = c.other >= 0 ? engine_.laws().between(p.material[c.i], p.material[c.other])
+      const Law& law = c.other.is_grain() ? engine_.laws().between(p.material[c.i], p.material[c.other.index()])
                                     : engine_.laws().with_body(p.material[c.i], 0);
       force = law.evaluate(c.kinematics, dt, history).normal;
     });

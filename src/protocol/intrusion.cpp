@@ -39,6 +39,7 @@ class LoadAverager : public Probe {
   LoadAverager(std::size_t body, const IntruderSpec& spec, double surface_z, std::uint64_t every)
       : body_(body), spec_(spec), surface_z_(surface_z), every_(every) {}
 
+  ProbeReads reads() const override { return ProbeReads::bodies; }
   void sample(const StateView& s) override {
     const BodyLoad& load = s.body_loads[body_];
     sums_.force += load.force;
@@ -68,6 +69,7 @@ class StopWatch : public Probe {
   StopWatch(std::size_t body, const IntruderSpec& spec, double surface_z, double start_time_s, double impact_speed_m_s)
       : body_(body), spec_(spec), surface_z_(surface_z), start_time_s_(start_time_s), impact_speed_(impact_speed_m_s) {}
 
+  ProbeReads reads() const override { return ProbeReads::bodies; }
   void sample(const StateView& s) override {
     if (state.stopped) return;
     const double speed = -s.bodies[body_].velocity.z;
@@ -97,6 +99,7 @@ class DepthSnapshots : public Probe {
                  const SnapshotSink& sink)
       : body_(body), spec_(spec), surface_z_(surface_z), depths_(depths), sink_(sink) {}
 
+  ProbeReads reads() const override { return ProbeReads::grains; }  // the sink's snapshots
   void sample(const StateView& s) override {
     const double depth = surface_z_ - intruder_tip_z(spec_, s.bodies[body_]);
     while (next_ < depths_.size() && depth >= depths_[next_]) sink_(depths_[next_++], s);

@@ -228,8 +228,8 @@ std::pair<double, double> kinetic_and_total_energy(const Engine<Law>& engine) {
   double elastic = 0.0;
   const LawTable<Law>& laws = engine.laws();
   engine.for_each_contact([&](const ContactRecord<Law>& c) {
-    const Law& law = c.other >= 0 ? laws.between(p.material[c.i], p.material[static_cast<std::size_t>(c.other)])
-                                  : laws.with_body(p.material[c.i], static_cast<std::size_t>(-1 - c.other));
+    const Law& law = c.other.is_grain() ? laws.between(p.material[c.i], p.material[c.other.index()])
+                                        : laws.with_body(p.material[c.i], c.other.index());
     elastic += law.stored_energy(c.kinematics, c.history);
   });
   return {kinetic, kinetic + potential + elastic};

@@ -123,7 +123,7 @@ bool every_grain_touches(const Engine<Law>& engine) {
   std::vector<std::uint8_t> touches(engine.particles().size(), 0);
   engine.for_each_contact([&](const ContactRecord<Law>& c) {
     touches[c.i] = 1;
-    if (c.other >= 0) touches[static_cast<std::size_t>(c.other)] = 1;
+    if (c.other.is_grain()) touches[c.other.index()] = 1;
   });
   return std::all_of(touches.begin(), touches.end(), [](std::uint8_t t) { return t != 0; });
 }
