@@ -225,6 +225,10 @@ Engine<Law> rain_engine(const Scenario& s, const Container& container, std::vect
                         const PreparationPhase& phase) {
   EngineSettings settings = engine_settings(s, container);
   settings.timestep_s = phase.timestep_s;
+  // Softened, the grains rain and the stiffening sets them moving: they would cross the near
+  // list's narrow gap in a step or two. The gap is the skin then: the near list is the Verlet
+  // list, renewed with it. The trajectory is the same to the bit (neighbor/near_list.hpp).
+  if (phase.stiffness_factor < 1.0) settings.near_gap_per_skin = 1.0;
   settings.instability_hint = fmt::format(
       "reduce preparation.timestep (now {:g} s; t_c/10 = {:g} s at the rain's impact) or raise preparation.stiffness_factor "
       "(now {:g})", phase.timestep_s, max_safe_preparation_timestep_s(s), s.preparation.stiffness_factor);
