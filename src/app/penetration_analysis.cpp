@@ -55,13 +55,101 @@ std::optional<double> first_contact_depth(const PenetrationTrace& t) {
   return std::nullopt;
 }
 
+// One run's measurements and fits.
+struct RunPenetration {
+  std::string dir;
+  double v0 = 0.0, load = 0.0, mass = 0.0, final_depth = 0.0, stop_time = 0.0, drop = 0.0;
+  double energy_in = 0.0, work = 0.0, contact_depth = 0.0, quasistatic = NAN;
+  bool stopped = false;
+  std::optional<KatsuragiDurianFit> kd;
+  std::optional<PenetrationOutcome> back;  // the fitted law integrated from the run's start
+  std::vector<PenetrationPoint> path;
+};
+
+RunPenetration analyze_run(const fs::path& dir, const json& run, const std::optional<double>& alpha, bool free_flight) {
+  RunPenetration out;
+  out.dir = run.value("dir", "");
+  const fs::path run_path = dir / out.dir / "run.json";
+  const json r = read_json(run_path);
+  const double m = json_number(r, "intruder_mass_kg", run_path), g = json_number(r, "gravity_m_s2", run_path);
+  out.mass = m;
+  out.v0 = json_number(r, "v0_m_s", run_path);
+  out.load = r.value("load_N", 0.0);
+  const double start_time = r.value("start_time_s", 0.0);
+  const double start_depth = json_number(r, "surface_z_m", run_path) - json_number(r, "start_tip_z_m", run_path);
+  const PenetrationTrace trace = read_penetration_trace(dir / out.dir / "force.csv", start_time);
+  out.stopped = r.value("stopped", false);
+  out.stop_time = out.stopped ? r["stop_time_s"].get<double>() : (trace.time_s.empty() ? 0.0 : trace.time_s.back());
+  out.final_depth = json_number(r, "final_depth_m", run_path);
+  // Energy: what the intruder brought in (kinetic, and the work of gravity and the applied
+  // force down to the stop) against the grains' work, sum of F dz.
+  out.energy_in = 0.5 * m * out.v0 * out.v0 + (m * g + out.load) * (out.final_depth - start_depth);
+  out.work = grain_work_J(trace, start_depth, out.stop_time);
+  // Katsuragi & Durian's z is the depth since first contact (the first row with a load): the
+  // grains at the top of a poured bed stand above its mean surface.
+  out.contact_depth = first_contact_depth(trace).value_or(0.0);
+  PenetrationTrace since_contact = trace;
+  for (double& z : since_contact.depth_m) z -= out.contact_depth;
+  out.kd = fit_katsuragi_durian(since_contact, m, out.stop_time);
+  if (out.kd) {
+    out.back = integrate_katsuragi_durian(m, g, out.load, out.kd->k_N_m, out.kd->d1_m, start_depth - out.contact_depth, out.v0,
+                                          10.0 * std::max(out.stop_time, 1e-3), &out.path, std::max(out.stop_time, 1e-3) / 400.0);
+    out.back->depth_m += out.contact_depth;
+  }
+  out.drop = free_flight ? out.v0 * out.v0 / (2.0 * g) : 0.0;
+  if (alpha) {
+    const double fz_per_depth = *alpha * r.value("friction", 0.3) * r.value("grain_density_kg_m3", 3000.0) * g *
+                                std::pow(r.value("diameter_m", 0.02), 2);
+    out.quasistatic = (out.load + m * g) / fz_per_depth;
+  }
+  return out;
+}
+
+std::string csv_row(const RunPenetration& p) {
+  const auto& kd = p.kd;
+  const auto& back = p.back;
+  return fmt::format("{},{:g},{:g},{:g},{:.6g},{},{:.6g},{:.6g},{},{},{},{},{},{:.6g},{},{},{:.6g},{:.6g},{:.4g},{},{}\n", p.dir,
+                     p.v0, p.load, p.mass, p.final_depth, p.stopped ? fmt::format("{:.6g}", p.stop_time) : "", p.drop,
+                     p.drop + p.final_depth, kd ? fmt::format("{:.6g}", kd->k_N_m) : "",
+                     kd ? fmt::format("{:.3g}", kd->k_uncertainty_N_m) : "", kd ? fmt::format("{:.6g}", kd->d1_m) : "",
+                     kd ? fmt::format("{:.3g}", kd->d1_uncertainty_m) : "", kd ? std::to_string(kd->rows) : "",
+                     p.contact_depth, back ? fmt::format("{:.6g}", back->depth_m) : "",
+                     back && back->stopped ? fmt::format("{:.6g}", back->time_s) : "", p.energy_in, p.work,
+                     (p.work - p.energy_in) / p.energy_in, std::isfinite(p.quasistatic) ? fmt::format("{:.6g}", p.quasistatic) : "",
+                     std::isfinite(p.quasistatic) ? fmt::format("{:.4g}", p.final_depth / p.quasistatic) : "");
+}
+
+json json_entry(const RunPenetration& p) {
+  json entry = {{"dir", p.dir},
+                {"v0_m_s", p.v0},
+                {"load_N", p.load},
+                {"mass_kg", p.mass},
+                {"stopped", p.stopped},
+                {"final_depth_m", p.final_depth},
+                {"stop_time_s", p.stopped ? json(p.stop_time) : json(nullptr)},
+                {"energy_in_J", p.energy_in},
+                {"grain_work_J", p.work},
+                {"energy_balance_error", (p.work - p.energy_in) / p.energy_in},
+                {"quasistatic_depth_m", number_or_null(p.quasistatic)}};
+  if (p.kd) {
+    const KatsuragiDurianFit& kd = *p.kd;
+    entry["katsuragi_durian"] = {{"k_N_m", kd.k_N_m},   {"k_uncertainty_N_m", kd.k_uncertainty_N_m},
+                                 {"d1_m", kd.d1_m},     {"d1_uncertainty_m", kd.d1_uncertainty_m},
+                                 {"rows", kd.rows},     {"rms_residual_N", kd.rms_residual_N},
+                                 {"contact_depth_m", p.contact_depth},
+                                 {"depth_m", p.back->depth_m}, {"stop_time_s", p.back->stopped ? json(p.back->time_s) : json(nullptr)}};
+  } else {
+    entry["katsuragi_durian"] = nullptr;
+  }
+  return entry;
+}
+
 }  // namespace
 
 void analyze_penetration_study(const fs::path& dir, const json& summary) {
-  const fs::path summary_path = dir / "summary.json";
   const std::string mode = summary["mode"].get<std::string>();
   const bool free_flight = mode == "free-flight";
-  const std::optional<double> alpha = reference_alpha(summary, summary_path);
+  const std::optional<double> alpha = reference_alpha(summary, dir / "summary.json");
   std::string csv =
       "dir,v0_m_s,load_N,mass_kg,final_depth_m,stop_time_s,drop_height_m,total_drop_m,kd_k_N_m,kd_k_uncertainty_N_m,kd_d1_m,"
       "kd_d1_uncertainty_m,kd_rows,kd_contact_depth_m,kd_depth_m,kd_stop_time_s,energy_in_J,grain_work_J,energy_balance_error,"
@@ -70,77 +158,16 @@ void analyze_penetration_study(const fs::path& dir, const json& summary) {
   json runs = json::array();
   std::vector<double> drops, depths;
   for (const json& run : summary["runs"]) {
-    const std::string run_dir = run.value("dir", "");
-    const fs::path run_path = dir / run_dir / "run.json";
-    const json r = read_json(run_path);
-    const double m = json_number(r, "intruder_mass_kg", run_path), g = json_number(r, "gravity_m_s2", run_path);
-    const double v0 = json_number(r, "v0_m_s", run_path), load = r.value("load_N", 0.0);
-    const double start_time = r.value("start_time_s", 0.0);
-    const double start_depth = json_number(r, "surface_z_m", run_path) - json_number(r, "start_tip_z_m", run_path);
-    const PenetrationTrace trace = read_penetration_trace(dir / run_dir / "force.csv", start_time);
-    const bool stopped = r.value("stopped", false);
-    const double stop_time = stopped ? r["stop_time_s"].get<double>() : (trace.time_s.empty() ? 0.0 : trace.time_s.back());
-    const double final_depth = json_number(r, "final_depth_m", run_path);
-    // Energy: what the intruder brought in (kinetic, and the work of gravity and the applied
-    // force down to the stop) against the grains' work, sum of F dz.
-    const double energy_in = 0.5 * m * v0 * v0 + (m * g + load) * (final_depth - start_depth);
-    const double work = grain_work_J(trace, start_depth, stop_time);
-    // Katsuragi & Durian's z is the depth since first contact (the first row with a load): the
-    // grains at the top of a poured bed stand above its mean surface.
-    const double contact_depth = first_contact_depth(trace).value_or(0.0);
-    PenetrationTrace since_contact = trace;
-    for (double& z : since_contact.depth_m) z -= contact_depth;
-    const std::optional<KatsuragiDurianFit> kd = fit_katsuragi_durian(since_contact, m, stop_time);
-    std::optional<PenetrationOutcome> back;
-    std::vector<PenetrationPoint> path;
-    if (kd) {
-      back = integrate_katsuragi_durian(m, g, load, kd->k_N_m, kd->d1_m, start_depth - contact_depth, v0,
-                                        10.0 * std::max(stop_time, 1e-3), &path, std::max(stop_time, 1e-3) / 400.0);
-      back->depth_m += contact_depth;
+    const RunPenetration p = analyze_run(dir, run, alpha, free_flight);
+    for (const PenetrationPoint& point : p.path) {
+      fitted += fmt::format("{},{:.6g},{:.6g},{:.6g}\n", p.dir, point.time_s, point.depth_m + p.contact_depth, point.speed_m_s);
     }
-    for (const PenetrationPoint& p : path) {
-      fitted += fmt::format("{},{:.6g},{:.6g},{:.6g}\n", run_dir, p.time_s, p.depth_m + contact_depth, p.speed_m_s);
+    if (free_flight && p.stopped) {
+      drops.push_back(p.drop + p.final_depth);
+      depths.push_back(p.final_depth);
     }
-    const double drop = free_flight ? v0 * v0 / (2.0 * g) : 0.0;
-    double quasistatic = NAN;
-    if (alpha) {
-      const double fz_per_depth = *alpha * r.value("friction", 0.3) * r.value("grain_density_kg_m3", 3000.0) * g *
-                                  std::pow(r.value("diameter_m", 0.02), 2);
-      quasistatic = (load + m * g) / fz_per_depth;
-    }
-    if (free_flight && stopped) {
-      drops.push_back(drop + final_depth);
-      depths.push_back(final_depth);
-    }
-    csv += fmt::format("{},{:g},{:g},{:g},{:.6g},{},{:.6g},{:.6g},{},{},{},{},{},{:.6g},{},{},{:.6g},{:.6g},{:.4g},{},{}\n", run_dir, v0, load, m,
-                       final_depth, stopped ? fmt::format("{:.6g}", stop_time) : "", drop, drop + final_depth,
-                       kd ? fmt::format("{:.6g}", kd->k_N_m) : "", kd ? fmt::format("{:.3g}", kd->k_uncertainty_N_m) : "",
-                       kd ? fmt::format("{:.6g}", kd->d1_m) : "", kd ? fmt::format("{:.3g}", kd->d1_uncertainty_m) : "",
-                       kd ? std::to_string(kd->rows) : "", contact_depth, back ? fmt::format("{:.6g}", back->depth_m) : "",
-                       back && back->stopped ? fmt::format("{:.6g}", back->time_s) : "", energy_in, work,
-                       (work - energy_in) / energy_in, std::isfinite(quasistatic) ? fmt::format("{:.6g}", quasistatic) : "",
-                       std::isfinite(quasistatic) ? fmt::format("{:.4g}", final_depth / quasistatic) : "");
-    json entry = {{"dir", run_dir},
-                  {"v0_m_s", v0},
-                  {"load_N", load},
-                  {"mass_kg", m},
-                  {"stopped", stopped},
-                  {"final_depth_m", final_depth},
-                  {"stop_time_s", stopped ? json(stop_time) : json(nullptr)},
-                  {"energy_in_J", energy_in},
-                  {"grain_work_J", work},
-                  {"energy_balance_error", (work - energy_in) / energy_in},
-                  {"quasistatic_depth_m", number_or_null(quasistatic)}};
-    if (kd) {
-      entry["katsuragi_durian"] = {{"k_N_m", kd->k_N_m},   {"k_uncertainty_N_m", kd->k_uncertainty_N_m},
-                                   {"d1_m", kd->d1_m},     {"d1_uncertainty_m", kd->d1_uncertainty_m},
-                                   {"rows", kd->rows},     {"rms_residual_N", kd->rms_residual_N},
-                                   {"contact_depth_m", contact_depth},
-                                   {"depth_m", back->depth_m}, {"stop_time_s", back->stopped ? json(back->time_s) : json(nullptr)}};
-    } else {
-      entry["katsuragi_durian"] = nullptr;
-    }
-    runs.push_back(entry);
+    csv += csv_row(p);
+    runs.push_back(json_entry(p));
   }
   json out = {{"mode", mode}, {"runs", runs}, {"alpha_reference", alpha ? json(*alpha) : json(nullptr)}};
   if (free_flight) {
