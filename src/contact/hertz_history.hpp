@@ -41,11 +41,7 @@ struct HertzHistoryLaw {
   bool no_attraction = false;  // clip F_n at 0 (LAMMPS limit_damping)
 
   ContactForce evaluate(const ContactKinematics& c, double dt, History& h) const {
-    ContactForce f;
-    evaluate_components(c.normal.x, c.normal.y, c.normal.z, c.overlap, c.v_rel.x, c.v_rel.y, c.v_rel.z, c.spin_sum.x,
-                        c.spin_sum.y, c.spin_sum.z, c.r_eff, c.m_eff, dt, h, f.on_i.x, f.on_i.y, f.on_i.z,
-                        f.tangential.x, f.tangential.y, f.tangential.z, f.normal);
-    return f;
+    return evaluate_by_components(*this, c, dt, h);
   }
 
   // The per-pair evaluator (contact/pair_batch.hpp): evaluate() on plain numbers (n, delta,

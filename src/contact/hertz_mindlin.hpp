@@ -32,11 +32,7 @@ struct HertzMindlinLaw {
   bool no_attraction = false;
 
   ContactForce evaluate(const ContactKinematics& c, double dt, History& h) const {
-    ContactForce f;
-    evaluate_components(c.normal.x, c.normal.y, c.normal.z, c.overlap, c.v_rel.x, c.v_rel.y, c.v_rel.z, c.spin_sum.x,
-                        c.spin_sum.y, c.spin_sum.z, c.r_eff, c.m_eff, dt, h, f.on_i.x, f.on_i.y, f.on_i.z,
-                        f.tangential.x, f.tangential.y, f.tangential.z, f.normal);
-    return f;
+    return evaluate_by_components(*this, c, dt, h);
   }
 
   // The per-pair evaluator on plain numbers, as HertzHistoryLaw's (contact/pair_batch.hpp).

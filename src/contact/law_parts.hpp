@@ -1,10 +1,23 @@
 #pragma once
-// The pieces both contact laws share, written once: the Hertz contact radius, the clip of an
-// attractive normal force, the tangential slip velocity and the Coulomb cap. Plain numbers in
-// and out, so that the laws' per-pair evaluators stay vectorisable (contact/pair_batch.hpp).
+// The pieces both contact laws share, written once: one contact evaluated through a law's
+// per-pair evaluator, and, on plain numbers so that the evaluators stay vectorisable
+// (contact/pair_batch.hpp), the Hertz contact radius, the clip of an attractive normal force,
+// the tangential slip velocity and the Coulomb cap.
 #include <cmath>
 
+#include "contact/kinematics.hpp"
+
 namespace intrude {
+
+// One contact through a law's per-pair evaluator (evaluate_components): each law's evaluate().
+template <class Law, class History>
+ContactForce evaluate_by_components(const Law& law, const ContactKinematics& c, double dt, History& h) {
+  ContactForce f;
+  law.evaluate_components(c.normal.x, c.normal.y, c.normal.z, c.overlap, c.v_rel.x, c.v_rel.y, c.v_rel.z, c.spin_sum.x,
+                          c.spin_sum.y, c.spin_sum.z, c.r_eff, c.m_eff, dt, h, f.on_i.x, f.on_i.y, f.on_i.z, f.tangential.x,
+                          f.tangential.y, f.tangential.z, f.normal);
+  return f;
+}
 
 // a = sqrt(delta R*): the Hertz contact radius, which scales both laws' stiffness.
 inline double hertz_contact_radius(double overlap, double r_eff) { return std::sqrt(overlap * r_eff); }
