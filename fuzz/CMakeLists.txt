@@ -10,6 +10,7 @@ add_library(intrude_fuzz_io STATIC
   ${PROJECT_SOURCE_DIR}/src/io/toml_section.cpp
   ${PROJECT_SOURCE_DIR}/src/io/bed_checkpoint.cpp
   ${PROJECT_SOURCE_DIR}/src/io/run_checkpoint.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/checkpoint_codec.cpp
   ${PROJECT_SOURCE_DIR}/src/io/atomic_file.cpp
   ${PROJECT_SOURCE_DIR}/src/contact/materials.cpp
   ${PROJECT_SOURCE_DIR}/src/core/particles.cpp)
