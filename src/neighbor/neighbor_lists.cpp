@@ -80,6 +80,7 @@ struct SlabSearch {
 void search_slab(const SlabSearch& g, int si, std::uint32_t* share, std::size_t share_size, std::vector<std::uint32_t>& rest,
                  std::vector<std::uint32_t>& pair_offsets, std::vector<CellGrid::StencilCell>& stencil, std::vector<int>& layers) {
   const auto dims = g.grid.dims();
+  const MinimumImage image = g.domain.minimum_image();  // once, not a division per candidate pair
   std::size_t written = 0;
   layers.clear();
   for (int ix = 0; ix < dims[0]; ++ix) {
@@ -104,7 +105,7 @@ void search_slab(const SlabSearch& g, int si, std::uint32_t* share, std::size_t 
             const std::uint32_t first = nc.index == c ? i + 1 : g.cell_start[nc.index];
             for (std::uint32_t j = first; j < g.cell_start[nc.index + 1]; ++j) {
               const double reach = g.p.radius[i] + g.p.radius[j] + g.skin;
-              if (norm2(g.domain.displacement(xi, g.p.position(j))) < reach * reach) {
+              if (norm2(image(xi - g.p.position(j))) < reach * reach) {
                 if (written < share_size) {
                   share[written++] = j;
                 } else {

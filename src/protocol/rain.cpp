@@ -51,7 +51,7 @@ double friction_while_raining(const Scenario& s) { return s.preparation.friction
 class LayerGrid {
  public:
   LayerGrid(const Domain& domain, double z_lo, double z_hi, double cell)
-      : domain_(domain), cell_(cell), z_lo_(z_lo) {
+      : domain_(domain), image_(domain.minimum_image()), cell_(cell), z_lo_(z_lo) {
     const Vec3 l = domain.length();
     nx_ = std::max(1, static_cast<int>(std::floor(l.x / cell)));
     ny_ = std::max(1, static_cast<int>(std::floor(l.y / cell)));
@@ -78,7 +78,7 @@ class LayerGrid {
           // grain twice is harmless.
           for (std::uint32_t k : cells_[index({x, y, z})]) {
             const double reach = r + points_[k].second;
-            if (norm2(domain_.displacement(p, points_[k].first)) < reach * reach) return false;
+            if (norm2(image_(p - points_[k].first)) < reach * reach) return false;
           }
         }
       }
@@ -100,6 +100,7 @@ class LayerGrid {
   }
 
   Domain domain_;
+  MinimumImage image_;
   double cell_, z_lo_;
   int nx_ = 1, ny_ = 1, nz_ = 1;
   std::vector<std::vector<std::uint32_t>> cells_;
