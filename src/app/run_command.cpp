@@ -3,12 +3,14 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "app/analyze_command.hpp"
 #include "app/report_command.hpp"
 #include "app/slurm_scripts.hpp"
+#include "app/task_list.hpp"
 #include "core/error.hpp"
 #include "io/folder_lock.hpp"
 #include "io/scenario.hpp"
@@ -94,11 +96,23 @@ std::vector<FolderLock> lock_folder(const RunOptions& o, const Scenario& sc, con
   return locks;
 }
 
+// --list: reads the bed's record where DIR has one, writes nothing.
+void print_task_list(const RunOptions& o, const Scenario& sc) {
+  const double rate = o.grain_steps_per_s.value_or(kDefaultGrainStepsPerSecond);
+  if (!(rate > 0.0 && std::isfinite(rate))) throw InputError("--rate", fmt::format("{:g}", rate), "must be > 0 (grain-steps per second)");
+  const std::string out = o.out_dir ? *o.out_dir : (fs::path("runs") / fs::path(o.scenario_path).stem()).string();
+  std::fputs(task_list_csv(sc, task_list_bed(sc, out), rate).c_str(), stdout);
+}
+
 }  // namespace
 
 void run_study(const RunOptions& o) {
   toml::table table;
   const Scenario sc = scenario_of(o, table);
+  if (o.list) {
+    print_task_list(o, sc);
+    return;
+  }
   // A bed file is read and checked against the container before anything is written.
   if (!sc.preparation.bed_file.empty()) read_bed_file(sc, make_container(sc));
   const fs::path out = output_folder(o);

@@ -19,6 +19,8 @@ struct RunOptions {
   bool prepare_only = false;        // stop after the bed is settled and saved
   std::optional<int> speed_index;   // run only this entry of intruder.speeds
   bool slurm = false;               // write Slurm scripts for the study instead of running it
+  bool list = false;                // print the planned runs with their costs (CSV) and stop
+  std::optional<double> grain_steps_per_s;  // --list's rate (default kDefaultGrainStepsPerSecond)
 };
 
 // Throws InputError for bad input (nothing written), RunError for a failure while running.

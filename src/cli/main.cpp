@@ -90,6 +90,8 @@ void add_run_command(CLI::App& app, CommandLine& c) {
   run->add_flag("--prepare-only", o.prepare_only, "stop once the bed is settled and saved");
   run->add_option("--speed-index", o.speed_index, "run only this planned run: entry of intruder.speeds times realizations (0-based)");
   run->add_flag("--slurm", o.slurm, "write Slurm scripts (prepare job, then an array job of speeds) to DIR");
+  run->add_flag("--list", o.list, "print the planned runs (the tasks --speed-index takes) with their costs, CSV, and stop");
+  run->add_option("--rate", o.grain_steps_per_s, "with --list: grain-steps per second for the wall-time estimates");
 }
 
 void add_analyze_command(CLI::App& app, CommandLine& c) {

@@ -1,6 +1,7 @@
 #include "io/bed_checkpoint.hpp"
 
 #include <cmath>
+#include <fstream>
 
 #include "contact/hertz_history.hpp"
 #include "contact/hertz_mindlin.hpp"
@@ -18,6 +19,17 @@ constexpr std::uint32_t kVersion = 1;
 }  // namespace
 
 std::uint64_t bed_checkpoint_checksum(std::string_view bytes) { return fnv1a(bytes.data(), bytes.size()); }
+
+std::uint64_t stored_bed_checkpoint_checksum(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  std::uint64_t stored = 0;
+  if (!in || in.tellg() < static_cast<std::streamoff>(sizeof(stored))) throw InputError(path, "(missing or truncated)", "must be a bed checkpoint");
+  in.seekg(-static_cast<std::streamoff>(sizeof(stored)), std::ios::end);
+  unsigned char bytes[sizeof(stored)];
+  in.read(reinterpret_cast<char*>(bytes), sizeof(bytes));
+  for (std::size_t i = 0; i < sizeof(bytes); ++i) stored |= static_cast<std::uint64_t>(bytes[i]) << (8 * i);  // little-endian
+  return stored;
+}
 
 template <class History>
 void write_bed_checkpoint(const std::string& path, const BedCheckpoint<History>& c) {

@@ -35,4 +35,8 @@ BedCheckpoint<History> read_bed_checkpoint_from_bytes(const std::string& bytes, 
 // The checksum stored in a checkpoint's last 8 bytes, over all the bytes before them.
 std::uint64_t bed_checkpoint_checksum(std::string_view bytes);
 
+// That stored checksum read from the file's last 8 bytes, unchecked: the bed's identity in
+// run.json (`bed_checksum`), cheap enough for a 100 MB bed. InputError for a missing file.
+std::uint64_t stored_bed_checkpoint_checksum(const std::string& path);
+
 }  // namespace intrude

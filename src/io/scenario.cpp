@@ -174,6 +174,7 @@ void read_intruder_motion(TomlSection& s, IntruderSpec& in) {
     }
     in.forces_N = *forces;
     if (s.has("max_depths")) throw InputError(s.path_of("max_depths"), "(set)", "is not read in constant-force mode (its runs are intruder.forces)");
+    if (s.has("timesteps")) throw InputError(s.path_of("timesteps"), "(set)", "is not read in constant-force mode (run.timestep is its step)");
   } else if (s.has("forces")) {
     throw InputError(s.path_of("forces"), "(set)", "is for intruder.mode = \"constant-force\" only (free-flight reads intruder.speeds as impact speeds)");
   }
@@ -210,6 +211,14 @@ IntruderSpec read_intruder(TomlSection s) {
       }
     }
     in.max_depths_m = *depths;
+  }
+  if (auto steps = s.optional_numbers("timesteps")) {
+    if (steps->size() != in.speeds_m_s.size()) {
+      throw InputError(s.path_of("timesteps"), fmt::format("[{}]", fmt::join(*steps, ", ")),
+                       fmt::format("must list one time step per speed ({} speeds)", in.speeds_m_s.size()));
+    }
+    for (double dt : *steps) require_positive(s.path_of("timesteps"), dt, "s");
+    in.timesteps_s = *steps;
   }
   const double realizations = s.number_or("realizations", 1.0);
   if (!(realizations >= 1.0 && realizations <= 64.0 && realizations == std::floor(realizations))) {

@@ -90,6 +90,9 @@ struct IntruderSpec {
   // Optional: each speed's own final depth (one per speed, each at most max_depth), so that slow
   // speeds need not go as deep as the fast ones' crossover.
   std::vector<double> max_depths_m;
+  // Optional: each speed's own time step (one per speed), in place of run.timestep; the bed
+  // does not depend on it, so one bed serves them all.
+  std::vector<double> timesteps_s;
   double start_gap_m = 0.0005;  // tip height above the surface at the start
   // Each speed is run this many times from the same periodic bed, realization k with the bed
   // shifted sideways (protocol/realizations.hpp); those after the first stop at

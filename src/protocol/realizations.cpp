@@ -17,12 +17,14 @@ std::vector<PlannedRun> plan_runs(const Scenario& s) {
     const double v0 = by_force ? 0.0 : values[i];
     const double depth = in.max_depths_m.empty() || by_force ? in.max_depth_m : in.max_depths_m[i];
     const std::string name = fmt::format("{}{:.3f}", by_force ? 'f' : 'v', values[i]);
+    const double dt = in.timesteps_s.empty() || by_force ? s.run.timestep_s : in.timesteps_s[i];
     for (int k = 0; k < in.realizations; ++k) {
       const double dx = s.container.length_x_m * static_cast<double>(k % m) / m;
       const double dy = s.container.length_y_m * static_cast<double>(k / m) / m;
       const std::string dir = k == 0 ? name : fmt::format("{}_r{}", name, k);
-      runs.push_back({v0, k, dx, dy, k == 0 ? depth : std::min(depth, in.realization_depth_m.value_or(depth)), dir,
-                      by_force ? values[i] : 0.0});
+      runs.push_back({static_cast<int>(runs.size()), v0, k, dx, dy,
+                      k == 0 ? depth : std::min(depth, in.realization_depth_m.value_or(depth)), dir, by_force ? values[i] : 0.0,
+                      dt});
     }
   }
   return runs;

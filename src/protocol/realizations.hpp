@@ -14,12 +14,14 @@
 namespace intrude {
 
 struct PlannedRun {
+  int index;  // position in the plan: what --speed-index takes
   double v0_m_s;
   int realization;
   double offset_x_m, offset_y_m;
   double max_depth_m;
   std::string dir;  // v<speed> (f<force>), or v<speed>_r<k> after the first realization
   double load_N = 0.0;  // constant-force mode: the downward force besides the weight (v0 is 0)
+  double timestep_s = 0.0;  // this speed's intruder.timesteps entry, else run.timestep
 };
 
 std::vector<PlannedRun> plan_runs(const Scenario& scenario);

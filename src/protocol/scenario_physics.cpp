@@ -100,6 +100,19 @@ void check_scenario_physics(const Scenario& sc) {
                      fmt::format("must be <= t_c/10 = {:g} s (Hertz contact time of the smallest grains at {:g} m/s)",
                                  safe, fastest_impact_m_s(sc)));
   }
+  // A speed's own step: the same tenth, at the faster of that speed and the preparation's impacts.
+  Scenario preparation_only = sc;
+  preparation_only.intruder.speeds_m_s = {0.0};
+  const double preparation_impact_m_s = fastest_impact_m_s(preparation_only);
+  for (std::size_t i = 0; i < sc.intruder.timesteps_s.size(); ++i) {
+    const double v = std::max(sc.intruder.speeds_m_s[i], preparation_impact_m_s);
+    const double safe_i = safe_timestep(sc, 1.0, v);
+    if (sc.intruder.timesteps_s[i] > safe_i && !sc.run.allow_unsafe_timestep) {
+      throw InputError("intruder.timesteps", g(sc.intruder.timesteps_s[i]),
+                       fmt::format("must be <= t_c/10 = {:g} s for the speed {:g} m/s (Hertz contact time of the smallest "
+                                   "grains at {:g} m/s)", safe_i, sc.intruder.speeds_m_s[i], v));
+    }
+  }
 }
 
 Scenario load_scenario(const toml::table& table) {

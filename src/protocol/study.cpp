@@ -10,6 +10,7 @@ bool run_study_stages(const Scenario& sc, const StudyFingerprints& fp, const Stu
   auto stages = [&](auto study) {
     study->read_resume_points();
     study->prepare_bed();
+    study->write_summary();
     if (study->prepare_only()) return false;
     study->run_all();
     return study->write_summary();

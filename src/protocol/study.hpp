@@ -9,7 +9,8 @@
 //                     the bed as read back from bed.checkpoint: force.csv, statistics.csv, the
 //                     fields and run.json (a stopped run resumes from its run.checkpoint); in
 //                     waves of `jobs` runs at once;
-//   4. write_summary  summary.json, once every run of the study is done.
+//   4. write_summary  summary.json: the plan and the bed, once the bed is ready and after the
+//                     runs (the same bytes; `analyze` finds which runs are done).
 // The analysis and the report (app) follow the summary.
 #include <filesystem>
 #include <functional>
@@ -39,7 +40,7 @@ struct StudyOptions {
 };
 
 // Throws InputError for a checkpoint of another scenario or a bad --speed-index (nothing run),
-// RunError for a failure while running. Returns true when summary.json was written.
+// RunError for a failure while running. Returns true when every planned run is done.
 bool run_study_stages(const Scenario& scenario, const StudyFingerprints& fingerprints, const StudyOptions& options);
 
 }  // namespace intrude

@@ -85,9 +85,12 @@ void Study<Law>::check_materials(const Particles& grains) const {
 
 template <class Law>
 Engine<Law> Study<Law>::restored_engine(Particles grains, const std::vector<Body>& with_bodies,
-                                        const SavedContacts<History>& contacts, std::uint64_t step) const {
+                                        const SavedContacts<History>& contacts, std::uint64_t step,
+                                        std::optional<double> timestep_s) const {
   check_materials(grains);
-  Engine<Law> e(std::move(grains), container_.domain, with_bodies, grain_laws<Law>(sc_, with_bodies.size()), settings_);
+  EngineSettings settings = settings_;
+  if (timestep_s) settings.timestep_s = *timestep_s;
+  Engine<Law> e(std::move(grains), container_.domain, with_bodies, grain_laws<Law>(sc_, with_bodies.size()), settings);
   e.restore(contacts, step);
   return e;
 }
@@ -166,6 +169,7 @@ void Study<Law>::prepare_bed() {
     prepare_by_lattice();
   }
   n_grains_ = bed_.particles.size();
+  bed_checksum_ = fmt::format("{:016x}", stored_bed_checkpoint_checksum(bed_path_.string()));
   for (double m : bed_.particles.mass) bed_mass_kg_ += m;
   if (bed_.surface_z_m - sc_.intruder.max_depth_m < 3.0 * sc_.grains.diameter_m) {
     throw RunError(fmt::format("the settled bed's surface is at {:.4g} m: intruder.max_depth = {:g} m would come within "

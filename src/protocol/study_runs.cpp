@@ -74,12 +74,12 @@ void Study<Law>::run_speed(std::size_t k) {
   if (run_resume_[k]) {
     RunCheckpoint<History>& c = *run_resume_[k];
     resume_state = decode_intrusion_state(c.payload, run_checkpoint.string(), statistics, fields, wall_before);
-    engine.emplace(restored_engine(c.particles, c.bodies, c.contacts, c.step));
+    engine.emplace(restored_engine(c.particles, c.bodies, c.contacts, c.step, plan.timestep_s));
     run_resume_[k].reset();
   } else {
     BedCheckpoint<History> bed = read_bed_checkpoint<History>(bed_path_.string());
     shift_bed(bed.particles, container_.domain, plan.offset_x_m, plan.offset_y_m);
-    engine.emplace(restored_engine(std::move(bed.particles), bodies_, bed.contacts, bed.step));
+    engine.emplace(restored_engine(std::move(bed.particles), bodies_, bed.contacts, bed.step, plan.timestep_s));
   }
   engine->set_threads(threads_per_job_);
   const auto t_run = WallClock::now();
@@ -169,7 +169,7 @@ void Study<Law>::write_run_outputs(const PlannedRun& plan, const IntrusionResult
                                    {"grain_density_kg_m3", sc_.grains.density_kg_m3},
                                    {"grain_diameter_m", sc_.grains.diameter_m},
                                    {"n_grains", n_grains_},
-                                   {"timestep_s", sc_.run.timestep_s},
+                                   {"timestep_s", plan.timestep_s},
                                    {"steps", r.steps},
                                    {"wall_s", wall},
                                    {"surface_z_m", surface_z},
@@ -180,6 +180,8 @@ void Study<Law>::write_run_outputs(const PlannedRun& plan, const IntrusionResult
                                    {"mode", mode_name(sc_.intruder.mode)},
                                    {"final_depth_m", r.samples.empty() ? 0.0 : r.samples.back().depth_m},
                                    {"stop_time_s", nullptr},
+                                   {"speed_index", plan.index},
+                                   {"bed_checksum", bed_checksum_},
                                    {"version", build_info().version},
                                    {"commit", build_info().commit}};
   if (sc_.intruder.dynamic()) {
@@ -231,13 +233,12 @@ void Study<Law>::run_all() {
   }
 }
 
-// The summary appears once every run is done (with --speed-index, by whichever task ends
-// last). No wall times in it: summary.json is the same bytes for the same scenario and seed.
+// The summary is the plan and the bed, written once the bed is ready and again after the
+// runs, the same bytes each time: `intrude analyze` reads which runs are done from their
+// folders (a partial study analyses). No wall times in it: summary.json is the same bytes for
+// the same scenario and seed. Returns whether every planned run is done.
 template <class Law>
 bool Study<Law>::write_summary() const {
-  for (const PlannedRun& run : all_runs_) {
-    if (!fs::exists(o_.out / run.dir / "run.json")) return false;
-  }
   nlohmann::json run_list = nlohmann::json::array();
   for (const PlannedRun& run : all_runs_) {
     const std::string& dir = run.dir;
@@ -260,7 +261,7 @@ bool Study<Law>::write_summary() const {
       {"version", build_info().version},
       {"commit", build_info().commit}};
   write_file_atomically((o_.out / "summary.json").string(), summary.dump(2) + "\n");
-  return true;
+  return std::all_of(all_runs_.begin(), all_runs_.end(), [&](const PlannedRun& run) { return finished(run.dir); });
 }
 
 template class Study<HertzHistoryLaw>;

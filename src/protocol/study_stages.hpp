@@ -35,8 +35,9 @@ class Study {
 
  private:
   void check_materials(const Particles& grains) const;
+  // With a run's own time step (intruder.timesteps) where given, else run.timestep.
   Engine<Law> restored_engine(Particles grains, const std::vector<Body>& with_bodies, const SavedContacts<History>& contacts,
-                              std::uint64_t step) const;
+                              std::uint64_t step, std::optional<double> timestep_s = std::nullopt) const;
   std::function<void(const RunCheckpoint<History>&)> belongs(const std::string& fingerprint, RunStage stage, double v0) const;
   bool finished(const std::string& dir) const { return std::filesystem::exists(o_.out / dir / "run.json") && std::filesystem::exists(o_.out / dir / "force.csv"); }
   void write_bed_outputs(const BedProfile& profile, double prep_wall, nlohmann::json bed_json);
@@ -65,6 +66,7 @@ class Study {
   std::optional<RunCheckpoint<History>> prepare_resume_;
   std::size_t n_grains_ = 0;
   double bed_mass_kg_ = 0.0;
+  std::string bed_checksum_;  // bed.checkpoint's stored checksum, in hex: which bed every run started from
   int jobs_ = 1, threads_per_job_ = 1;
   std::mutex print_;
 };
