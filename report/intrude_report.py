@@ -59,6 +59,16 @@ def fmt_pm(v, unc):
     return "%.*f &plusmn; %.*f" % (d, v, d, unc)
 
 
+def is_pending(obj, key=None):
+    """A number that waits for tasks not yet done (docs/analysis-files.md, "Partial studies")."""
+    if not isinstance(obj, dict):
+        return False
+    return obj.get("pending") is True or (key is not None and obj.get(key + "_pending") is True)
+
+
+PENDING = '<span class="na" title="waits for tasks not yet done">pending</span>'
+
+
 def pass_mark(p):
     if p is True:
         return '<span class="pass" title="pass">&#10003;</span>'
@@ -131,7 +141,7 @@ def results_html(summary):
         lab = E(str(label))
         if q and label and q != label:
             lab += ' <span class=meta>(%s)</span>' % E(str(q))
-        ours = fmt_pm(num(row, "ours"), num(row, "uncertainty"))
+        ours = PENDING if is_pending(row) else fmt_pm(num(row, "ours"), num(row, "uncertainty"))
         if row.get("paper_text"):
             paper = E(str(row["paper_text"]))
         else:
@@ -156,17 +166,31 @@ def speeds_html(summary):
         if not isinstance(s, dict):
             continue
         pd = num(s, "peak_depth_m")
+
+        def cell(key, text):
+            return PENDING if is_pending(s, key) else text
+
         out.append("<tr>" + "".join("<td class=num>%s</td>" % c for c in (
             fmt_num(num(s, "v0_m_s")),
-            fmt_num(num(s, "realizations")),
-            fmt_pm(num(s, "peak_force_N"), num(s, "peak_force_uncertainty_N")),
-            fmt_num(pd * 1e3) if pd is not None else "&ndash;",
-            fmt_num(num(s, "peak_quasi_static_N")),
-            fmt_pm(num(s, "alpha_late"), num(s, "alpha_late_uncertainty")),
-            fmt_pm(num(s, "crossover_t_tilde"), num(s, "crossover_t_tilde_uncertainty")),
-            fmt_num(num(s, "max_t_tilde")))) + "</tr>")
+            cell("realizations", fmt_num(num(s, "realizations"))),
+            cell("peak_force_N", fmt_pm(num(s, "peak_force_N"), num(s, "peak_force_uncertainty_N"))),
+            cell("peak_depth_m", fmt_num(pd * 1e3) if pd is not None else "&ndash;"),
+            cell("peak_quasi_static_N", fmt_num(num(s, "peak_quasi_static_N"))),
+            cell("alpha_late", fmt_pm(num(s, "alpha_late"), num(s, "alpha_late_uncertainty"))),
+            cell("crossover_t_tilde", fmt_pm(num(s, "crossover_t_tilde"), num(s, "crossover_t_tilde_uncertainty"))),
+            cell("max_t_tilde", fmt_num(num(s, "max_t_tilde"))))) + "</tr>")
     out.append("</table>")
     return "".join(out)
+
+
+def missing_html(summary):
+    """The tasks (index K of intrude run --speed-index K) the analysis still waits for."""
+    missing = summary.get("missing_tasks")
+    if not isinstance(missing, list) or not missing:
+        return ""
+    return ('<p class=skip id="missing-tasks">Partial study: %d task%s not done yet (index K of '
+            '<code>intrude run --speed-index K</code>): %s. The numbers that need them are shown as pending.</p>'
+            % (len(missing), "" if len(missing) == 1 else "s", E(", ".join(str(k) for k in missing))))
 
 
 # ------------------------------------------------------------------ main
@@ -258,17 +282,20 @@ def main(argv):
 <p class=meta>Study <code>%(dir)s</code>%(src)s. Drawn from the files in
 <code>analysis/</code> (see docs/analysis-files.md). Reference: Roth, Han &amp; Jaeger,
 Phys. Rev. Lett. (2021), &ldquo;Intrusion into granular media beyond the quasi-static regime&rdquo;.</p>
+%(missing)s
 <h2>Inputs</h2>
 %(inputs)s
 <h2>Our numbers against the paper's</h2>
 %(table)s
-<p class=meta>&#10003; within the pass range, &#10007; outside it, &ndash; not determined.</p>
+<p class=meta>&#10003; within the pass range, &#10007; outside it, &ndash; not determined%(pending_note)s.</p>
 %(speeds)s
 <h2>Figures</h2>
 %(figs)s
 </body></html>
 """ % {"dir": E(os.path.basename(os.path.abspath(root))), "css": CSS,
        "src": (", source: " + E(str(src))) if src else "",
+       "missing": missing_html(summary),
+       "pending_note": ", pending: waits for tasks not done yet" if summary.get("missing_tasks") else "",
        "inputs": inputs_html(summary), "table": results_html(summary),
        "speeds": ("<h3>Per speed</h3>" + speeds_html(summary)) if speeds_html(summary) else "",
        "figs": "\n".join(blocks)}

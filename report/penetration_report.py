@@ -91,7 +91,7 @@ def write(root, summary, outdir):
             hs = [min(h for h, _ in pts), max(h for h, _ in pts)]
             ax.loglog([1e3 * h for h in hs], [1e3 * d0 * (h / h0) ** (1.0 / 3.0) for h in hs], "k--", lw=1,
                       label="slope 1/3 (Uehara et al.)")
-            if u:
+            if u and u.get("slope") is not None:
                 ax.set_title("fitted slope %.2f \u00b1 %.2f" % (u["slope"], u["uncertainty"]), fontsize=9)
             blocks.append(_finish(fig, ax, outdir, "uehara", "H = drop height + depth (mm)", "final depth (mm)",
                                   "Depth against H"))

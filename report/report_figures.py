@@ -151,6 +151,8 @@ def peak_vs_speed(an, st):
         raise Skip("summary.json has no speeds[]")
     rows = []
     for s in speeds:
+        if isinstance(s, dict) and s.get("peak_quasi_static_N_pending") is True:
+            continue  # its quasi-static part waits for alpha's runs
         v, p, u = num(s, "v0_m_s"), num(s, "peak_force_N"), num(s, "peak_force_uncertainty_N")
         qs = num(s, "peak_quasi_static_N") or 0.0
         if v and p and v > 0 and p - qs > 0:

@@ -64,11 +64,13 @@ TEST(AnalyzeCli, SyntheticStudyFillsTheTable) {
 
 TEST(AnalyzeCli, MissingOrCorruptFilesExitTwoNamingTheFile) {
   {
+    // A run without its force.csv is a task not done yet (issue 27): listed, not an error
+    // (tests/partial_analysis_test.cpp).
     const fs::path dir = synthetic_study("intrude_analyze_missing");
     fs::remove(dir / "v0.600" / "force.csv");
     const Outcome o = intrude("analyze " + dir.string());
-    EXPECT_EQ(o.exit_code, 2);
-    EXPECT_NE(o.err.find("v0.600/force.csv"), std::string::npos) << o.err;
+    EXPECT_EQ(o.exit_code, 0) << o.err;
+    EXPECT_EQ(read_json(dir / "analysis" / "summary.json")["missing_tasks"], nlohmann::json::array({1}));
   }
   {
     const fs::path dir = synthetic_study("intrude_analyze_bad_number");

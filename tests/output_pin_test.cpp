@@ -3,7 +3,9 @@
 // changes a trajectory or an output by a single bit fails here. The expected hashes were taken
 // from intrude's own output; a deliberate change of an output updates them, and says why in
 // its commit. Re-pinned for issue 20 (force.csv's speed_m_s column, summary.json's mode) and
-// -ffp-contract=off (the bits no longer follow the CPU that -march=native tunes for).
+// -ffp-contract=off (the bits no longer follow the CPU that -march=native tunes for), and the
+// analysis hashes alone for issue 27 (analysis/summary.json gains "missing_tasks": []; without
+// that line its bytes are the earlier pin's).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -56,10 +58,10 @@ TEST_P(OutputPin, SmallStudyWritesThePinnedBytes) {
 INSTANTIATE_TEST_SUITE_P(
     Laws, OutputPin,
     ::testing::Values(Pinned{"hertz_history", "", "7053633756634606014", "5117854103443534144", "15037409670358651383",
-                             "1060731854222610650"},
+                             "12815597632909299647"},
                       Pinned{"hertz_mindlin",
                              "--set 'contact.law=\"hertz-mindlin\"' --set contact.young_modulus=1.4e9 --set contact.poisson_ratio=0.2",
-                             "10941416079701461999", "8694218733474912693", "14913447039225206052", "13269276019698985406"}),
+                             "10941416079701461999", "8694218733474912693", "14913447039225206052", "9361170244775483015"}),
     [](const ::testing::TestParamInfo<Pinned>& param) { return std::string(param.param.name); });
 
 }  // namespace

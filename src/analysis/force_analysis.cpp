@@ -209,27 +209,43 @@ double ForceAnalysisSettings::t_tilde(double depth_m, double v0_m_s) const {
   return depth_m / v0_m_s * std::sqrt(gravity_m_s2 / rod_diameter_m);
 }
 
-ForceAnalysis analyze_forces(std::span<const ForceTrace> traces, const ForceAnalysisSettings& s) {
+ForceAnalysis analyze_forces(std::span<const ForceTrace> traces, const ForceAnalysisSettings& s,
+                             std::span<const double> pending_speeds) {
   ForceAnalysis result;
   result.v_c_m_s = std::sqrt(2.0 * s.gravity_m_s2 * s.grain_diameter_m);
+  result.pending_speeds.assign(pending_speeds.begin(), pending_speeds.end());
+  std::sort(result.pending_speeds.begin(), result.pending_speeds.end());
+  const auto pending = [&](double v0) {
+    return std::find(result.pending_speeds.begin(), result.pending_speeds.end(), v0) != result.pending_speeds.end();
+  };
   std::vector<double> speeds;
   for (const ForceTrace& t : traces) {
-    if (std::find(speeds.begin(), speeds.end(), t.v0_m_s) == speeds.end()) speeds.push_back(t.v0_m_s);
+    if (!pending(t.v0_m_s) && std::find(speeds.begin(), speeds.end(), t.v0_m_s) == speeds.end()) speeds.push_back(t.v0_m_s);
   }
   std::sort(speeds.begin(), speeds.end());
   std::vector<std::vector<const ForceTrace*>> groups(speeds.size());
   for (const ForceTrace& t : traces) {
+    if (pending(t.v0_m_s)) continue;
     groups[static_cast<std::size_t>(std::find(speeds.begin(), speeds.end(), t.v0_m_s) - speeds.begin())].push_back(&t);
   }
   for (const auto& group : groups) result.speeds.push_back(analyze_speed(group, s));
+  // The crossover over the speeds uses every speed; alpha the slowest; the peak law those at
+  // peak_fit_min_speed or faster, and alpha.
+  result.crossover_pending = !result.pending_speeds.empty();
+  result.alpha_pending = !result.pending_speeds.empty() && (speeds.empty() || result.pending_speeds.front() < speeds.front());
+  result.peak_law_pending = result.alpha_pending || (!result.pending_speeds.empty() &&
+                                                     result.pending_speeds.back() >= s.peak_fit_min_speed_m_s);
+  if (result.alpha_pending) result.alpha_speed_m_s = result.pending_speeds.front();
   if (result.speeds.empty()) return result;
 
   // alpha from the slowest speed, where the crossover comes first (z* = v0 sqrt(D / g)).
   SpeedAnalysis& slowest = result.speeds.front();
-  result.alpha_speed_m_s = slowest.v0_m_s;
-  const std::pair<double, double> window = alpha_window(slowest, s);
-  slowest.alpha_fit = fit_alpha_window(slowest.mean, window, s);
+  if (!result.alpha_pending) {
+    result.alpha_speed_m_s = slowest.v0_m_s;
+    slowest.alpha_fit = fit_alpha_window(slowest.mean, alpha_window(slowest, s), s);
+  }
   if (slowest.alpha_fit) {
+    const std::pair<double, double> window = alpha_window(slowest, s);
     for (const ForceTrace* r : groups.front()) {
       if (const auto fit = fit_alpha_window(*r, window, s)) slowest.realization_alpha.push_back(fit->alpha.value);
     }
@@ -249,7 +265,7 @@ ForceAnalysis analyze_forces(std::span<const ForceTrace> traces, const ForceAnal
                                 ? alpha * s.fz_scale() * std::max(0.0, a.peak_depth_m)
                                 : 0.0;
   }
-  if (!crossovers.empty()) result.crossover_t_tilde = weighted_mean(crossovers);
+  if (!crossovers.empty() && !result.crossover_pending) result.crossover_t_tilde = weighted_mean(crossovers);
 
   std::vector<double> v, excess, excess_unc;
   for (const SpeedAnalysis& a : result.speeds) {
@@ -260,7 +276,7 @@ ForceAnalysis analyze_forces(std::span<const ForceTrace> traces, const ForceAnal
       excess_unc.push_back(a.peak_force_N.uncertainty);
     }
   }
-  result.peak_law = fit_power_law(v, excess, excess_unc);
+  if (!result.peak_law_pending) result.peak_law = fit_power_law(v, excess, excess_unc);
   return result;
 }
 

@@ -78,10 +78,18 @@ struct ForceAnalysis {
   std::optional<PowerLawFit> peak_law; // F_peak - F_qs = A v0^n over speeds >= peak_fit_min_speed
   std::optional<Estimate> crossover_t_tilde;
   double v_c_m_s = 0.0;                // the paper's definition, sqrt(2 g d)
+  // A study with runs still to come: the speeds that miss a realization are not analysed, and
+  // a number that would use one of them is pending rather than fitted from fewer runs.
+  std::vector<double> pending_speeds;  // ascending
+  bool alpha_pending = false;          // the slowest speed is pending: alpha, and all that needs it
+  bool peak_law_pending = false;
+  bool crossover_pending = false;      // the crossover weighted over the speeds
 };
 
-// Traces of the same v0 are realizations of one speed.
-ForceAnalysis analyze_forces(std::span<const ForceTrace> traces, const ForceAnalysisSettings& settings);
+// Traces of the same v0 are realizations of one speed. `pending_speeds`: speeds of the study
+// whose realizations are not all there yet (their traces, if any, are left out).
+ForceAnalysis analyze_forces(std::span<const ForceTrace> traces, const ForceAnalysisSettings& settings,
+                             std::span<const double> pending_speeds = {});
 
 // The smoothed force of a speed's mean curve at a depth (linear interpolation; nan outside it).
 double smoothed_force_at(const SpeedAnalysis& speed, double depth_m);

@@ -178,16 +178,21 @@ void write_peak_morphology(const fs::path& out, const ForceAnalysis& a, double r
   write_file_atomically((out / "peak_morphology.csv").string(), text);
 }
 
-const SpeedAnalysis& speed_of(const ForceAnalysis& a, double v0) {
+const SpeedAnalysis* find_speed(const ForceAnalysis& a, double v0) {
   for (const SpeedAnalysis& s : a.speeds) {
-    if (s.v0_m_s == v0) return s;
+    if (s.v0_m_s == v0) return &s;
   }
+  return nullptr;
+}
+
+const SpeedAnalysis& speed_of(const ForceAnalysis& a, double v0) {
+  if (const SpeedAnalysis* s = find_speed(a, v0)) return *s;
   throw RunError(fmt::format("no analysis for v0 = {:g} m/s", v0));
 }
 
 // The in-situ statistics of every run, joined with its speed's smoothed mean force at each
 // sample depth, and the slope of F against mu g M_moving below the peak.
-MovingMassFit write_statistics(const fs::path& dir, const fs::path& out, const json& runs, std::span<const ForceTrace> traces,
+MovingMassFit write_statistics(const fs::path& dir, const fs::path& out, const json& runs, const StudyTasks& tasks,
                                const ForceAnalysis& a, const ForceAnalysisSettings& s, double phi0) {
   const double v_c = std::sqrt(2.0 * s.gravity_m_s2 * s.grain_diameter_m);
   std::string text =
@@ -198,15 +203,26 @@ MovingMassFit write_statistics(const fs::path& dir, const fs::path& out, const j
   std::vector<double> weight, force;
   MovingMassFit fit;
   bool any = false;
-  for (std::size_t k = 0; k < traces.size(); ++k) {
-    if (!runs[k].contains("statistics_csv")) continue;
+  fit.pending = tasks.statistics_pending();
+  for (std::size_t k = 0; k < tasks.tasks.size(); ++k) {
+    const StudyTask& task = tasks.tasks[k];
+    if (!task.has_statistics) continue;
+    const double v0 = task.v0_m_s;
+    const int realization = task.realization;
+    if (!task.done) {
+      if (realization == 0) {
+        FlowFindings placeholder;
+        placeholder.v0_m_s = v0;
+        fit.flow.push_back({placeholder, true});
+      }
+      continue;
+    }
     const CsvTable t = CsvTable::read((dir / runs[k]["statistics_csv"].get<std::string>()).string());
     any = true;
-    const double v0 = traces[k].v0_m_s;
-    const int realization = runs[k].contains("realization") && runs[k]["realization"].is_number_integer()
-                                ? runs[k]["realization"].get<int>() : 0;
-    const SpeedAnalysis& speed = speed_of(a, v0);
-    const double exclusion = speed.peak_depth_m + s.peak_exclusion_m;
+    // A speed still missing a realization has no mean force yet: its column is nan.
+    const SpeedAnalysis* speed = find_speed(a, v0);
+    if (!speed) fit.pending = true;
+    const double exclusion = speed ? speed->peak_depth_m + s.peak_exclusion_m : kNaN;
     const char* names[] = {"time_s", "depth_m", "t_tilde", "phi_center", "phi_edge", "annulus_v_z_m_s", "annulus_phi",
                            "fast_momentum_kg_m_s", "fast_count", "slow_momentum_kg_m_s", "slow_count",
                            "mean_moving_momentum_kg_m_s", "moving_mass_kg", "fast_momentum_speed_kg_m_s", "fast_count_speed",
@@ -218,11 +234,11 @@ MovingMassFit write_statistics(const fs::path& dir, const fs::path& out, const j
     const auto& aphi = *c[6];
     const auto& mass = *c[12];
     const auto& far_mass = *c[19];
-    if (realization == 0) fit.flow.push_back(flow_findings({v0, *c[2], aphi, *c[7], *c[11]}, phi0));
+    if (realization == 0) fit.flow.push_back({flow_findings({v0, *c[2], aphi, *c[7], *c[11]}, phi0), false});
     for (std::size_t i = 0; i < t.rows(); ++i) {
       const double dphi = aphi[i] - phi0;
       const double mu_g_m = s.friction * s.gravity_m_s2 * mass[i];
-      const double f = smoothed_force_at(speed, depth[i]);
+      const double f = speed ? smoothed_force_at(*speed, depth[i]) : kNaN;
       std::string row = fmt::format("{:g},{},{},{},{},{},{},{},{},{},{}", v0, realization, csv_number((*c[0])[i]), csv_number(depth[i]),
                                     csv_number((*c[2])[i]), csv_number((*c[3])[i]), csv_number((*c[4])[i]),
                                     csv_number((*c[5])[i]), csv_number(aphi[i]), csv_number(dphi), csv_number(dphi / (v0 / v_c)));
@@ -240,23 +256,24 @@ MovingMassFit write_statistics(const fs::path& dir, const fs::path& out, const j
   }
   if (!any) return fit;
   write_file_atomically((out / "statistics.csv").string(), text);
+  if (fit.pending) return fit;
   const Estimate slope = fit_through_origin(weight, force);
   if (std::isfinite(slope.value)) fit.slope = slope;
   return fit;
 }
 
-SurfaceStrips write_fields(const fs::path& dir, const fs::path& out, const json& runs, std::span<const ForceTrace> traces,
+SurfaceStrips write_fields(const fs::path& dir, const fs::path& out, const json& runs, const StudyTasks& tasks,
                            const ForceAnalysisSettings& settings, const std::optional<SnapshotGeometry>& geometry) {
   SurfaceStrips surface;
   const double rod_diameter = settings.rod_diameter_m;
   std::string fields = "v0_m_s,t_tilde,tip_depth_m,file\n", slices = "v0_m_s,t_tilde,tip_depth_m,file\n";
   std::string strips = "v0_m_s,t_tilde,depth_m,v_z_m_s\n";
-  for (std::size_t k = 0; k < traces.size(); ++k) {
-    if (!runs[k].contains("frames_csv")) continue;
+  for (std::size_t k = 0; k < tasks.tasks.size(); ++k) {
+    if (!tasks.tasks[k].done || !runs[k].contains("frames_csv")) continue;
     if (runs[k].contains("realization") && runs[k]["realization"] != 0) continue;  // the first realization's fields
     const fs::path index = dir / runs[k]["frames_csv"].get<std::string>();
     const CsvTable frames = CsvTable::read(index.string());
-    const double v0 = traces[k].v0_m_s;
+    const double v0 = tasks.tasks[k].v0_m_s;
     const auto& tt = frames.column("t_tilde");
     const auto& tip = frames.column("tip_depth_m");
     for (std::size_t f = 0; f < frames.rows(); ++f) {

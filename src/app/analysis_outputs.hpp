@@ -14,6 +14,7 @@
 #include "analysis/curve_fits.hpp"
 #include "analysis/flow_findings.hpp"
 #include "analysis/force_analysis.hpp"
+#include "app/study_tasks.hpp"
 #include "protocol/analysis_setup.hpp"
 
 namespace intrude {
@@ -28,25 +29,36 @@ void write_force_curves(const std::filesystem::path& out, const ForceAnalysis& a
 void write_peak_morphology(const std::filesystem::path& out, const ForceAnalysis& analysis, double rod_diameter);
 
 const SpeedAnalysis& speed_of(const ForceAnalysis& analysis, double v0);
+// The speed's analysis, or nothing while it is pending.
+const SpeedAnalysis* find_speed(const ForceAnalysis& analysis, double v0);
+
+// One speed's flow findings, or a placeholder while its first realization is not done.
+struct FlowEntry {
+  FlowFindings findings;
+  bool pending = false;
+};
 
 struct MovingMassFit {
   std::optional<Estimate> slope;
   double max_moving_mass_kg = 0.0;  // the largest M_moving of any sample
   double max_far_fraction = 0.0;    // the largest share of M_moving in the far field
-  std::vector<FlowFindings> flow;   // per speed, from its first realization
+  bool pending = false;             // the three above wait for a run with statistics
+  std::vector<FlowEntry> flow;      // per speed, from its first realization
 };
-// The in-situ statistics of every run, joined with its speed's smoothed mean force at each
-// sample depth, and the slope of F against mu g M_moving below the peak.
+// The in-situ statistics of every done run, joined with its speed's smoothed mean force at
+// each sample depth (nan while the speed is pending), and the slope of F against mu g
+// M_moving below the peak.
 MovingMassFit write_statistics(const std::filesystem::path& dir, const std::filesystem::path& out, const nlohmann::json& runs,
-                               std::span<const ForceTrace> traces, const ForceAnalysis& analysis,
-                               const ForceAnalysisSettings& settings, double phi0);
+                               const StudyTasks& tasks, const ForceAnalysis& analysis, const ForceAnalysisSettings& settings,
+                               double phi0);
 
 // Per speed, the strip's near-surface v_z at each frame's t~ (the first realization's frames).
 using SurfaceStrips = std::map<double, std::pair<std::vector<double>, std::vector<double>>>;
-// Fields and slices of every run's first realization, copied under names that carry the speed,
-// with v_z(depth) over the strip r/D in [0.75, 1.25]; saved snapshots coarse-grained the same way.
+// Fields and slices of every speed's first realization (when done), copied under names that
+// carry the speed, with v_z(depth) over the strip r/D in [0.75, 1.25]; saved snapshots
+// coarse-grained the same way.
 SurfaceStrips write_fields(const std::filesystem::path& dir, const std::filesystem::path& out, const nlohmann::json& runs,
-                           std::span<const ForceTrace> traces, const ForceAnalysisSettings& settings,
+                           const StudyTasks& tasks, const ForceAnalysisSettings& settings,
                            const std::optional<SnapshotGeometry>& geometry);
 
 // DIR/analysis, created if need be.

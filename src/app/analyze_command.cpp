@@ -3,6 +3,7 @@
 #include "app/analysis_outputs.hpp"
 #include "app/analysis_table.hpp"
 #include "app/penetration_analysis.hpp"
+#include "app/study_tasks.hpp"
 
 #include <fmt/format.h>
 
@@ -42,8 +43,12 @@ void analyze_study(const std::string& dir_name) {
   if (!summary.contains("analysis_settings") || !summary.contains("runs") || !summary["runs"].is_array()) {
     throw InputError(summary_path.string(), "(no analysis_settings or runs)", "must be a summary.json written by intrude run");
   }
+  const json& runs = summary["runs"];
+  const StudyTasks tasks = read_study_tasks(dir, runs);
+  // Before anything is written: a refused folder keeps the analysis it had.
+  check_one_bed_and_build(dir, tasks);
   if (summary.contains("mode") && summary["mode"].is_string() && summary["mode"].get<std::string>() != "constant-speed") {
-    analyze_penetration_study(dir, summary);
+    analyze_penetration_study(dir, summary, tasks);
     return;
   }
   const ForceAnalysisSettings settings = settings_from_json(summary["analysis_settings"], summary_path.string());
@@ -53,24 +58,25 @@ void analyze_study(const std::string& dir_name) {
     const json bed = read_json(dir / "bed.json");
     if (bed.contains("phi0_uncertainty") && bed["phi0_uncertainty"].is_number()) phi0_unc = bed["phi0_uncertainty"].get<double>();
   }
-  const json& runs = summary["runs"];
+  // Only the speeds with every realization done are read: the others are pending as a whole.
   std::vector<ForceTrace> traces;
-  for (const json& run : runs) {
-    if (!run.is_object() || !run.contains("force_csv") || !run["force_csv"].is_string()) {
-      throw InputError(summary_path.string(), "(a run without force_csv)", "every run must name its force.csv");
+  for (std::size_t k = 0; k < tasks.tasks.size(); ++k) {
+    const StudyTask& task = tasks.tasks[k];
+    if (task.done && tasks.speed_done(task.v0_m_s)) {
+      traces.push_back(read_force_trace(dir / runs[k]["force_csv"].get<std::string>(), task.v0_m_s));
     }
-    traces.push_back(read_force_trace(dir / run["force_csv"].get<std::string>(), json_number(run, "v0_m_s", summary_path)));
   }
-  const ForceAnalysis a = analyze_forces(traces, settings);
+  const std::vector<double> pending_speeds = tasks.pending_speeds();
+  const ForceAnalysis a = analyze_forces(traces, settings, pending_speeds);
   const fs::path out = analysis_dir(dir);
   write_force_curves(out, a);
   write_peak_morphology(out, a, settings.rod_diameter_m);
-  const MovingMassFit moving = write_statistics(dir, out, runs, traces, a, settings, phi0);
+  const MovingMassFit moving = write_statistics(dir, out, runs, tasks, a, settings, phi0);
   std::optional<SnapshotGeometry> geometry;
   if (summary.contains("analysis_geometry")) geometry = geometry_from_json(summary["analysis_geometry"], summary_path.string());
-  const SurfaceStrips strips = write_fields(dir, out, runs, traces, settings, geometry);
+  const SurfaceStrips strips = write_fields(dir, out, runs, tasks, settings, geometry);
   write_file_atomically((out / "summary.json").string(),
-                        analysis_summary(a, settings, phi0, phi0_unc, moving, strips, "simulation").dump(2) + "\n");
+                        analysis_summary(a, settings, phi0, phi0_unc, moving, strips, "simulation", tasks.missing()).dump(2) + "\n");
 }
 
 void analyze_trace(const TraceOptions& o) {
@@ -115,7 +121,7 @@ void analyze_trace(const TraceOptions& o) {
   write_force_curves(out, a);
   write_peak_morphology(out, a, s.rod_diameter_m);
   write_file_atomically((out / "summary.json").string(),
-                        analysis_summary(a, s, o.phi0.value_or(kNaN), kNaN, MovingMassFit{}, SurfaceStrips{}, "measured trace").dump(2) + "\n");
+                        analysis_summary(a, s, o.phi0.value_or(kNaN), kNaN, MovingMassFit{}, SurfaceStrips{}, "measured trace", {}).dump(2) + "\n");
 }
 
 }  // namespace intrude

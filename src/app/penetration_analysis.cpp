@@ -33,19 +33,37 @@ PenetrationTrace read_penetration_trace(const fs::path& path, double start_time_
   return trace;
 }
 
+struct ReferenceAlpha {
+  std::optional<double> alpha;
+  bool pending = false;  // the reference study's alpha waits for its own missing runs
+};
+
 // The alpha of a constant-speed study on the same bed (its analysis/summary.json).
-std::optional<double> reference_alpha(const json& summary, const fs::path& summary_path) {
-  if (!summary.contains("alpha_from") || !summary["alpha_from"].is_string()) return std::nullopt;
+ReferenceAlpha reference_alpha(const json& summary, const fs::path& summary_path) {
+  if (!summary.contains("alpha_from") || !summary["alpha_from"].is_string()) return {};
   const fs::path path = fs::path(summary["alpha_from"].get<std::string>()) / "analysis" / "summary.json";
   if (!fs::exists(path)) {
     throw InputError("analysis.alpha_from", summary["alpha_from"].get<std::string>(),
                      "must be a finished constant-speed study folder (no " + path.string() + "; named in " + summary_path.string() + ")");
   }
   const json reference = read_json(path);
+  if (reference.contains("alpha") && reference["alpha"].is_object() && reference["alpha"].value("pending", false)) {
+    return {std::nullopt, true};
+  }
   if (!reference.contains("alpha") || !reference["alpha"].is_object() || !reference["alpha"]["value"].is_number()) {
     throw InputError("analysis.alpha_from", path.string(), "holds no alpha (is it a constant-speed study?)");
   }
-  return reference["alpha"]["value"].get<double>();
+  return {reference["alpha"]["value"].get<double>(), false};
+}
+
+// A run not yet done: its entry names it, every number pending.
+json pending_entry(const StudyTask& task, const json& run) {
+  json entry = {{"dir", task.dir}, {"v0_m_s", task.v0_m_s}, {"load_N", run.value("load_N", 0.0)}, {"pending", true}};
+  for (const char* key : {"mass_kg", "stopped", "final_depth_m", "stop_time_s", "energy_in_J", "grain_work_J", "energy_balance_error",
+                          "quasistatic_depth_m", "katsuragi_durian"}) {
+    entry[key] = nullptr;
+  }
+  return entry;
 }
 
 std::optional<double> first_contact_depth(const PenetrationTrace& t) {
@@ -146,10 +164,11 @@ json json_entry(const RunPenetration& p) {
 
 }  // namespace
 
-void analyze_penetration_study(const fs::path& dir, const json& summary) {
+void analyze_penetration_study(const fs::path& dir, const json& summary, const StudyTasks& tasks) {
   const std::string mode = summary["mode"].get<std::string>();
   const bool free_flight = mode == "free-flight";
-  const std::optional<double> alpha = reference_alpha(summary, dir / "summary.json");
+  const ReferenceAlpha reference = reference_alpha(summary, dir / "summary.json");
+  const std::optional<double>& alpha = reference.alpha;
   std::string csv =
       "dir,v0_m_s,load_N,mass_kg,final_depth_m,stop_time_s,drop_height_m,total_drop_m,kd_k_N_m,kd_k_uncertainty_N_m,kd_d1_m,"
       "kd_d1_uncertainty_m,kd_rows,kd_contact_depth_m,kd_depth_m,kd_stop_time_s,energy_in_J,grain_work_J,energy_balance_error,"
@@ -157,7 +176,12 @@ void analyze_penetration_study(const fs::path& dir, const json& summary) {
   std::string fitted = "dir,time_s,depth_m,speed_m_s\n";
   json runs = json::array();
   std::vector<double> drops, depths;
-  for (const json& run : summary["runs"]) {
+  for (std::size_t k = 0; k < tasks.tasks.size(); ++k) {
+    const json& run = summary["runs"][k];
+    if (!tasks.tasks[k].done) {
+      runs.push_back(pending_entry(tasks.tasks[k], run));
+      continue;
+    }
     const RunPenetration p = analyze_run(dir, run, alpha, free_flight);
     for (const PenetrationPoint& point : p.path) {
       fitted += fmt::format("{},{:.6g},{:.6g},{:.6g}\n", p.dir, point.time_s, point.depth_m + p.contact_depth, point.speed_m_s);
@@ -168,12 +192,21 @@ void analyze_penetration_study(const fs::path& dir, const json& summary) {
     }
     csv += csv_row(p);
     runs.push_back(json_entry(p));
+    if (reference.pending) {
+      runs.back()["quasistatic_depth_m"] = nullptr;
+      runs.back()["quasistatic_depth_m_pending"] = true;
+    }
   }
-  json out = {{"mode", mode}, {"runs", runs}, {"alpha_reference", alpha ? json(*alpha) : json(nullptr)}};
+  json out = {{"mode", mode}, {"runs", runs}, {"alpha_reference", alpha ? json(*alpha) : json(nullptr)},
+              {"missing_tasks", tasks.missing()}};
+  if (reference.pending) out["alpha_reference_pending"] = true;
   if (free_flight) {
     const std::optional<LogSlope> u = log_log_slope(drops, depths);
     out["uehara_slope"] = u ? json{{"slope", u->slope}, {"uncertainty", u->uncertainty}, {"prefactor_m", u->prefactor}, {"expected", 1.0 / 3.0}}
                             : json(nullptr);
+    // Fitted across every run that stops: it waits for all of them.
+    if (!tasks.all_done()) out["uehara_slope"] = {{"slope", nullptr}, {"uncertainty", nullptr}, {"prefactor_m", nullptr},
+                                                  {"expected", 1.0 / 3.0}, {"pending", true}};
   }
   const fs::path analysis = dir / "analysis";
   fs::create_directories(analysis);

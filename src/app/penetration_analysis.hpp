@@ -8,8 +8,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/study_tasks.hpp"
+
 namespace intrude {
 
-void analyze_penetration_study(const std::filesystem::path& dir, const nlohmann::json& summary);
+// The done runs are analysed; a missing one is listed in missing_tasks, its entry pending, and
+// so is the fit across runs (docs/analysis-files.md, "Partial studies").
+void analyze_penetration_study(const std::filesystem::path& dir, const nlohmann::json& summary, const StudyTasks& tasks);
 
 }  // namespace intrude

@@ -55,6 +55,8 @@ void write_predictions(const std::filesystem::path& dir) {
   if (s.is_discarded() || !s.contains("speeds") || !s.contains("inputs")) return;
   std::string csv = "v0_m_s,depth_m,time_s,force_z_N,force_low_N,force_high_N\n";
   for (const nlohmann::json& sp : s["speeds"]) {
+    // A pending speed (a partial study) has no depth reached yet to draw the model down to.
+    if (sp.contains("max_t_tilde") && !sp["max_t_tilde"].is_number()) continue;
     PredictOptions o;
     o.model_path = model.string();
     o.speed_m_s = sp.value("v0_m_s", 0.0);

@@ -47,7 +47,7 @@ std::string task_list_csv(const Scenario& sc, const TaskListBed& bed, double rat
   for (const PlannedRun& run : plan_runs(sc)) {
     const std::uint64_t steps = planned_steps(sc, run);
     const double grain_steps = static_cast<double>(steps) * static_cast<double>(bed.n_grains);
-    out += fmt::format("{},{:g},{},{:g},{},{:.4g},{:.0f},{:g},{}\n", run.index, run.v0_m_s, run.realization, run.max_depth_m, steps,
+    out += fmt::format("{},{:g},{},{:g},{},{:.4g},{:.1f},{:g},{}\n", run.index, run.v0_m_s, run.realization, run.max_depth_m, steps,
                        grain_steps, grain_steps / rate, run.timestep_s, run.dir);
     total_steps += steps;
     total_grain_steps += grain_steps;
@@ -55,9 +55,9 @@ std::string task_list_csv(const Scenario& sc, const TaskListBed& bed, double rat
   }
   const double preparation_s = bed.preparation_wall_s.value_or(
       kMeasuredPreparation_s * static_cast<double>(bed.n_grains) * sc.preparation.bed_height_m / kMeasuredPreparationGrainMetres);
-  out += fmt::format("preparation,,,{:g},,,{:.0f},,{}\n", sc.preparation.bed_height_m, preparation_s,
+  out += fmt::format("preparation,,,{:g},,,{:.1f},,{}\n", sc.preparation.bed_height_m, preparation_s,
                      bed.preparation_wall_s ? "done (bed.json)" : "to do");
-  out += fmt::format("total,,,,{},{:.4g},{:.0f},,\n", total_steps, total_grain_steps, total_wall_s + preparation_s);
+  out += fmt::format("total,,,,{},{:.4g},{:.1f},,\n", total_steps, total_grain_steps, total_wall_s + preparation_s);
   return out;
 }
 
