@@ -11,6 +11,7 @@ Only matplotlib (Agg) and numpy; no physics: every number drawn comes from the a
 import html
 import json
 import math
+import re
 import os
 import sys
 import traceback
@@ -193,6 +194,46 @@ def missing_html(summary):
             % (len(missing), "" if len(missing) == 1 else "s", E(", ".join(str(k) for k in missing))))
 
 
+# ------------------------------------------------------------------ the same tables as Markdown
+
+def _plain(text):
+    """An HTML cell's text as Markdown: entities to characters, no tags, no bar."""
+    return html.unescape(re.sub(r"<[^>]+>", "", text)).replace("|", "/")
+
+
+def results_markdown(summary):
+    """report/table.md: the results table and the per-speed table of index.html, the same
+    numbers from the same rows, for pages that publish them (docs/results/*.md)."""
+    lines = []
+    missing = summary.get("missing_tasks")
+    if isinstance(missing, list) and missing:
+        lines.append("Partial study: %d task%s not done yet (%s); the numbers that need them are pending.\n"
+                     % (len(missing), "" if len(missing) == 1 else "s", ", ".join(str(k) for k in missing)))
+    table = summary.get("table")
+    if isinstance(table, list) and table:
+        lines += ["| quantity | ours | paper | pass | note |", "|---|---|---|---|---|"]
+        for row in table:
+            if not isinstance(row, dict):
+                continue
+            label = row.get("label") or row.get("quantity") or ""
+            ours = "pending" if is_pending(row) else _plain(fmt_pm(num(row, "ours"), num(row, "uncertainty")))
+            paper = str(row["paper_text"]) if row.get("paper_text") else _plain(
+                fmt_pm(num(row, "paper"), num(row, "paper_uncertainty")))
+            p = row.get("pass")
+            mark = "pending" if is_pending(row) else {True: "pass", False: "**fail**"}.get(p if isinstance(p, bool) else None, "–")
+            lines.append("| %s | %s | %s | %s | %s |" % (_plain(str(label)), ours, _plain(paper), mark,
+                                                        _plain(str(row.get("note") or ""))))
+    speeds = speeds_html(summary)
+    if speeds:
+        lines.append("")
+        for k, tr in enumerate(re.findall(r"<tr>(.*?)</tr>", speeds)):
+            cells = [_plain(c) for c in re.findall(r"<t[hd][^>]*>(.*?)</t[hd]>", tr)]
+            lines.append("| " + " | ".join(cells) + " |")
+            if k == 0:
+                lines.append("|" + "---|" * len(cells))
+    return "\n".join(lines) + "\n"
+
+
 # ------------------------------------------------------------------ main
 
 def load_summary(path):
@@ -302,6 +343,8 @@ Phys. Rev. Lett. (2021), &ldquo;Intrusion into granular media beyond the quasi-s
     index = os.path.join(outdir, "index.html")
     with open(index, "w", encoding="utf-8") as f:
         f.write(page)
+    with open(os.path.join(outdir, "table.md"), "w", encoding="utf-8") as f:
+        f.write(results_markdown(summary))
     print(index)
     return 0
 

@@ -34,6 +34,16 @@ done
 grep -q "Not drawn" "$TMP/full/report/index.html" && fail "a figure was skipped on full synthetic data"
 [ -s "$TMP/err1" ] && { fail "stderr not empty on full synthetic data"; cat "$TMP/err1" >&2; }
 grep -q "&#10003;" "$TMP/full/report/index.html" || fail "table has no pass mark"
+# table.md: the same results table as index.html, one Markdown row per row of summary.json's table
+"$PY" - "$TMP/full" <<'PY' || fail "table.md does not hold the summary's table"
+import json, sys
+root = sys.argv[1]
+rows = json.load(open(root + "/analysis/summary.json"))["table"]
+md = open(root + "/report/table.md").read().split("\n\n")[0].splitlines()
+assert md[0].startswith("| quantity | ours | paper | pass |"), md[0]
+assert len(md) == len(rows) + 2, (len(md), len(rows))
+assert any("| pass |" in line for line in md[2:])
+PY
 
 # 2. missing and empty inputs: skipped with a line, exit 0
 "$PY" "$HERE/make_synthetic_analysis.py" "$TMP/part" >/dev/null
