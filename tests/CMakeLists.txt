@@ -32,3 +32,5 @@ add_test(NAME vtk_reader COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vt
 # The report in headless Chromium (Debian chromium, playwright-core from npm: scripts/setup).
 add_test(NAME report_browser COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_report_browser.sh $<TARGET_FILE:intrude>
                                      ${CMAKE_CURRENT_SOURCE_DIR}/data/tiny_run.toml ${CMAKE_BINARY_DIR}/report_browser_test)
+# scripts/campaign end to end on the tiny scenario, in a temporary root (tests/campaign/).
+add_test(NAME campaign_script COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/campaign/test_campaign.sh $<TARGET_FILE:intrude> ${PROJECT_SOURCE_DIR})
