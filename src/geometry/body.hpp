@@ -4,6 +4,7 @@
 // unit normal pointing from the surface towards the grain, and the closest surface point.
 // Bodies move rigidly about `origin`: with a prescribed velocity and angular velocity, or, with
 // a mass (BodyDynamics), as the grains, gravity and an applied force move them.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -19,6 +20,8 @@ enum class BodyShape {
   sphere,           // solid sphere: origin = centre
   cone,             // solid cone: origin = tip, axis = unit direction from the tip into
                     // the cone; half_angle between axis and side; endless upwards
+  plate,            // solid box: origin = centre, side_axis = its own x, axis = its own z
+                    // (own y = axis x side_axis); half_size = half its length, width, thickness
 };
 
 struct SurfacePoint {
@@ -48,6 +51,8 @@ struct Body {
   Vec3 axis{0.0, 0.0, 1.0};
   double radius = 0.0;      // cylinder, rod or sphere radius, m
   double half_angle = 0.0;  // cone, rad
+  Vec3 side_axis{1.0, 0.0, 0.0};  // plate: unit, its own x, perpendicular to axis
+  Vec3 half_size;                 // plate: half its length (own x), width (own y), thickness (own z), m
   Vec3 velocity;          // m/s
   Vec3 angular_velocity;  // rad/s, about origin
   BodyDynamics dynamics;
@@ -89,6 +94,20 @@ struct Body {
     return b;
   }
 
+  // A box centred on `centre`, its own x along `own_x` and its own z along `own_z` (made
+  // perpendicular to own_x), `size` its full length, width and thickness.
+  static Body plate(const Vec3& centre, const Vec3& own_x, const Vec3& own_z, const Vec3& size) {
+    Body b;
+    b.shape = BodyShape::plate;
+    b.origin = centre;
+    b.side_axis = own_x * (1.0 / norm(own_x));
+    const Vec3 z = own_z - b.side_axis * dot(own_z, b.side_axis);
+    b.axis = z * (1.0 / norm(z));
+    b.half_size = size * 0.5;
+    return b;
+  }
+  Vec3 own_y() const { return cross(axis, side_axis); }
+
   SurfacePoint closest(const Vec3& centre) const {
     switch (shape) {
       case BodyShape::plane: {
@@ -107,6 +126,7 @@ struct Body {
         return {r - radius, outward, origin + outward * radius};
       }
       case BodyShape::cone: return closest_on_cone(centre);
+      case BodyShape::plate: return closest_on_plate(centre);
     }
     return {INFINITY, axis, centre};
   }
@@ -160,6 +180,34 @@ struct Body {
     const double d = s * c - height * sn;
     const Vec3 normal = outward * c - axis * sn;
     return {d, normal, centre - normal * d};
+  }
+
+  // In the plate's own frame: outside, the box point nearest the centre (a face, an edge or a
+  // corner, by clamping each coordinate); inside, the face the centre is least deep behind.
+  SurfacePoint closest_on_plate(const Vec3& centre) const {
+    const Vec3 rel = centre - origin;
+    const Vec3 e[3] = {side_axis, own_y(), axis};
+    const double h[3] = {half_size.x, half_size.y, half_size.z};
+    double local[3], clamped[3];
+    bool outside = false;
+    for (int k = 0; k < 3; ++k) {
+      local[k] = dot(rel, e[k]);
+      clamped[k] = std::clamp(local[k], -h[k], h[k]);
+      outside |= clamped[k] != local[k];
+    }
+    if (outside) {
+      const Vec3 point = origin + e[0] * clamped[0] + e[1] * clamped[1] + e[2] * clamped[2];
+      const Vec3 from_box = centre - point;
+      const double d = norm(from_box);
+      return {d, from_box * (1.0 / d), point};
+    }
+    int face = 0;
+    for (int k = 1; k < 3; ++k) {
+      if (h[k] - std::fabs(local[k]) < h[face] - std::fabs(local[face])) face = k;
+    }
+    const double side = local[face] < 0.0 ? -1.0 : 1.0;
+    const double depth = h[face] - std::fabs(local[face]);
+    return {-depth, e[face] * side, centre + e[face] * (side * depth)};
   }
 
   Vec3 perpendicular_to_axis() const {

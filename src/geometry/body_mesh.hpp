@@ -1,7 +1,7 @@
 #pragma once
 // An intruder's surface as triangles, for viewing beside the grains (ParaView): a rod up to a
-// height above its bottom, a sphere, a cone up to a height above its tip; `segments` around
-// the axis. Walls and containers have no mesh (an empty one).
+// height above its bottom, a sphere, a cone up to a height above its tip, `segments` around the
+// axis; a plate's six faces. Walls and containers have no mesh (an empty one).
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -74,6 +74,21 @@ inline SurfaceMesh body_mesh(const Body& b, double height_m, int segments = 48) 
         previous = r;
       }
       cap(b.origin + a * b.radius, previous, false);
+      break;
+    }
+    case BodyShape::plate: {
+      // Corner k has its own x, y, z at the + side where bit 0, 1, 2 of k is set.
+      const Vec3 e[3] = {b.side_axis * b.half_size.x, b.own_y() * b.half_size.y, b.axis * b.half_size.z};
+      for (std::uint32_t k = 0; k < 8; ++k) {
+        m.points.push_back(b.origin + e[0] * ((k & 1) ? 1.0 : -1.0) + e[1] * ((k & 2) ? 1.0 : -1.0) +
+                           e[2] * ((k & 4) ? 1.0 : -1.0));
+      }
+      // Two triangles per face, counter-clockwise seen from outside.
+      const std::uint32_t faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+      for (const auto& f : faces) {
+        m.triangles.push_back({f[0], f[1], f[2]});
+        m.triangles.push_back({f[0], f[2], f[3]});
+      }
       break;
     }
     case BodyShape::plane:

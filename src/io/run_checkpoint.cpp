@@ -16,7 +16,9 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr char kMagic[12] = {'I', 'N', 'T', 'R', 'U', 'D', 'E', '-', 'R', 'U', 'N', '\0'};
-constexpr std::uint32_t kVersion = 2;  // 2: bodies carry their dynamics, force rows their speed
+// 2: bodies carry their dynamics, force rows their speed; 3: bodies their side axis and half
+// size (the plate), force rows the reference point's position.
+constexpr std::uint32_t kVersion = 3;
 
 // The grains and contacts as for a bed (checkpoint_codec.hpp), then the bodies' own values.
 template <class History>
@@ -24,7 +26,8 @@ void check_consistency(const ByteReader& r, const RunCheckpoint<History>& c) {
   check_grains_and_contacts(r, c.particles, c.contacts, c.bodies.size());
   for (const Body& b : c.bodies) {
     for (double v : {b.origin.x, b.origin.y, b.origin.z, b.axis.x, b.axis.y, b.axis.z, b.radius, b.half_angle, b.velocity.x,
-                     b.velocity.y, b.velocity.z, b.angular_velocity.x, b.angular_velocity.y, b.angular_velocity.z}) {
+                     b.velocity.y, b.velocity.z, b.angular_velocity.x, b.angular_velocity.y, b.angular_velocity.z, b.side_axis.x,
+                     b.side_axis.y, b.side_axis.z, b.half_size.x, b.half_size.y, b.half_size.z}) {
       if (!std::isfinite(v)) r.fail("a body value is not a finite number");
     }
     const BodyDynamics& d = b.dynamics;
@@ -34,7 +37,7 @@ void check_consistency(const ByteReader& r, const RunCheckpoint<History>& c) {
     }
     if (d.mass_kg < 0.0 || d.inertia_kg_m2 < 0.0) r.fail("a body has a negative mass or moment of inertia");
     if (d.guided > 1) r.fail("a body's guided flag is neither 0 nor 1");
-    if (static_cast<unsigned>(b.shape) > static_cast<unsigned>(BodyShape::cone)) r.fail("a body has an unknown shape");
+    if (static_cast<unsigned>(b.shape) > static_cast<unsigned>(BodyShape::plate)) r.fail("a body has an unknown shape");
   }
 }
 
