@@ -137,6 +137,9 @@ void read_intruder_motion(TomlSection& s, IntruderSpec& in) {
   else if (mode == "free-flight") in.mode = IntruderMode::free_flight;
   else if (mode == "constant-force") in.mode = IntruderMode::constant_force;
   else throw InputError(s.path_of("mode"), '"' + mode + '"', "must be \"constant-speed\", \"free-flight\" or \"constant-force\"");
+  if (in.dynamic() && in.shape == IntruderShape::plate) {
+    throw InputError(s.path_of("mode"), '"' + mode + '"', "a plate is driven at constant speed only (intruder.mode = \"constant-speed\")");
+  }
   const char* dynamic_keys[] = {"mass", "density", "forces", "guided", "max_time", "sample_interval"};
   if (!in.dynamic()) {
     for (const char* key : dynamic_keys) {
@@ -180,14 +183,44 @@ void read_intruder_motion(TomlSection& s, IntruderSpec& in) {
   }
 }
 
+// The plate's size, tilt and direction of motion (docs/plates.md).
+void read_plate(TomlSection& s, IntruderSpec& in) {
+  if (s.has("diameter")) throw InputError(s.path_of("diameter"), "(set)", "is not read for a plate (give intruder.length, width and thickness)");
+  auto size = [&](const char* key) {
+    if (!s.has(key)) throw InputError(s.path_of(key), "(missing)", "a plate needs intruder.length, intruder.width and intruder.thickness (m)");
+    return require_positive(s.path_of(key), s.number(key), "m");
+  };
+  in.length_m = size("length");
+  in.width_m = size("width");
+  in.thickness_m = size("thickness");
+  in.diameter_m = std::sqrt(4.0 * in.length_m * in.width_m / M_PI);
+  in.attack_angle_deg = require_in_range(s.path_of("attack_angle_deg"), s.number_or("attack_angle_deg", in.attack_angle_deg),
+                                         -90.0, 90.0, "degrees: the plate's tilt about its own y axis, 0 = flat");
+  in.direction_deg = require_in_range(s.path_of("direction_deg"), s.number_or("direction_deg", in.direction_deg), -180.0, 180.0,
+                                      "degrees in the x-z plane: -90 = straight down, 0 = +x");
+  // Upward and sideways drags need the trajectory of a later slice: the run ends at a depth.
+  if (!(std::sin(in.direction_deg * M_PI / 180.0) < -1e-3)) {
+    throw InputError(s.path_of("direction_deg"), g(in.direction_deg),
+                     "must point down (in (-180, 0)): a run ends at intruder.max_depth; upward and sideways drags are not supported yet");
+  }
+}
+
 IntruderSpec read_intruder(TomlSection s) {
   IntruderSpec in;
   const std::string shape = s.string_or("shape", "rod");
   if (shape == "rod") in.shape = IntruderShape::rod;
   else if (shape == "sphere") in.shape = IntruderShape::sphere;
   else if (shape == "cone") in.shape = IntruderShape::cone;
-  else throw InputError(s.path_of("shape"), '"' + shape + '"', "must be \"rod\", \"sphere\" or \"cone\"");
-  in.diameter_m = require_positive(s.path_of("diameter"), s.number_or("diameter", in.diameter_m), "m");
+  else if (shape == "plate") in.shape = IntruderShape::plate;
+  else throw InputError(s.path_of("shape"), '"' + shape + '"', "must be \"rod\", \"sphere\", \"cone\" or \"plate\"");
+  if (in.shape == IntruderShape::plate) {
+    read_plate(s, in);
+  } else {
+    for (const char* key : {"length", "width", "thickness", "attack_angle_deg", "direction_deg"}) {
+      if (s.has(key)) throw InputError(s.path_of(key), "(set)", "is for intruder.shape = \"plate\" only (the rod, sphere and cone move straight down)");
+    }
+    in.diameter_m = require_positive(s.path_of("diameter"), s.number_or("diameter", in.diameter_m), "m");
+  }
   const double half_angle_deg = require_in_range(s.path_of("half_angle_deg"), s.number_or("half_angle_deg", 30.0), 1.0, 89.0,
                                                  "cone half-angle, degrees");
   in.half_angle_rad = half_angle_deg * M_PI / 180.0;
@@ -303,12 +336,36 @@ auto section(TomlSection& root, std::string_view key, Reader read) {
 }
 
 
+// The plate touches no periodic image of the grains (the bodies have none): its footprint,
+// with the sideways travel of an oblique run, stays a grain diameter inside the box.
+void check_plate_in_container(const Scenario& sc, double min_width) {
+  const IntruderSpec& in = sc.intruder;
+  const double beta = in.attack_angle_deg * M_PI / 180.0, gamma = in.direction_deg * M_PI / 180.0;
+  const double half_x = 0.5 * (in.length_m * std::fabs(std::cos(beta)) + in.thickness_m * std::fabs(std::sin(beta)));
+  // Vertical travel: from start_gap and a grain above the surface down to max_depth.
+  const double drop = in.max_depth_m + in.start_gap_m + sc.grains.diameter_m +
+                      (in.length_m * std::fabs(std::sin(beta)) + in.thickness_m * std::fabs(std::cos(beta)));
+  const bool oblique = in.direction_deg != -90.0;
+  const double sideways = oblique ? drop * std::fabs(std::cos(gamma) / std::sin(gamma)) : 0.0;
+  const double room = 0.5 * min_width - sc.grains.diameter_m;
+  if (0.5 * in.width_m >= room) {
+    throw InputError("intruder.width", g(in.width_m), fmt::format("must leave a grain diameter to the container's sides: < {:g} m", 2.0 * room));
+  }
+  if (half_x + sideways >= room) {
+    throw InputError(oblique ? "intruder.direction_deg" : "intruder.length", g(oblique ? in.direction_deg : in.length_m),
+                     fmt::format("takes the plate to {:g} m from the axis (footprint and sideways travel); the container allows {:g} m",
+                                 half_x + sideways, room));
+  }
+}
+
 // Checks that need several sections at once.
 void check_consistency(const Scenario& sc) {
   const double min_width = sc.container.shape == ContainerShape::box
                                ? std::min(sc.container.length_x_m, sc.container.length_y_m)
                                : sc.container.diameter_m;
-  if (sc.intruder.diameter_m >= min_width) {
+  if (sc.intruder.shape == IntruderShape::plate) {
+    check_plate_in_container(sc, min_width);
+  } else if (sc.intruder.diameter_m >= min_width) {
     throw InputError("intruder.diameter", g(sc.intruder.diameter_m),
                      fmt::format("must be narrower than the container ({:g} m)", min_width));
   }

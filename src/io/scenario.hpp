@@ -74,7 +74,7 @@ struct PreparationSpec {
   int replicate_x = 1, replicate_y = 1;
 };
 
-enum class IntruderShape { rod, sphere, cone };
+enum class IntruderShape { rod, sphere, cone, plate };
 
 // How the intruder moves: driven at each of `speeds`; launched at each of `speeds` (impact
 // speeds) and stopped by the grains; or released at rest on the surface under each of `forces`
@@ -83,8 +83,17 @@ enum class IntruderMode { constant_speed, free_flight, constant_force };
 
 struct IntruderSpec {
   IntruderShape shape = IntruderShape::rod;
+  // A plate's diameter is the one of the disk of its area (docs/plates.md): the force-curve
+  // analysis scales with it as with the rod's.
   double diameter_m = 0.02;
   double half_angle_rad = 0.5235987755982988;  // cone
+  // plate: full length (own x), width (own y) and thickness (own z), m; its tilt about its own
+  // y axis (beta > 0 turns its +x end down) and the direction of motion in the x-z plane
+  // (gamma = -90: straight down; 0: +x), degrees as in the keys (geometry/angles.hpp turns
+  // them into exact unit vectors at multiples of 90).
+  double length_m = 0.0, width_m = 0.0, thickness_m = 0.0;
+  double attack_angle_deg = 0.0;
+  double direction_deg = -90.0;
   std::vector<double> speeds_m_s{0.2, 0.5, 1.0, 1.6, 2.0};
   double max_depth_m = 0.05;
   // Optional: each speed's own final depth (one per speed, each at most max_depth), so that slow

@@ -38,7 +38,8 @@ StudyFingerprints study_fingerprints(const toml::table& table, const Scenario& s
     // The intruder is parked far above the container while the bed is made: none of its keys
     // shape the bed, so one bed serves every intruder (a rod's study and a sphere's impacts).
     for (const char* k : {"shape", "diameter", "half_angle_deg", "speeds", "max_depth", "max_depths", "start_gap", "realizations",
-                          "realization_depth", "timesteps", "mode", "mass", "density", "forces", "guided", "max_time", "sample_interval"}) {
+                          "realization_depth", "timesteps", "mode", "mass", "density", "forces", "guided", "max_time", "sample_interval",
+                          "length", "width", "thickness", "attack_angle_deg", "direction_deg"}) {
       t->erase(k);
     }
   }
