@@ -5,7 +5,9 @@
 // its commit. Re-pinned for issue 20 (force.csv's speed_m_s column, summary.json's mode) and
 // -ffp-contract=off (the bits no longer follow the CPU that -march=native tunes for), and the
 // analysis hashes alone for issue 27 (analysis/summary.json gains "missing_tasks": []; without
-// that line its bytes are the earlier pin's).
+// that line its bytes are the earlier pin's), and force.csv's for issue 29 (the reference
+// point's position, x_m, y_m, z_m, as the last columns): without those three columns its
+// bytes are the earlier pin's (force_1_before, force_2_before), so no trajectory moved.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -34,10 +36,22 @@ std::string hash_of(const fs::path& p) {
   return bytes.empty() ? "(missing)" : std::to_string(intrude::fnv1a(bytes.data(), bytes.size()));
 }
 
+// force.csv without its last three columns (issue 29's x_m, y_m, z_m).
+std::string hash_without_position(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::string line, kept;
+  while (std::getline(in, line)) {
+    for (int k = 0; k < 3; ++k) line.erase(line.rfind(','));
+    kept += line + "\n";
+  }
+  return kept.empty() ? "(missing)" : std::to_string(intrude::fnv1a(kept.data(), kept.size()));
+}
+
 struct Pinned {
   const char* name;
   const char* sets;
   const char* force_1, *force_2, *summary, *analysis;
+  const char* force_1_before, *force_2_before;  // without the position columns
 };
 
 class OutputPin : public ::testing::TestWithParam<Pinned> {};
@@ -50,6 +64,8 @@ TEST_P(OutputPin, SmallStudyWritesThePinnedBytes) {
   ASSERT_EQ(o.exit_code, 0) << o.err;
   EXPECT_EQ(hash_of(dir / "v1.000" / "force.csv"), p.force_1);
   EXPECT_EQ(hash_of(dir / "v2.000" / "force.csv"), p.force_2);
+  EXPECT_EQ(hash_without_position(dir / "v1.000" / "force.csv"), p.force_1_before);
+  EXPECT_EQ(hash_without_position(dir / "v2.000" / "force.csv"), p.force_2_before);
   EXPECT_EQ(hash_of(dir / "summary.json"), p.summary);
   EXPECT_EQ(hash_of(dir / "analysis" / "summary.json"), p.analysis);
   fs::remove_all(dir);
@@ -57,11 +73,12 @@ TEST_P(OutputPin, SmallStudyWritesThePinnedBytes) {
 
 INSTANTIATE_TEST_SUITE_P(
     Laws, OutputPin,
-    ::testing::Values(Pinned{"hertz_history", "", "7053633756634606014", "5117854103443534144", "15037409670358651383",
-                             "12815597632909299647"},
+    ::testing::Values(Pinned{"hertz_history", "", "17895021639285182555", "18294372595317412069", "15037409670358651383",
+                             "12815597632909299647", "7053633756634606014", "5117854103443534144"},
                       Pinned{"hertz_mindlin",
                              "--set 'contact.law=\"hertz-mindlin\"' --set contact.young_modulus=1.4e9 --set contact.poisson_ratio=0.2",
-                             "10941416079701461999", "8694218733474912693", "14913447039225206052", "9361170244775483015"}),
+                             "15045991126699098571", "14600207307139568040", "14913447039225206052", "9361170244775483015",
+                             "10941416079701461999", "8694218733474912693"}),
     [](const ::testing::TestParamInfo<Pinned>& param) { return std::string(param.param.name); });
 
 }  // namespace

@@ -37,7 +37,8 @@ TEST(RunEndToEnd, WritesTheContractFilesIdenticallyForAnyJobCount) {
     const fs::path csv = a / r["force_csv"].get<std::string>();
     const std::string text = slurp(csv);
     EXPECT_EQ(text.substr(0, text.find('\n')),
-              "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,contacts,speed_m_s");
+              "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,contacts,speed_m_s,x_m,y_m,"
+              "z_m");
     const auto run_json = nlohmann::json::parse(slurp(a / r["run_json"].get<std::string>()));
     for (const char* key : {"v0_m_s", "diameter_m", "gravity_m_s2", "friction", "grain_density_kg_m3",
                             "grain_diameter_m", "n_grains", "timestep_s", "steps", "wall_s"}) {

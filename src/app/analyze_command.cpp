@@ -71,10 +71,16 @@ void analyze_study(const std::string& dir_name) {
   const fs::path out = analysis_dir(dir);
   write_force_curves(out, a);
   write_peak_morphology(out, a, settings.rod_diameter_m);
-  const MovingMassFit moving = write_statistics(dir, out, runs, tasks, a, settings, phi0);
-  std::optional<SnapshotGeometry> geometry;
-  if (summary.contains("analysis_geometry")) geometry = geometry_from_json(summary["analysis_geometry"], summary_path.string());
-  const SurfaceStrips strips = write_fields(dir, out, runs, tasks, settings, geometry);
+  // A study without the in-situ probes (a plate: protocol/intrusion.hpp) has force curves only.
+  const bool in_situ = !(summary.contains("in_situ_analysis") && summary["in_situ_analysis"] == false);
+  MovingMassFit moving;
+  SurfaceStrips strips;
+  if (in_situ) {
+    moving = write_statistics(dir, out, runs, tasks, a, settings, phi0);
+    std::optional<SnapshotGeometry> geometry;
+    if (summary.contains("analysis_geometry")) geometry = geometry_from_json(summary["analysis_geometry"], summary_path.string());
+    strips = write_fields(dir, out, runs, tasks, settings, geometry);
+  }
   write_file_atomically((out / "summary.json").string(),
                         analysis_summary(a, settings, phi0, phi0_unc, moving, strips, "simulation", tasks.missing()).dump(2) + "\n");
 }

@@ -1,5 +1,6 @@
 #include "protocol/intrusion.hpp"
 
+#include "geometry/angles.hpp"
 #include "protocol/pour.hpp"
 
 #include <algorithm>
@@ -7,18 +8,52 @@
 
 namespace intrude {
 
+namespace {
+
+// How far the plate's lowest corner lies below its centre.
+double plate_reach_below_centre(const Body& b) {
+  return b.half_size.x * std::fabs(b.side_axis.z) + b.half_size.y * std::fabs(b.own_y().z) + b.half_size.z * std::fabs(b.axis.z);
+}
+
+Body make_plate(const IntruderSpec& spec, const Vec3& tip) {
+  // Tilted by beta about its own y (= the world's y): beta > 0 turns its +x end down.
+  const CosSin beta = cos_sin_deg(spec.attack_angle_deg);
+  Body b = Body::plate({0.0, 0.0, 0.0}, {beta.cos, 0.0, -beta.sin}, {beta.sin, 0.0, beta.cos},
+                       {spec.length_m, spec.width_m, spec.thickness_m});
+  b.origin = tip + Vec3{0.0, 0.0, plate_reach_below_centre(b)};
+  return b;
+}
+
+}  // namespace
+
 Body make_intruder(const IntruderSpec& spec, const Vec3& tip) {
   const Vec3 up{0.0, 0.0, 1.0};
   switch (spec.shape) {
     case IntruderShape::rod: return Body::rod(tip, up, 0.5 * spec.diameter_m);
     case IntruderShape::sphere: return Body::solid_sphere(tip + up * (0.5 * spec.diameter_m), 0.5 * spec.diameter_m);
     case IntruderShape::cone: return Body::cone(tip, up, spec.half_angle_rad);
+    case IntruderShape::plate: return make_plate(spec, tip);
   }
   return Body::rod(tip, up, 0.5 * spec.diameter_m);
 }
 
 double intruder_tip_z(const IntruderSpec& spec, const Body& body) {
-  return spec.shape == IntruderShape::sphere ? body.origin.z - body.radius : body.origin.z;
+  switch (spec.shape) {
+    case IntruderShape::sphere: return body.origin.z - body.radius;
+    case IntruderShape::plate: return body.origin.z - plate_reach_below_centre(body);
+    case IntruderShape::rod:
+    case IntruderShape::cone: break;
+  }
+  return body.origin.z;
+}
+
+bool in_situ_analysis(const IntruderSpec& spec) {
+  return !spec.dynamic() && spec.shape != IntruderShape::plate && spec.direction_deg == -90.0;
+}
+
+Vec3 motion_direction(const IntruderSpec& spec) {
+  const CosSin gamma = cos_sin_deg(spec.direction_deg);
+  return {gamma.cos, 0.0, gamma.sin};
 }
 
 BodyDynamics intruder_dynamics(const IntruderSpec& spec, double load_N) {
@@ -49,7 +84,7 @@ class LoadAverager : public Probe {
     const double inv = 1.0 / static_cast<double>(sums_.count);
     const double tip = intruder_tip_z(spec_, s.bodies[body_]);
     samples.push_back({s.time_s, surface_z_ - tip, tip, sums_.force * inv, sums_.torque * inv,
-                       static_cast<double>(sums_.contacts) * inv, -s.bodies[body_].velocity.z});
+                       static_cast<double>(sums_.contacts) * inv, -s.bodies[body_].velocity.z, s.bodies[body_].origin});
     sums_ = LoadSums{};
   }
 
@@ -125,29 +160,40 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
   const double dt = engine.settings().timestep_s;
   const bool dynamic = spec.dynamic();
   const bool at_rest = spec.mode == IntruderMode::constant_force;
+  // Depth grows at the downward part of the speed; the rows and the end follow depth.
+  const double downward_speed = -motion_direction(spec).z * v0;
   IntrusionState state;
   if (resume) {
     state = *resume;
   } else {
-    // Start just above the highest grain under the intruder's footprint.
+    // Start just above the highest grain under the intruder's footprint (a plate's: the
+    // rectangle its tilted box covers, seen from above).
     const Particles& p = engine.particles();
+    const Body placed = make_intruder(spec, {0.0, 0.0, 0.0});
     const double reach = 0.5 * spec.diameter_m + s.grains.diameter_m;
+    const double reach_x = placed.half_size.x * std::fabs(placed.side_axis.x) + placed.half_size.z * std::fabs(placed.axis.x) +
+                           s.grains.diameter_m;
+    const double reach_y = placed.half_size.y + s.grains.diameter_m;
+    auto under = [&](std::size_t i) {
+      if (spec.shape == IntruderShape::plate) return std::fabs(p.x[i]) < reach_x && std::fabs(p.y[i]) < reach_y;
+      return std::hypot(p.x[i], p.y[i]) < reach;
+    };
     double top = surface_z;
     for (std::size_t i = 0; i < p.size(); ++i) {
-      if (std::hypot(p.x[i], p.y[i]) < reach) top = std::max(top, p.z[i] + p.radius[i]);
+      if (under(i)) top = std::max(top, p.z[i] + p.radius[i]);
     }
     // Released at rest, the intruder starts on the grains rather than falling onto them.
     state.start_tip_z_m = top + (at_rest ? 0.0 : spec.start_gap_m);
     Body& intruder = engine.mutable_bodies()[intruder_index];
     intruder = make_intruder(spec, {0.0, 0.0, state.start_tip_z_m});
-    intruder.velocity = {0.0, 0.0, at_rest ? 0.0 : -v0};
+    intruder.velocity = at_rest ? Vec3{} : motion_direction(spec) * v0;
     if (dynamic) intruder.dynamics = intruder_dynamics(spec, at_rest ? spec.forces_N.front() : 0.0);
-    state.total_steps =
-        dynamic ? static_cast<std::uint64_t>(std::ceil(spec.max_time_s / dt))
-                : static_cast<std::uint64_t>(std::ceil((state.start_tip_z_m - surface_z + spec.max_depth_m) / (v0 * dt)));
+    state.total_steps = dynamic ? static_cast<std::uint64_t>(std::ceil(spec.max_time_s / dt))
+                                : static_cast<std::uint64_t>(std::ceil((state.start_tip_z_m - surface_z + spec.max_depth_m) /
+                                                                       (downward_speed * dt)));
     state.start_step = engine.step_count();
   }
-  const double row_steps = dynamic ? spec.sample_interval_s / dt : s.run.sample_depth_m / (v0 * dt);
+  const double row_steps = dynamic ? spec.sample_interval_s / dt : s.run.sample_depth_m / (downward_speed * dt);
   const auto every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(row_steps)));
   LoadAverager averager(intruder_index, spec, surface_z, every);
   averager.samples = std::move(state.samples);

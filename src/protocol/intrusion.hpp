@@ -1,7 +1,8 @@
 #pragma once
 // Intrusion in one of three modes (intruder.mode). Constant speed: the intruder starts just
-// above the grains beneath it and is driven down at v0 until its lowest point is max_depth below
-// the free surface; one row per sample_depth of travel. Free flight: it starts there at v0 (the
+// above the grains beneath it and is driven at v0 along intruder.direction_deg (straight down
+// unless a plate is given another) until its lowest point is max_depth below the free surface;
+// one row per sample_depth of depth. Free flight: it starts there at v0 (the
 // impact speed) and moves under gravity and the grains' load until it has stopped. Constant
 // force: it starts at rest on the grains with a downward force besides its weight, until it has
 // stopped. The dynamic modes write one row per sample_interval of time and end at the first
@@ -17,17 +18,26 @@
 
 namespace intrude {
 
-// The intruder with its lowest point at `tip` on the z axis through `axis_xy`.
+// The intruder with its lowest point at height tip.z, on the vertical line through `tip`
+// (the rod's, sphere's and cone's axis; the plate's centre, tilted by intruder.attack_angle_deg).
 Body make_intruder(const IntruderSpec& spec, const Vec3& tip);
 
 // Height of the lowest point of the intruder (tip) for a body made by make_intruder.
 double intruder_tip_z(const IntruderSpec& spec, const Body& body);
+
+// Whether the in-situ analysis runs: its probes follow an axisymmetric intruder on the z axis
+// driven straight down at constant speed, so not a dynamic mode's, nor a plate.
+bool in_situ_analysis(const IntruderSpec& spec);
+
+// The unit direction of motion at intruder.speeds (intruder.direction_deg, in the x-z plane).
+Vec3 motion_direction(const IntruderSpec& spec);
 
 struct ForceSample {
   double time_s, depth_m, tip_z_m;
   Vec3 force_N, torque_N_m;  // mean load of the grains on the intruder since the last row
   double contacts;            // mean number of touching grains
   double speed_m_s;           // downward speed of the intruder
+  Vec3 position_m;            // the body's reference point (Body::origin) at the row's end
 };
 
 // When a dynamic run's intruder first stops: its downward speed first below 1 % of the

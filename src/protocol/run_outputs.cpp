@@ -8,11 +8,12 @@ namespace intrude {
 
 std::string force_csv(const std::vector<ForceSample>& samples) {
   std::string out =
-      "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,contacts,speed_m_s\n";
+      "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,contacts,speed_m_s,x_m,y_m,"
+      "z_m\n";
   for (const auto& s : samples) {
-    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.4g},{:.9g}\n", s.time_s, s.depth_m,
-                       s.tip_z_m, s.force_N.x, s.force_N.y, s.force_N.z, s.torque_N_m.x, s.torque_N_m.y, s.torque_N_m.z,
-                       s.contacts, s.speed_m_s);
+    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.4g},{:.9g},{:.12g},{:.12g},{:.12g}\n",
+                       s.time_s, s.depth_m, s.tip_z_m, s.force_N.x, s.force_N.y, s.force_N.z, s.torque_N_m.x, s.torque_N_m.y,
+                       s.torque_N_m.z, s.contacts, s.speed_m_s, s.position_m.x, s.position_m.y, s.position_m.z);
   }
   return out;
 }

@@ -28,6 +28,7 @@ const char* shape_name(IntruderShape s) {
     case IntruderShape::rod: return "rod";
     case IntruderShape::sphere: return "sphere";
     case IntruderShape::cone: return "cone";
+    case IntruderShape::plate: return "plate";
   }
   return "rod";
 }
@@ -54,9 +55,10 @@ void Study<Law>::run_speed(std::size_t k) {
   Scenario run_scenario = sc_;
   run_scenario.intruder.max_depth_m = plan.max_depth_m;
   if (sc_.intruder.mode == IntruderMode::constant_force) run_scenario.intruder.forces_N = {plan.load_N};
-  // The in-situ analysis follows a tip at constant speed: in the dynamic modes it is not run
-  // (its probes are made with a nominal speed and never called).
-  const bool in_situ = !sc_.intruder.dynamic();
+  // The in-situ analysis follows a vertical rod's tip at constant speed on the z axis: in the
+  // dynamic modes and for a plate it is not run (its probes are made with a nominal speed and
+  // never called).
+  const bool in_situ = in_situ_analysis(sc_.intruder);
   const double probe_v0 = v0 > 0.0 ? v0 : 1.0;
   fs::create_directories(o_.out / dir);
   if (o_.resume && finished(dir)) return;
@@ -184,6 +186,13 @@ void Study<Law>::write_run_outputs(const PlannedRun& plan, const IntrusionResult
                                    {"bed_checksum", bed_checksum_},
                                    {"version", build_info().version},
                                    {"commit", build_info().commit}};
+  if (sc_.intruder.shape == IntruderShape::plate) {
+    run_json["length_m"] = sc_.intruder.length_m;
+    run_json["width_m"] = sc_.intruder.width_m;
+    run_json["thickness_m"] = sc_.intruder.thickness_m;
+    run_json["attack_angle_deg"] = sc_.intruder.attack_angle_deg;
+    run_json["direction_deg"] = sc_.intruder.direction_deg;
+  }
   if (sc_.intruder.dynamic()) {
     // The final depth of a dynamic run is where the intruder first stopped (StopState).
     if (r.stop.stopped) {
@@ -247,7 +256,7 @@ bool Study<Law>::write_summary() const {
                         {"frames_csv", dir + "/frames.csv"}});
   }
   const double surface_z = bed_.surface_z_m;
-  const nlohmann::json summary = {
+  nlohmann::json summary = {
       {"mode", mode_name(sc_.intruder.mode)},
       {"n_grains", n_grains_},
       {"bed_mass_kg", bed_mass_kg_},
@@ -260,6 +269,9 @@ bool Study<Law>::write_summary() const {
       {"alpha_from", sc_.analysis.alpha_from.empty() ? nlohmann::json(nullptr) : nlohmann::json(sc_.analysis.alpha_from)},
       {"version", build_info().version},
       {"commit", build_info().commit}};
+  // Only where it is off, so that the rod's summary keeps its bytes: intrude analyze then reads
+  // the force curves alone.
+  if (!sc_.intruder.dynamic() && !in_situ_analysis(sc_.intruder)) summary["in_situ_analysis"] = false;
   write_file_atomically((o_.out / "summary.json").string(), summary.dump(2) + "\n");
   return std::all_of(all_runs_.begin(), all_runs_.end(), [&](const PlannedRun& run) { return finished(run.dir); });
 }
