@@ -7,10 +7,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "contact/hertz_history.hpp"
+#include "io/bed_checkpoint.hpp"
 #include "io/csv_table.hpp"
 #include "run_executable.hpp"
 
@@ -120,6 +123,35 @@ TEST(PlateRun, RodReferencePointIsItsBottomCentre) {
   }
   EXPECT_FALSE(read_json(out / "summary.json").contains("in_situ_analysis"));
   fs::remove_all(out);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// A tilted, oblique plate's run stopped by a NaN after its checkpoints (version 3: the plate's
+// axes and size, the rows' positions), then resumed: the bytes of the uninterrupted run.
+TEST(PlateRun, InterruptedRunResumesToTheSameBytes) {
+  const std::string sets = "--set intruder.length=0.006 --set intruder.width=0.005 --set intruder.attack_angle_deg=30.0 "
+                           "--set intruder.direction_deg=-70.0 --set run.checkpoint_interval=0.001 ";
+  const fs::path whole = run_tiny("resume_whole", "tiny_plate.toml", sets);
+  const auto bed = read_bed_checkpoint<HertzHistoryLaw::History>((whole / "bed.checkpoint").string());
+  const fs::path cut = fs::temp_directory_path() / "intrude_plate_run_resume_cut";
+  fs::remove_all(cut);
+  const std::string args = std::string("run ") + INTRUDE_TEST_DATA_DIR + "/tiny_plate.toml --quiet --resume --out " + cut.string() +
+                           " --set intruder.speeds=[1.0] " + sets;
+  // The bed first, so that the NaN falls in the plate's run, not in the pour.
+  test::Outcome o = test::run_intrude(args + "--prepare-only");
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  o = test::run_intrude(args + "--set run.inject_nan_at_step=" + std::to_string(bed.step + 2500));
+  ASSERT_EQ(o.exit_code, 1) << o.err;
+  ASSERT_TRUE(fs::exists(cut / "v1.000" / "run.checkpoint")) << o.err;
+  o = test::run_intrude(args);
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_EQ(slurp(cut / "v1.000" / "force.csv"), slurp(whole / "v1.000" / "force.csv"));
+  fs::remove_all(whole);
+  fs::remove_all(cut);
 }
 
 }  // namespace
