@@ -5,14 +5,12 @@
 
 #include "geometry/body.hpp"
 
+#include "expect_vec.hpp"
+
 namespace intrude {
 namespace {
 
-void expect_vec(const Vec3& got, const Vec3& want, double tol = 1e-14) {
-  EXPECT_NEAR(got.x, want.x, tol);
-  EXPECT_NEAR(got.y, want.y, tol);
-  EXPECT_NEAR(got.z, want.z, tol);
-}
+using test::expect_vec;
 
 // Rod: bottom disk centred at (0, 0, 1), radius 0.01, axis up.
 const Body rod = Body::rod({0, 0, 1}, {0, 0, 1}, 0.01);

@@ -11,14 +11,12 @@
 #include "io/scenario.hpp"
 #include "protocol/intrusion.hpp"
 
+#include "expect_vec.hpp"
+
 namespace intrude {
 namespace {
 
-void expect_vec(const Vec3& got, const Vec3& want, double tol = 1e-14) {
-  EXPECT_NEAR(got.x, want.x, tol);
-  EXPECT_NEAR(got.y, want.y, tol);
-  EXPECT_NEAR(got.z, want.z, tol);
-}
+using test::expect_vec;
 
 // 40 mm long (x), 20 mm wide (y), 4 mm thick (z), centred at (0, 0, 1), flat.
 const Vec3 kCentre{0.0, 0.0, 1.0};

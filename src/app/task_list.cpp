@@ -5,9 +5,9 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "app/analysis_outputs.hpp"
 #include "protocol/pour.hpp"
 #include "protocol/realizations.hpp"
 
@@ -32,9 +32,9 @@ TaskListBed task_list_bed(const Scenario& sc, const std::string& out_dir) {
   TaskListBed bed{bed_grain_count(sc), std::nullopt};
   const std::filesystem::path bed_json = std::filesystem::path(out_dir) / "bed.json";
   if (!std::filesystem::exists(bed_json)) return bed;
-  const nlohmann::json j = nlohmann::json::parse(std::ifstream(bed_json), nullptr, false);
-  if (j.is_object() && j.contains("n_grains") && j["n_grains"].is_number_unsigned()) bed.n_grains = j["n_grains"].get<std::size_t>();
-  if (j.is_object() && j.contains("preparation_wall_s") && j["preparation_wall_s"].is_number()) {
+  const nlohmann::json j = read_json(bed_json);
+  if (j.contains("n_grains") && j["n_grains"].is_number_unsigned()) bed.n_grains = j["n_grains"].get<std::size_t>();
+  if (j.contains("preparation_wall_s") && j["preparation_wall_s"].is_number()) {
     bed.preparation_wall_s = j["preparation_wall_s"].get<double>();
   }
   return bed;
