@@ -6,8 +6,9 @@
 // -ffp-contract=off (the bits no longer follow the CPU that -march=native tunes for), and the
 // analysis hashes alone for issue 27 (analysis/summary.json gains "missing_tasks": []; without
 // that line its bytes are the earlier pin's), and force.csv's for issue 29 (the reference
-// point's position, x_m, y_m, z_m, as the last columns): without those three columns its
-// bytes are the earlier pin's (force_1_before, force_2_before), so no trajectory moved.
+// point's position, x_m, y_m, z_m, as the last columns, and then its velocity, angular velocity
+// and orientation, ten more): without those thirteen columns its bytes are the earlier pin's
+// (force_1_before, force_2_before), so no trajectory moved.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -36,12 +37,13 @@ std::string hash_of(const fs::path& p) {
   return bytes.empty() ? "(missing)" : std::to_string(intrude::fnv1a(bytes.data(), bytes.size()));
 }
 
-// force.csv without its last three columns (issue 29's x_m, y_m, z_m).
+// force.csv without its last thirteen columns (issue 29's x_m, y_m, z_m, then the velocity,
+// angular velocity and orientation quaternion of the path mode).
 std::string hash_without_position(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::string line, kept;
   while (std::getline(in, line)) {
-    for (int k = 0; k < 3; ++k) line.erase(line.rfind(','));
+    for (int k = 0; k < 13; ++k) line.erase(line.rfind(','));
     kept += line + "\n";
   }
   return kept.empty() ? "(missing)" : std::to_string(intrude::fnv1a(kept.data(), kept.size()));
@@ -73,11 +75,11 @@ TEST_P(OutputPin, SmallStudyWritesThePinnedBytes) {
 
 INSTANTIATE_TEST_SUITE_P(
     Laws, OutputPin,
-    ::testing::Values(Pinned{"hertz_history", "", "17895021639285182555", "18294372595317412069", "15037409670358651383",
+    ::testing::Values(Pinned{"hertz_history", "", "9420441090885472615", "15099746841466381540", "15037409670358651383",
                              "12815597632909299647", "7053633756634606014", "5117854103443534144"},
                       Pinned{"hertz_mindlin",
                              "--set 'contact.law=\"hertz-mindlin\"' --set contact.young_modulus=1.4e9 --set contact.poisson_ratio=0.2",
-                             "15045991126699098571", "14600207307139568040", "14913447039225206052", "9361170244775483015",
+                             "5059714652705913058", "11279245430437299357", "14913447039225206052", "9361170244775483015",
                              "10941416079701461999", "8694218733474912693"}),
     [](const ::testing::TestParamInfo<Pinned>& param) { return std::string(param.param.name); });
 

@@ -2,6 +2,7 @@
 
 #include "app/analysis_outputs.hpp"
 #include "app/analysis_table.hpp"
+#include "app/path_analysis.hpp"
 #include "app/penetration_analysis.hpp"
 #include "app/study_tasks.hpp"
 
@@ -47,6 +48,10 @@ void analyze_study(const std::string& dir_name) {
   const StudyTasks tasks = read_study_tasks(dir, runs);
   // Before anything is written: a refused folder keeps the analysis it had.
   check_one_bed_and_build(dir, tasks);
+  if (summary.contains("mode") && summary["mode"] == "path") {
+    analyze_path_study(dir, summary, tasks);
+    return;
+  }
   if (summary.contains("mode") && summary["mode"].is_string() && summary["mode"].get<std::string>() != "constant-speed") {
     analyze_penetration_study(dir, summary, tasks);
     return;

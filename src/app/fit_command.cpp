@@ -14,6 +14,7 @@
 #include "analysis/model_fit.hpp"
 #include "app/analysis_outputs.hpp"
 #include "app/model_json.hpp"
+#include "app/rft_fit_command.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/byte_codec.hpp"
@@ -92,6 +93,10 @@ ModelFitStudy read_study(const fs::path& dir, ModelSource& source) {
 
 void fit_model(const FitOptions& o) {
   if (o.study_dirs.empty()) throw InputError("STUDY_DIR", "(none)", "give at least one study folder");
+  if (o.rft) {
+    fit_rft_model(o.study_dirs, o.out_path);
+    return;
+  }
   std::vector<ModelFitStudy> studies;
   std::vector<ModelSource> sources;
   for (const std::string& dir : o.study_dirs) {

@@ -9,7 +9,8 @@ namespace intrude {
 
 struct FitOptions {
   std::vector<std::string> study_dirs;
-  std::optional<std::string> out_path;  // default: the first study's model.json
+  std::optional<std::string> out_path;  // default: the first study's model.json (rft_model.json with rft)
+  bool rft = false;  // Li et al.'s resistive-force map from path studies of plates (app/rft_fit_command.hpp)
 };
 
 void fit_model(const FitOptions& options);

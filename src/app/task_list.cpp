@@ -23,6 +23,7 @@ constexpr double kMeasuredPreparationGrainMetres = 370351.0 * 0.18;
 
 std::uint64_t planned_steps(const Scenario& sc, const PlannedRun& run) {
   if (sc.intruder.dynamic()) return static_cast<std::uint64_t>(std::ceil(sc.intruder.max_time_s / run.timestep_s));
+  if (sc.intruder.prescribed_path()) return static_cast<std::uint64_t>(std::ceil(sc.intruder.path.back().time_s / run.timestep_s));
   return static_cast<std::uint64_t>(std::ceil((sc.intruder.start_gap_m + run.max_depth_m) / (run.v0_m_s * run.timestep_s)));
 }
 

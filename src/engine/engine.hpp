@@ -24,6 +24,7 @@
 #include "engine/probe.hpp"
 #include "engine/slab_claims.hpp"
 #include "geometry/body.hpp"
+#include "geometry/body_path.hpp"
 #include "core/domain.hpp"
 #include "neighbor/contact_memory.hpp"
 #include "neighbor/near_list.hpp"
@@ -110,6 +111,12 @@ class Engine {
   // Bodies may be moved or re-driven, not added: the law table and loads are sized for them.
   std::span<Body> mutable_bodies() { return bodies_; }
   std::span<const BodyLoad> body_loads() const { return body_loads_; }
+  // Moves body `b` along `path` from time start_time_s on: after each step its reference
+  // point is at start_origin + path.displacement(t - start_time_s) and its velocity and angular
+  // velocity are the path's there; a plate's axes turn by the angular velocity at mid-step.
+  // The drive is not part of a checkpoint: after a restore the caller sets it again, with the
+  // same start, and the body continues as if never stopped.
+  void drive_body(std::size_t b, BodyPath path, double start_time_s, const Vec3& start_origin);
   const Domain& domain() const { return domain_; }
   const LawTable<Law>& laws() const { return laws_; }
   const EngineSettings& settings() const { return settings_; }
@@ -222,6 +229,14 @@ class Engine {
   Particles particles_;
   Domain domain_;
   std::vector<Body> bodies_;
+  // Per body, its prescribed path (drive_body); an empty path: the body keeps its velocity.
+  struct BodyDrive {
+    BodyPath path;
+    double start_time_s = 0.0;
+    Vec3 start_origin;
+  };
+  std::vector<BodyDrive> body_drives_;
+  void move_bodies(double dt);  // the drift of the bodies, along their paths or straight on
   LawTable<Law> laws_;
   EngineSettings settings_;
   double max_radius_ = 0.0;

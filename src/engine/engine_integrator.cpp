@@ -214,7 +214,7 @@ void Engine<Law>::advance() {
   for (double v2 : thread_speed2_) speed2 = std::max(speed2, v2);
   near_travel_m_ += dt * std::sqrt(speed2);
   kick_free_bodies(0.5 * dt);
-  for (Body& b : bodies_) b.origin += b.velocity * dt;
+  move_bodies(dt);
   step_state_.motion_current = record;
   list_state_.drift.known = have_origin;
   list_state_.drift.grains_moved = max2 > 0.25 * settings_.skin_m * settings_.skin_m;
@@ -226,6 +226,48 @@ void Engine<Law>::advance() {
   evaluate_forces();
   kick_free_bodies(0.5 * dt);
   step_state_.kick_pending = true;
+}
+
+template <class Law>
+void Engine<Law>::drive_body(std::size_t b, BodyPath path, double start_time_s, const Vec3& start_origin) {
+  if (body_drives_.size() < bodies_.size()) body_drives_.resize(bodies_.size());
+  Body& body = bodies_[b];
+  const double t = time_ - start_time_s;
+  body.origin = start_origin + path.displacement(t);
+  body.velocity = path.velocity(t);
+  body.angular_velocity = path.angular_velocity(t);
+  body_drives_[b] = {std::move(path), start_time_s, start_origin};
+}
+
+// Straight on at the body's velocity, or where its path puts it at the step's end. The path's
+// position is its exact integral, not a sum of steps, so rows and checkpoints land on the
+// table's positions to rounding.
+template <class Law>
+void Engine<Law>::move_bodies(double dt) {
+  const double end_time = static_cast<double>(step_ + 1) * dt;
+  for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    Body& b = bodies_[k];
+    if (k >= body_drives_.size() || body_drives_[k].path.empty()) {
+      b.origin += b.velocity * dt;
+      continue;
+    }
+    const BodyDrive& d = body_drives_[k];
+    const double t = end_time - d.start_time_s;
+    if (b.shape == BodyShape::plate) {
+      const Vec3 turn = d.path.angular_velocity(t - 0.5 * dt) * dt;
+      if (!(turn == Vec3{})) {
+        // Turned, then made orthonormal again, so that rounding does not accumulate over steps.
+        const Vec3 axis = rotated(b.axis, turn);
+        b.axis = axis * (1.0 / norm(axis));
+        const Vec3 side = rotated(b.side_axis, turn);
+        const Vec3 side_perp = side - b.axis * dot(side, b.axis);
+        b.side_axis = side_perp * (1.0 / norm(side_perp));
+      }
+    }
+    b.origin = d.start_origin + d.path.displacement(t);
+    b.velocity = d.path.velocity(t);
+    b.angular_velocity = d.path.angular_velocity(t);
+  }
 }
 
 // A free body's velocity Verlet, both half kicks within the step (a body is one record, so
@@ -274,6 +316,8 @@ void Engine<Law>::scale_velocities(double factor) {
 #define INTRUDE_ENGINE_MEMBERS(L) \
   template void Engine<L>::complete_kick(); \
   template void Engine<L>::kick_free_bodies(double half_dt); \
+  template void Engine<L>::drive_body(std::size_t b, BodyPath path, double start_time_s, const Vec3& start_origin); \
+  template void Engine<L>::move_bodies(double dt); \
   template bool Engine<L>::kick_range(double half_dt, std::size_t begin, std::size_t end, KickPass pass); \
   template void Engine<L>::record_motion(std::size_t begin, std::size_t end); \
   template double Engine<L>::drift_range(double dt, std::size_t begin, std::size_t end, double& speed2); \

@@ -107,6 +107,15 @@ struct Body {
     return b;
   }
   Vec3 own_y() const { return cross(axis, side_axis); }
+  // The farthest surface point from origin, for a body that turns (a plate's half diagonal; a
+  // sphere's radius); infinite for the endless shapes, which turn about their own axis only.
+  double reach_from_origin_m() const {
+    switch (shape) {
+      case BodyShape::plate: return norm(half_size);
+      case BodyShape::sphere: return radius;
+      default: return INFINITY;
+    }
+  }
 
   SurfacePoint closest(const Vec3& centre) const {
     switch (shape) {

@@ -17,8 +17,9 @@ namespace fs = std::filesystem;
 
 constexpr char kMagic[12] = {'I', 'N', 'T', 'R', 'U', 'D', 'E', '-', 'R', 'U', 'N', '\0'};
 // 2: bodies carry their dynamics, force rows their speed; 3: bodies their side axis and half
-// size (the plate), force rows the reference point's position.
-constexpr std::uint32_t kVersion = 3;
+// size (the plate), force rows the reference point's position; 4: force rows the velocity,
+// angular velocity and orientation (the path mode).
+constexpr std::uint32_t kVersion = 4;
 
 // The grains and contacts as for a bed (checkpoint_codec.hpp), then the bodies' own values.
 template <class History>

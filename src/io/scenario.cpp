@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "core/error.hpp"
+#include "io/path_table.hpp"
 #include "io/toml_section.hpp"
 
 namespace intrude {
@@ -130,22 +131,109 @@ PreparationSpec read_preparation(TomlSection s) {
   return p;
 }
 
+// How far the intruder reaches from its reference point (Body::origin) across the motion: a
+// plate's half diagonal, a rod's or a sphere's radius.
+double turning_reach_m(const IntruderSpec& in) {
+  if (in.shape == IntruderShape::plate) {
+    return 0.5 * std::sqrt(in.length_m * in.length_m + in.width_m * in.width_m + in.thickness_m * in.thickness_m);
+  }
+  return 0.5 * in.diameter_m;
+}
+
+// intruder.mode = "path": one of intruder.path (rows), intruder.trajectory_file (CSV) or
+// intruder.velocity with intruder.duration (docs/motion.md).
+void read_path(TomlSection& s, IntruderSpec& in) {
+  for (const char* key : {"speeds", "max_depth", "max_depths", "timesteps", "realization_depth", "direction_deg", "mass", "density",
+                          "forces", "guided", "max_time"}) {
+    if (s.has(key)) throw InputError(s.path_of(key), "(set)", "is not read in path mode (the path gives the motion and its duration)");
+  }
+  if (in.shape == IntruderShape::cone) {
+    throw InputError(s.path_of("mode"), "\"path\"", "moves a rod, a sphere or a plate (a cone, endless and widening upwards, has no footprint to keep inside the container)");
+  }
+  const int given = static_cast<int>(s.has("path")) + static_cast<int>(s.has("trajectory_file")) + static_cast<int>(s.has("velocity"));
+  if (given != 1) {
+    throw InputError(s.path_of("path"), given == 0 ? "(missing)" : "(more than one way)",
+                     "path mode needs exactly one of intruder.path (rows [t, vx, vy, vz(, wx, wy, wz)]), intruder.trajectory_file (a CSV "
+                     "file) or intruder.velocity with intruder.duration (constant)");
+  }
+  if (!s.has("velocity")) {
+    for (const char* key : {"angular_velocity", "duration"}) {
+      if (s.has(key)) throw InputError(s.path_of(key), "(set)", "goes with intruder.velocity (a path table gives its own)");
+    }
+  }
+  if (auto rows = s.optional_rows("path")) {
+    in.path = path_from_rows(*rows, s.path_of("path"));
+  } else if (auto file = s.optional_string("trajectory_file")) {
+    in.path = read_path_file(*file);
+  } else {
+    const Vec3 v = s.vec3("velocity");
+    const Vec3 w = s.vec3_or("angular_velocity", {});
+    if (!s.has("duration")) throw InputError(s.path_of("duration"), "(missing)", "a constant intruder.velocity needs intruder.duration (s)");
+    const double duration = require_in_range(s.path_of("duration"), s.number("duration"), 0.0, kMaxPathDuration_s, "s");
+    if (!(duration > 0.0)) throw InputError(s.path_of("duration"), g(duration), "must be > 0 s");
+    in.path = {{0.0, v, w}, {duration, v, w}};
+  }
+  const std::string where = s.has("trajectory_file") ? s.string_or("trajectory_file", "") : s.path_of(s.has("path") ? "path" : "angular_velocity");
+  for (std::size_t k = 0; k < in.path.size(); ++k) {
+    const Vec3& w = in.path[k].angular_velocity_rad_s;
+    if (in.shape == IntruderShape::rod && (w.x != 0.0 || w.y != 0.0)) {
+      throw InputError(where, fmt::format("row {}: angular velocity [{:g}, {:g}, {:g}] rad/s", k + 1, w.x, w.y, w.z),
+                       "a rod turns about its own axis (z) only: its x and y components must be 0");
+    }
+  }
+  const BodyPath path(in.path);
+  in.sample_interval_s = require_positive(s.path_of("sample_interval"), s.number_or("sample_interval", 1e-4), "s");
+  if (in.sample_interval_s > path.duration_s()) {
+    throw InputError(s.path_of("sample_interval"), g(in.sample_interval_s), fmt::format("must be at most the path's duration ({:g} s)", path.duration_s()));
+  }
+  const double nominal = path.peak_speed_m_s() + path.peak_angular_speed_rad_s() * turning_reach_m(in);
+  if (!(nominal > 0.0)) throw InputError(where, "(no motion)", "the path must move the intruder somewhere: every velocity is 0");
+  in.speeds_m_s = {nominal};
+  // The deepest the lowest point goes below its start (a turning plate's corners dip by at most
+  // its half diagonal times the angle turned): the floor and container checks read it as max_depth.
+  const double turned_rad = path.peak_angular_speed_rad_s() * path.duration_s();
+  const double dip = in.shape == IntruderShape::plate ? turning_reach_m(in) * std::min(1.0, turned_rad) : 0.0;
+  in.max_depth_m = std::max(-path.extent().low.z + dip - in.start_gap_m, 0.0);
+}
+
 // intruder.mode and the keys of the two dynamic modes (docs/scenario.md).
 void read_intruder_motion(TomlSection& s, IntruderSpec& in) {
-  const std::string mode = s.string_or("mode", "constant-speed");
+  // A trajectory file replaces the speeds and the direction (CONTRACTS.md): it makes a path.
+  const std::string mode = s.string_or("mode", s.has("trajectory_file") ? "path" : "constant-speed");
   if (mode == "constant-speed") in.mode = IntruderMode::constant_speed;
   else if (mode == "free-flight") in.mode = IntruderMode::free_flight;
   else if (mode == "constant-force") in.mode = IntruderMode::constant_force;
-  else throw InputError(s.path_of("mode"), '"' + mode + '"', "must be \"constant-speed\", \"free-flight\" or \"constant-force\"");
+  else if (mode == "path") in.mode = IntruderMode::path;
+  else throw InputError(s.path_of("mode"), '"' + mode + '"', "must be \"constant-speed\", \"free-flight\", \"constant-force\" or \"path\"");
   if (in.dynamic() && in.shape == IntruderShape::plate) {
-    throw InputError(s.path_of("mode"), '"' + mode + '"', "a plate is driven at constant speed only (intruder.mode = \"constant-speed\")");
+    throw InputError(s.path_of("mode"), '"' + mode + '"', "a plate is driven at constant speed or along a path only (intruder.mode = \"constant-speed\" or \"path\")");
+  }
+  if (in.prescribed_path()) {
+    read_path(s, in);
+    return;
+  }
+  for (const char* key : {"path", "trajectory_file", "velocity", "duration"}) {
+    if (s.has(key)) throw InputError(s.path_of(key), "(set)", "is for intruder.mode = \"path\" only");
   }
   const char* dynamic_keys[] = {"mass", "density", "forces", "guided", "max_time", "sample_interval"};
   if (!in.dynamic()) {
     for (const char* key : dynamic_keys) {
       if (s.has(key)) throw InputError(s.path_of(key), "(set)", "is for intruder.mode = \"free-flight\" or \"constant-force\" only");
     }
+    // A constant spin while driven at each speed (CONTRACTS.md): a rod about its own axis.
+    in.spin_rad_s = s.vec3_or("angular_velocity", {});
+    const Vec3& w = in.spin_rad_s;
+    if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z)) {
+      throw InputError(s.path_of("angular_velocity"), fmt::format("[{:g}, {:g}, {:g}]", w.x, w.y, w.z), "must be finite (rad/s)");
+    }
+    if ((in.shape == IntruderShape::rod || in.shape == IntruderShape::cone) && (w.x != 0.0 || w.y != 0.0)) {
+      throw InputError(s.path_of("angular_velocity"), fmt::format("[{:g}, {:g}, {:g}]", w.x, w.y, w.z),
+                       "a rod or a cone turns about its own axis (z) only: its x and y components must be 0 (rad/s)");
+    }
     return;
+  }
+  if (s.has("angular_velocity")) {
+    throw InputError(s.path_of("angular_velocity"), "(set)", "is for intruder.mode = \"constant-speed\" or \"path\" (the grains turn a free sphere)");
   }
   const std::optional<double> mass = s.optional_number("mass"), density = s.optional_number("density");
   if (mass && density) throw InputError(s.path_of("density"), g(*density), "give intruder.mass or intruder.density, not both");
@@ -341,14 +429,17 @@ auto section(TomlSection& root, std::string_view key, Reader read) {
 void check_plate_in_container(const Scenario& sc, double min_width) {
   const IntruderSpec& in = sc.intruder;
   const double beta = in.attack_angle_deg * M_PI / 180.0, gamma = in.direction_deg * M_PI / 180.0;
-  const double half_x = 0.5 * (in.length_m * std::fabs(std::cos(beta)) + in.thickness_m * std::fabs(std::sin(beta)));
+  const bool spins = !(in.spin_rad_s == Vec3{});
+  // A spinning plate's footprint may point any way: its half diagonal.
+  const double half_x = spins ? turning_reach_m(in)
+                              : 0.5 * (in.length_m * std::fabs(std::cos(beta)) + in.thickness_m * std::fabs(std::sin(beta)));
   // Vertical travel: from start_gap and a grain above the surface down to max_depth.
   const double drop = in.max_depth_m + in.start_gap_m + sc.grains.diameter_m +
                       (in.length_m * std::fabs(std::sin(beta)) + in.thickness_m * std::fabs(std::cos(beta)));
   const bool oblique = in.direction_deg != -90.0;
   const double sideways = oblique ? drop * std::fabs(std::cos(gamma) / std::sin(gamma)) : 0.0;
   const double room = 0.5 * min_width - sc.grains.diameter_m;
-  if (0.5 * in.width_m >= room) {
+  if ((spins ? turning_reach_m(in) : 0.5 * in.width_m) >= room) {
     throw InputError("intruder.width", g(in.width_m), fmt::format("must leave a grain diameter to the container's sides: < {:g} m", 2.0 * room));
   }
   if (half_x + sideways >= room) {
@@ -358,12 +449,40 @@ void check_plate_in_container(const Scenario& sc, double min_width) {
   }
 }
 
+// A path's intruder touches no periodic image of the grains either: its footprint, carried by
+// the path's sideways travel, stays a grain diameter inside the container.
+void check_path_in_container(const Scenario& sc, double min_width) {
+  const IntruderSpec& in = sc.intruder;
+  const BodyPath path(in.path);
+  const PathExtent e = path.extent();
+  double half_x = 0.5 * in.diameter_m, half_y = half_x;
+  if (in.shape == IntruderShape::plate) {
+    const double beta = in.attack_angle_deg * M_PI / 180.0;
+    half_x = 0.5 * (in.length_m * std::fabs(std::cos(beta)) + in.thickness_m * std::fabs(std::sin(beta)));
+    half_y = 0.5 * in.width_m;
+    if (path.peak_angular_speed_rad_s() > 0.0) half_x = half_y = turning_reach_m(in);
+  }
+  const double travel_x = std::max(std::fabs(e.low.x), std::fabs(e.high.x));
+  const double travel_y = std::max(std::fabs(e.low.y), std::fabs(e.high.y));
+  const double room = 0.5 * min_width - sc.grains.diameter_m;
+  const bool box = sc.container.shape == ContainerShape::box;
+  const double reach_x = travel_x + half_x, reach_y = travel_y + half_y;
+  const bool fits = box ? reach_x < room && reach_y < room : std::hypot(reach_x, reach_y) < room;
+  if (!fits) {
+    throw InputError("intruder.path", fmt::format("sideways travel [{:g}, {:g}] m", travel_x, travel_y),
+                     fmt::format("takes the intruder to [{:g}, {:g}] m from the axis (footprint and travel); the container allows {:g} m "
+                                 "(a grain diameter inside its side)", reach_x, reach_y, room));
+  }
+}
+
 // Checks that need several sections at once.
 void check_consistency(const Scenario& sc) {
   const double min_width = sc.container.shape == ContainerShape::box
                                ? std::min(sc.container.length_x_m, sc.container.length_y_m)
                                : sc.container.diameter_m;
-  if (sc.intruder.shape == IntruderShape::plate) {
+  if (sc.intruder.prescribed_path()) {
+    check_path_in_container(sc, min_width);
+  } else if (sc.intruder.shape == IntruderShape::plate) {
     check_plate_in_container(sc, min_width);
   } else if (sc.intruder.diameter_m >= min_width) {
     throw InputError("intruder.diameter", g(sc.intruder.diameter_m),
@@ -383,6 +502,11 @@ void check_consistency(const Scenario& sc) {
   }
   // The tip must stay above the floor with a few grain diameters to spare.
   const double deepest = sc.preparation.bed_height_m - 3.0 * sc.grains.diameter_m;
+  if (sc.intruder.max_depth_m >= deepest && sc.intruder.prescribed_path()) {
+    throw InputError("intruder.path", fmt::format("{:g} m deep", sc.intruder.max_depth_m),
+                     fmt::format("takes the intruder's lowest point too deep: it must leave 3 grain diameters above the floor, "
+                                 "< {:g} m below the surface of a {:g} m bed", deepest, sc.preparation.bed_height_m));
+  }
   if (sc.intruder.max_depth_m >= deepest) {
     throw InputError("intruder.max_depth", g(sc.intruder.max_depth_m),
                      fmt::format("must leave 3 grain diameters above the floor: < {:g} m for a {:g} m bed", deepest,

@@ -8,6 +8,7 @@
 
 #include <toml++/toml.h>
 
+#include "geometry/body_path.hpp"
 #include "io/impact_spec.hpp"
 
 namespace intrude {
@@ -77,9 +78,10 @@ struct PreparationSpec {
 enum class IntruderShape { rod, sphere, cone, plate };
 
 // How the intruder moves: driven at each of `speeds`; launched at each of `speeds` (impact
-// speeds) and stopped by the grains; or released at rest on the surface under each of `forces`
-// besides its weight.
-enum class IntruderMode { constant_speed, free_flight, constant_force };
+// speeds) and stopped by the grains; released at rest on the surface under each of `forces`
+// besides its weight; or moved along a prescribed path (velocity and angular velocity against
+// time, docs/motion.md).
+enum class IntruderMode { constant_speed, free_flight, constant_force, path };
 
 struct IntruderSpec {
   IntruderShape shape = IntruderShape::rod;
@@ -117,7 +119,17 @@ struct IntruderSpec {
   double max_time_s = 0.5;     // the longest a dynamic run goes on after its start
   double sample_interval_s = 1e-5;  // a dynamic run's force.csv row spacing in time
 
-  bool dynamic() const { return mode != IntruderMode::constant_speed; }
+  // The path mode's motion (intruder.path, trajectory_file, or velocity, angular_velocity and
+  // duration): knots from time 0, velocity linear in between. speeds then holds one nominal
+  // speed, the fastest surface speed of the path (for the time-step check and the run's name).
+  std::vector<PathKnot> path;
+  // Constant-speed mode: a constant angular velocity about the reference point while driven
+  // (intruder.angular_velocity, rad/s); a rod or a cone about z only. Zero: no spin.
+  Vec3 spin_rad_s;
+
+  // The free-flight and constant-force modes: the grains move the intruder.
+  bool dynamic() const { return mode == IntruderMode::free_flight || mode == IntruderMode::constant_force; }
+  bool prescribed_path() const { return mode == IntruderMode::path; }
 };
 
 struct RunSpec {

@@ -39,7 +39,8 @@ StudyFingerprints study_fingerprints(const toml::table& table, const Scenario& s
     // shape the bed, so one bed serves every intruder (a rod's study and a sphere's impacts).
     for (const char* k : {"shape", "diameter", "half_angle_deg", "speeds", "max_depth", "max_depths", "start_gap", "realizations",
                           "realization_depth", "timesteps", "mode", "mass", "density", "forces", "guided", "max_time", "sample_interval",
-                          "length", "width", "thickness", "attack_angle_deg", "direction_deg"}) {
+                          "length", "width", "thickness", "attack_angle_deg", "direction_deg", "path", "trajectory_file",
+                          "velocity", "angular_velocity", "duration"}) {
       t->erase(k);
     }
   }
@@ -55,6 +56,15 @@ StudyFingerprints study_fingerprints(const toml::table& table, const Scenario& s
     const std::string content_hash = file_content_hash(sc.preparation.bed_file);
     bed_print << "\nbed_file_fnv1a=" << content_hash;
     run_print << "\nbed_file_fnv1a=" << content_hash;
+  }
+  // A path read from a file stands in by its knots, so that an edited file is a new run.
+  if (sc.intruder.prescribed_path()) {
+    std::string knots;
+    for (const PathKnot& k : sc.intruder.path) {
+      knots += fmt::format("{:a},{:a},{:a},{:a},{:a},{:a},{:a};", k.time_s, k.velocity_m_s.x, k.velocity_m_s.y, k.velocity_m_s.z,
+                           k.angular_velocity_rad_s.x, k.angular_velocity_rad_s.y, k.angular_velocity_rad_s.z);
+    }
+    run_print << "\npath_fnv1a=" << fmt::format("{:016x}", fnv1a(knots.data(), knots.size()));
   }
   return {bed_print.str(), run_print.str()};
 }

@@ -105,6 +105,26 @@ std::optional<std::vector<double>> TomlSection::optional_numbers(std::string_vie
   return out;
 }
 
+std::optional<std::vector<std::vector<double>>> TomlSection::optional_rows(std::string_view key) {
+  const toml::node* node = lookup(key);
+  if (!node) return std::nullopt;
+  const char* allowed = "must be an array of rows of numbers, e.g. [[0.0, 0.0, 0.0, -0.1], [0.5, 0.1, 0.0, 0.0]]";
+  const toml::array* array = node->as_array();
+  if (!array) throw InputError(path_of(key), describe(*node), allowed);
+  std::vector<std::vector<double>> rows;
+  for (const toml::node& row : *array) {
+    const toml::array* cells = row.as_array();
+    if (!cells) throw InputError(path_of(key), fmt::format("row {}: {}", rows.size() + 1, describe(row)), allowed);
+    std::vector<double>& out = rows.emplace_back();
+    for (const toml::node& e : *cells) {
+      if (auto i = e.as_integer()) out.push_back(static_cast<double>(i->get()));
+      else if (auto f = e.as_floating_point()) out.push_back(f->get());
+      else throw InputError(path_of(key), fmt::format("row {}: {}", rows.size(), describe(row)), allowed);
+    }
+  }
+  return rows;
+}
+
 std::optional<Vec3> TomlSection::optional_vec3(std::string_view key) {
   const toml::node* node = lookup(key);
   if (!node) return std::nullopt;

@@ -28,6 +28,8 @@ class TomlSection {
   std::optional<std::string> optional_string(std::string_view key);
   std::string string_or(std::string_view key, std::string fallback);
   std::optional<std::vector<double>> optional_numbers(std::string_view key);
+  // An array of arrays of numbers (a table's rows), e.g. [[0.0, 1.0], [0.5, 2.0]].
+  std::optional<std::vector<std::vector<double>>> optional_rows(std::string_view key);
   std::optional<Vec3> optional_vec3(std::string_view key);
   Vec3 vec3(std::string_view key);
   Vec3 vec3_or(std::string_view key, const Vec3& fallback);

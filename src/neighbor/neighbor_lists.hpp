@@ -33,10 +33,10 @@ struct NeighborLists {
   std::vector<std::uint32_t> slab_begin;    // n_slabs + 1 grain index ranges
   int n_slabs = 1;
 
-  // Grain positions when the lists were built and body origins when the body lists were, for
-  // the skin criterion.
+  // Grain positions when the lists were built and body origins and axes when the body lists
+  // were, for the skin criterion.
   std::vector<double> x0, y0, z0;
-  std::vector<Vec3> body_origin0;
+  std::vector<Vec3> body_origin0, body_axis0, body_side_axis0;
 };
 
 struct NeighborSettings {

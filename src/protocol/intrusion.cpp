@@ -1,6 +1,7 @@
 #include "protocol/intrusion.hpp"
 
 #include "geometry/angles.hpp"
+#include "geometry/body_path.hpp"
 #include "protocol/pour.hpp"
 
 #include <algorithm>
@@ -48,7 +49,7 @@ double intruder_tip_z(const IntruderSpec& spec, const Body& body) {
 }
 
 bool in_situ_analysis(const IntruderSpec& spec) {
-  return !spec.dynamic() && spec.shape != IntruderShape::plate && spec.direction_deg == -90.0;
+  return spec.mode == IntruderMode::constant_speed && spec.shape != IntruderShape::plate && spec.direction_deg == -90.0;
 }
 
 Vec3 motion_direction(const IntruderSpec& spec) {
@@ -83,8 +84,10 @@ class LoadAverager : public Probe {
     if (++sums_.count < every_) return;
     const double inv = 1.0 / static_cast<double>(sums_.count);
     const double tip = intruder_tip_z(spec_, s.bodies[body_]);
+    const Body& b = s.bodies[body_];
     samples.push_back({s.time_s, surface_z_ - tip, tip, sums_.force * inv, sums_.torque * inv,
-                       static_cast<double>(sums_.contacts) * inv, -s.bodies[body_].velocity.z, s.bodies[body_].origin});
+                       static_cast<double>(sums_.contacts) * inv, 0.0 - b.velocity.z, b.origin, b.velocity, b.angular_velocity, b.side_axis,
+                       b.axis});
     sums_ = LoadSums{};
   }
 
@@ -160,7 +163,10 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
   const double dt = engine.settings().timestep_s;
   const bool dynamic = spec.dynamic();
   const bool at_rest = spec.mode == IntruderMode::constant_force;
-  // Depth grows at the downward part of the speed; the rows and the end follow depth.
+  // A path's rows and end follow time, as a dynamic run's do.
+  const bool timed = dynamic || spec.prescribed_path();
+  const BodyPath path(spec.path);
+  // At constant speed depth grows at the downward part of the speed; the rows and the end follow depth.
   const double downward_speed = -motion_direction(spec).z * v0;
   IntrusionState state;
   if (resume) {
@@ -188,12 +194,26 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
     intruder = make_intruder(spec, {0.0, 0.0, state.start_tip_z_m});
     intruder.velocity = at_rest ? Vec3{} : motion_direction(spec) * v0;
     if (dynamic) intruder.dynamics = intruder_dynamics(spec, at_rest ? spec.forces_N.front() : 0.0);
-    state.total_steps = dynamic ? static_cast<std::uint64_t>(std::ceil(spec.max_time_s / dt))
-                                : static_cast<std::uint64_t>(std::ceil((state.start_tip_z_m - surface_z + spec.max_depth_m) /
-                                                                       (downward_speed * dt)));
+    if (dynamic) {
+      state.total_steps = static_cast<std::uint64_t>(std::ceil(spec.max_time_s / dt));
+    } else if (spec.prescribed_path()) {
+      state.total_steps = static_cast<std::uint64_t>(std::ceil(path.duration_s() / dt));
+    } else {
+      state.total_steps =
+          static_cast<std::uint64_t>(std::ceil((state.start_tip_z_m - surface_z + spec.max_depth_m) / (downward_speed * dt)));
+    }
     state.start_step = engine.step_count();
   }
-  const double row_steps = dynamic ? spec.sample_interval_s / dt : s.run.sample_depth_m / (downward_speed * dt);
+  // The path is the engine's to follow; set again on a resume, from the same start. A spin
+  // at constant speed is the straight path with that angular velocity.
+  const bool spins = spec.mode == IntruderMode::constant_speed && !(spec.spin_rad_s == Vec3{});
+  if (spec.prescribed_path() || spins) {
+    const double end_s = static_cast<double>(state.total_steps) * dt;
+    const Vec3 v = motion_direction(spec) * v0;
+    engine.drive_body(intruder_index, spins ? BodyPath({{0.0, v, spec.spin_rad_s}, {end_s, v, spec.spin_rad_s}}) : path,
+                      static_cast<double>(state.start_step) * dt, make_intruder(spec, {0.0, 0.0, state.start_tip_z_m}).origin);
+  }
+  const double row_steps = timed ? spec.sample_interval_s / dt : s.run.sample_depth_m / (downward_speed * dt);
   const auto every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(row_steps)));
   LoadAverager averager(intruder_index, spec, surface_z, every);
   averager.samples = std::move(state.samples);

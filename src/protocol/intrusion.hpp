@@ -37,7 +37,11 @@ struct ForceSample {
   Vec3 force_N, torque_N_m;  // mean load of the grains on the intruder since the last row
   double contacts;            // mean number of touching grains
   double speed_m_s;           // downward speed of the intruder
-  Vec3 position_m;            // the body's reference point (Body::origin) at the row's end
+  // At the row's end: the body's reference point (Body::origin), its velocity and angular
+  // velocity, and its orientation as its own x and z axes (Body::side_axis, Body::axis).
+  Vec3 position_m;
+  Vec3 velocity_m_s, angular_velocity_rad_s;
+  Vec3 own_x, own_z;
 };
 
 // When a dynamic run's intruder first stops: its downward speed first below 1 % of the

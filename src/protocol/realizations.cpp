@@ -16,7 +16,8 @@ std::vector<PlannedRun> plan_runs(const Scenario& s) {
   for (std::size_t i = 0; i < values.size(); ++i) {
     const double v0 = by_force ? 0.0 : values[i];
     const double depth = in.max_depths_m.empty() || by_force ? in.max_depth_m : in.max_depths_m[i];
-    const std::string name = fmt::format("{}{:.3f}", by_force ? 'f' : 'v', values[i]);
+    // A path's one run is named for it (its nominal speed is only the time step's bound).
+    const std::string name = in.prescribed_path() ? std::string("path") : fmt::format("{}{:.3f}", by_force ? 'f' : 'v', values[i]);
     const double dt = in.timesteps_s.empty() || by_force ? s.run.timestep_s : in.timesteps_s[i];
     for (int k = 0; k < in.realizations; ++k) {
       const double dx = s.container.length_x_m * static_cast<double>(k % m) / m;

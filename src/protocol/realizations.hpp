@@ -19,7 +19,7 @@ struct PlannedRun {
   int realization;
   double offset_x_m, offset_y_m;
   double max_depth_m;
-  std::string dir;  // v<speed> (f<force>), or v<speed>_r<k> after the first realization
+  std::string dir;  // v<speed> (f<force>, path), or v<speed>_r<k> after the first realization
   double load_N = 0.0;  // constant-force mode: the downward force besides the weight (v0 is 0)
   double timestep_s = 0.0;  // this speed's intruder.timesteps entry, else run.timestep
 };

@@ -4,16 +4,22 @@
 
 #include <cmath>
 
+#include "geometry/orientation.hpp"
+
 namespace intrude {
 
 std::string force_csv(const std::vector<ForceSample>& samples) {
   std::string out =
       "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,contacts,speed_m_s,x_m,y_m,"
-      "z_m\n";
+      "z_m,v_x_m_s,v_y_m_s,v_z_m_s,omega_x_rad_s,omega_y_rad_s,omega_z_rad_s,q_w,q_x,q_y,q_z\n";
   for (const auto& s : samples) {
-    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.4g},{:.9g},{:.12g},{:.12g},{:.12g}\n",
+    const Quaternion q = orientation_quaternion(s.own_x, s.own_z);
+    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.4g},{:.9g},{:.12g},{:.12g},{:.12g},"
+                       "{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.12g},{:.12g}\n",
                        s.time_s, s.depth_m, s.tip_z_m, s.force_N.x, s.force_N.y, s.force_N.z, s.torque_N_m.x, s.torque_N_m.y,
-                       s.torque_N_m.z, s.contacts, s.speed_m_s, s.position_m.x, s.position_m.y, s.position_m.z);
+                       s.torque_N_m.z, s.contacts, s.speed_m_s, s.position_m.x, s.position_m.y, s.position_m.z, s.velocity_m_s.x,
+                       s.velocity_m_s.y, s.velocity_m_s.z, s.angular_velocity_rad_s.x, s.angular_velocity_rad_s.y,
+                       s.angular_velocity_rad_s.z, q.w, q.x, q.y, q.z);
   }
   return out;
 }

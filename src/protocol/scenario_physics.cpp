@@ -62,7 +62,13 @@ double fastest_impact_m_s(const Scenario& sc) {
   } else {
     v_max = rain_impact_speed_m_s(sc);
   }
-  for (double v : sc.intruder.speeds_m_s) v_max = std::max(v_max, v);
+  // A spinning intruder's surface moves faster than its reference point, by |w| r at its rim.
+  const IntruderSpec& in = sc.intruder;
+  double rim_m = 0.5 * in.diameter_m;
+  if (in.shape == IntruderShape::plate) rim_m = 0.5 * std::sqrt(in.length_m * in.length_m + in.width_m * in.width_m + in.thickness_m * in.thickness_m);
+  if (in.shape == IntruderShape::cone) rim_m = (in.max_depth_m + in.start_gap_m) * std::tan(in.half_angle_rad);
+  const double spin_m_s = norm(in.spin_rad_s) * rim_m;
+  for (double v : in.speeds_m_s) v_max = std::max(v_max, v + spin_m_s);
   return v_max;
 }
 

@@ -38,6 +38,7 @@ const char* mode_name(IntruderMode m) {
     case IntruderMode::constant_speed: return "constant-speed";
     case IntruderMode::free_flight: return "free-flight";
     case IntruderMode::constant_force: return "constant-force";
+    case IntruderMode::path: return "path";
   }
   return "constant-speed";
 }
@@ -191,7 +192,22 @@ void Study<Law>::write_run_outputs(const PlannedRun& plan, const IntrusionResult
     run_json["width_m"] = sc_.intruder.width_m;
     run_json["thickness_m"] = sc_.intruder.thickness_m;
     run_json["attack_angle_deg"] = sc_.intruder.attack_angle_deg;
-    run_json["direction_deg"] = sc_.intruder.direction_deg;
+    if (!sc_.intruder.prescribed_path()) run_json["direction_deg"] = sc_.intruder.direction_deg;
+  }
+  if (!(sc_.intruder.spin_rad_s == Vec3{})) {
+    run_json["angular_velocity_rad_s"] = {sc_.intruder.spin_rad_s.x, sc_.intruder.spin_rad_s.y, sc_.intruder.spin_rad_s.z};
+    run_json["start_time_s"] = r.start_time_s;  // where the turning starts
+  }
+  if (sc_.intruder.prescribed_path()) {
+    // The path as run: [t, vx, vy, vz, wx, wy, wz] per knot.
+    nlohmann::json knots = nlohmann::json::array();
+    for (const PathKnot& k : sc_.intruder.path) {
+      knots.push_back({k.time_s, k.velocity_m_s.x, k.velocity_m_s.y, k.velocity_m_s.z, k.angular_velocity_rad_s.x,
+                       k.angular_velocity_rad_s.y, k.angular_velocity_rad_s.z});
+    }
+    run_json["path"] = knots;
+    run_json["start_time_s"] = r.start_time_s;
+    run_json["sample_interval_s"] = sc_.intruder.sample_interval_s;
   }
   if (sc_.intruder.dynamic()) {
     // The final depth of a dynamic run is where the intruder first stopped (StopState).

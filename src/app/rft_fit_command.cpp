@@ -1,0 +1,161 @@
+#include "app/rft_fit_command.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/rft_fit.hpp"
+#include "app/analysis_outputs.hpp"
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+
+namespace intrude {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct Sample {
+  RftSample rft;
+  std::string dir;
+  std::size_t segment;
+};
+
+// The and Li et al.'s comparison points, in Li's angles: (beta, gamma) and the
+// generic map's value there (in units of zeta).
+struct LiPoint {
+  const char* what;
+  double beta_deg, gamma_deg;
+};
+constexpr LiPoint kLiPoints[] = {
+    {"flat plate pushed down", 0.0, 90.0},     {"plate tilted +45 pushed down", 45.0, 90.0},
+    {"plate tilted -45 pushed down", -45.0, 90.0}, {"vertical plate pushed down", 90.0, 90.0},
+    {"flat plate pulled up", 0.0, -90.0},      {"vertical plate dragged sideways", 90.0, 0.0},
+    {"flat plate dragged edgewise", 0.0, 0.0},
+};
+
+double deg(double rad) { return rad * 180.0 / M_PI; }
+
+// Our plate in the x-z plane against Li's frame (docs/rft.md): Li's x points against our x, so
+// gamma_Li = atan2(-v_z, v_x), beta_Li = -attack_angle, sigma_x_Li = -F_x / A, sigma_z = F_z / A.
+std::vector<Sample> study_samples(const fs::path& dir, std::vector<std::string>& warnings) {
+  if (!fs::is_directory(dir)) throw InputError("STUDY_DIR", dir.string(), "must be a path study folder (missing)");
+  const fs::path summary_path = dir / "summary.json", analysis_path = dir / "analysis" / "summary.json";
+  const json summary = read_json(summary_path);
+  if (summary.value("mode", "") != "path") throw InputError("STUDY_DIR", dir.string(), "must be a study of intruder.mode = \"path\" for --rft");
+  if (!fs::exists(analysis_path)) throw InputError("STUDY_DIR", dir.string(), "must be analysed by intrude analyze (no analysis/summary.json)");
+  const json analysis = read_json(analysis_path);
+  std::vector<Sample> out;
+  const json& runs = summary["runs"];
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const json& ar = analysis["runs"][r];
+    if (ar.value("pending", false)) {
+      warnings.push_back(fmt::format("{}: {} is not done; left out", dir.string(), ar.value("dir", "?")));
+      continue;
+    }
+    const fs::path run_path = dir / runs[r]["run_json"].get<std::string>();
+    const json run = read_json(run_path);
+    if (run.value("shape", "") != "plate") throw InputError(run_path.string(), "shape " + run.value("shape", "?"), "--rft fits plates only");
+    const double area = json_number(run, "length_m", run_path) * json_number(run, "width_m", run_path);
+    const double beta = (0.0 - json_number(run, "attack_angle_deg", run_path)) * M_PI / 180.0;  // no -0
+    // Half the plate's vertical reach: a centre shallower than that leaves part of it above the surface.
+    const double l = json_number(run, "length_m", run_path), t = json_number(run, "thickness_m", run_path);
+    const double half_height = 0.5 * (l * std::fabs(std::sin(beta)) + t * std::fabs(std::cos(beta)));
+    const json& knots = run["path"];
+    const json& segments = ar["segments"];
+    for (std::size_t k = 0; k < segments.size(); ++k) {
+      const json& seg = segments[k];
+      const json& steady = seg["steady"];
+      bool turning = false;
+      for (int c = 4; c < 7; ++c) turning |= knots[k][c].get<double>() != 0.0 || knots[k + 1][c].get<double>() != 0.0;
+      const double vx = seg["mean_velocity_m_s"][0].get<double>(), vy = seg["mean_velocity_m_s"][1].get<double>(),
+                   vz = seg["mean_velocity_m_s"][2].get<double>();
+      const std::string name = fmt::format("{}: {} segment {}", dir.string(), ar.value("dir", "?"), k);
+      if (!seg["constant_velocity"].get<bool>() || turning || (vx == 0.0 && vz == 0.0)) continue;
+      if (vy != 0.0) {
+        warnings.push_back(name + " moves along y; left out (the map is fitted in the plate's x-z plane)");
+        continue;
+      }
+      if (steady["rows"].get<int>() == 0 || !steady["mean_centre_depth_m"].is_number()) {
+        warnings.push_back(name + " has no rows in its steady half; left out");
+        continue;
+      }
+      const double depth = steady["mean_centre_depth_m"].get<double>();
+      if (!(depth > half_height)) {
+        warnings.push_back(fmt::format("{} is not fully below the surface (centre {:.4g} m deep, half height {:.4g} m); left out", name, depth,
+                                       half_height));
+        continue;
+      }
+      const json& f = steady["mean_force_N"];
+      out.push_back({{beta, std::atan2(0.0 - vz, vx), depth, -f[0].get<double>() / area, f[2].get<double>() / area}, name, k});
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+void fit_rft_model(const std::vector<std::string>& study_dirs, const std::optional<std::string>& out_path) {
+  std::vector<std::string> warnings;
+  std::vector<Sample> samples;
+  for (const std::string& d : study_dirs) {
+    for (Sample& s : study_samples(d, warnings)) samples.push_back(std::move(s));
+  }
+  std::vector<RftSample> rft;
+  for (const Sample& s : samples) rft.push_back(s.rft);
+  const RftFit fit = fit_rft(rft, "STUDY_DIR");
+  for (const std::string& w : fit.warnings) warnings.push_back(w);
+  json coefficients = json::object(), over_zeta = json::object(), generic = json::object();
+  for (std::size_t i = 0; i < 9; ++i) {
+    coefficients[kRftCoefficientNames[i]] = fit.coefficients[i];
+    over_zeta[kRftCoefficientNames[i]] = fit.coefficients[i] / fit.zeta_n_m3;
+    generic[kRftCoefficientNames[i]] = kLiGenericMap[i];
+  }
+  json sample_list = json::array();
+  for (const Sample& s : samples) {
+    const RftAlpha a = rft_alpha(fit.coefficients, s.rft.beta_rad, s.rft.gamma_rad);
+    sample_list.push_back({{"run", s.dir},
+                           {"beta_deg", deg(s.rft.beta_rad)},
+                           {"gamma_deg", deg(s.rft.gamma_rad)},
+                           {"centre_depth_m", s.rft.depth_m},
+                           {"alpha_x_n_m3", s.rft.sigma_x_pa / s.rft.depth_m},
+                           {"alpha_z_n_m3", s.rft.sigma_z_pa / s.rft.depth_m},
+                           {"fit_alpha_x_n_m3", a.x},
+                           {"fit_alpha_z_n_m3", a.z}});
+  }
+  json against_li = json::array();
+  for (const LiPoint& p : kLiPoints) {
+    const double b = p.beta_deg * M_PI / 180.0, g = p.gamma_deg * M_PI / 180.0;
+    const RftAlpha ours = rft_alpha(fit.coefficients, b, g), li = rft_alpha(kLiGenericMap, b, g);
+    against_li.push_back({{"what", p.what},
+                          {"beta_deg", p.beta_deg},
+                          {"gamma_deg", p.gamma_deg},
+                          {"alpha_z_over_zeta", ours.z / fit.zeta_n_m3},
+                          {"alpha_x_over_zeta", ours.x / fit.zeta_n_m3},
+                          {"li_alpha_z_over_zeta", li.z},
+                          {"li_alpha_x_over_zeta", li.x}});
+  }
+  const json model = {{"kind", "rft"},
+                      {"form", "Li, Zhang & Goldman, Science 339, 1408 (2013): leading Fourier terms; docs/rft.md"},
+                      {"coefficients_n_m3", coefficients},
+                      {"coefficients_over_zeta", over_zeta},
+                      {"zeta_n_m3", fit.zeta_n_m3},
+                      {"rms_residual_n_m3", fit.rms_residual_n_m3},
+                      {"fitted_range_deg", {{"beta", {deg(fit.beta_min_rad), deg(fit.beta_max_rad)}}, {"gamma", {deg(fit.gamma_min_rad), deg(fit.gamma_max_rad)}}}},
+                      {"samples", sample_list},
+                      {"against_li_generic", against_li},
+                      {"li_generic_over_zeta", generic},
+                      {"warnings", warnings},
+                      {"studies", study_dirs}};
+  const fs::path out = out_path ? fs::path(*out_path) : fs::path(study_dirs.front()) / "rft_model.json";
+  write_file_atomically(out.string(), model.dump(2) + "\n");
+  for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
+  std::cout << out.string() << "\n";
+}
+
+}  // namespace intrude

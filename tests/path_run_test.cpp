@@ -1,0 +1,328 @@
+// The path mode end to end (intrude run on tests/data/tiny_path.toml): a plate pushed down,
+// then dragged sideways while it turns. Its reference point in every force.csv row is where
+// the table's velocity, integrated by hand here, puts it; its velocity columns are the
+// table's; its orientation is the angle turned; a stopped run resumes to the same bytes; and
+// every malformed path is refused with exit 2 naming the key or the file and the row.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "contact/hertz_history.hpp"
+#include "io/bed_checkpoint.hpp"
+#include "io/csv_table.hpp"
+#include "run_executable.hpp"
+
+namespace intrude {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kScenario = std::string(INTRUDE_TEST_DATA_DIR) + "/tiny_path.toml";
+
+std::string write_file(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+// tiny_path.toml's bed with another [intruder] table.
+std::string scenario_with(const std::string& name, const std::string& intruder) {
+  return write_file("intrude_path_" + name + ".toml",
+                    "seed = 5\nthreads = 2\n[container]\nlength_x = 0.02\nlength_y = 0.02\nheight = 0.05\n[preparation]\n"
+                    "bed_height = 0.012\n[run]\ntimestep = 1.5e-6\n[analysis]\nreport = false\n[intruder]\n" + intruder);
+}
+
+const std::string kPlateShape = "shape = \"plate\"\nlength = 0.007\nwidth = 0.005\nthickness = 0.002\n";
+const std::string kPlate = kPlateShape + "mode = \"path\"\n";
+
+fs::path run_path(const std::string& name, const std::string& sets = "") {
+  const fs::path out = fs::temp_directory_path() / ("intrude_path_run_" + name);
+  fs::remove_all(out);
+  const test::Outcome o = test::run_intrude("run " + kScenario + " --quiet --out " + out.string() + " " + sets);
+  EXPECT_EQ(o.exit_code, 0) << o.err;
+  return out;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// tiny_path.toml's table integrated by hand: v_z = -0.5 m/s to 6 ms; then linear to
+// v = (0.3, 0, 0) at 6.2 ms; then 0.3 m/s along x to 12 ms, omega_y rising from 0 to 20 rad/s.
+struct Expected {
+  double x, z, vx, vz, turned;
+};
+Expected by_hand(double t) {
+  const double t1 = 0.006, t2 = 0.0062, t3 = 0.012;
+  if (t <= t1) return {0.0, -0.5 * t, 0.0, -0.5, 0.0};
+  if (t <= t2) {
+    const double s = t - t1, f = s / (t2 - t1);
+    return {0.5 * 0.3 * s * f, -0.5 * t1 - 0.5 * s * (1.0 - 0.5 * f), 0.3 * f, -0.5 * (1.0 - f), 0.0};
+  }
+  const double s = t - t2;
+  const double w_slope = 20.0 / (t3 - t2);
+  return {0.5 * 0.3 * (t2 - t1) + 0.3 * s, -0.5 * t1 - 0.5 * 0.5 * (t2 - t1), 0.3, 0.0, 0.5 * w_slope * s * s};
+}
+
+TEST(PathRun, RowsFollowTheTable) {
+  const fs::path out = run_path("follow");
+  const fs::path force = out / "path" / "force.csv";
+  ASSERT_TRUE(fs::exists(force));
+  const nlohmann::json run = read_json(out / "path" / "run.json");
+  EXPECT_EQ(run["mode"], "path");
+  ASSERT_EQ(run["path"].size(), 4u);
+  const double start = run["start_time_s"].get<double>();
+  const CsvTable t = CsvTable::read(force.string());
+  ASSERT_GE(t.rows(), 119u);  // 12 ms at one row per 0.1 ms
+  const auto& time = t.column("time_s");
+  const auto& x = t.column("x_m");
+  const auto& y = t.column("y_m");
+  const auto& z = t.column("z_m");
+  // The first row's centre, less the hand-integrated travel to it, is the start.
+  const double z0 = z[0] - by_hand(time[0] - start).z;
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    const Expected e = by_hand(time[i] - start);
+    EXPECT_NEAR(x[i], e.x, 1e-11) << "row " << i;  // force.csv prints 12 digits
+    EXPECT_EQ(y[i], 0.0);
+    EXPECT_NEAR(z[i] - z0, e.z, 1e-11) << "row " << i;
+    EXPECT_NEAR(t.column("v_x_m_s")[i], e.vx, 1e-8) << "row " << i;
+    EXPECT_NEAR(t.column("v_z_m_s")[i], e.vz, 1e-8) << "row " << i;
+    // Turned about y by the angle theta: q = (cos theta/2, 0, sin theta/2, 0). The engine
+    // turns by the mid-step angular velocity, exact for a linear ramp.
+    EXPECT_NEAR(2.0 * std::atan2(t.column("q_y")[i], t.column("q_w")[i]), e.turned, 1e-9) << "row " << i;
+  }
+  // It went down into the bed and was dragged at depth: the drag on it points against +x.
+  const nlohmann::json analysis = read_json(out / "analysis" / "summary.json");
+  ASSERT_EQ(analysis["runs"][0]["segments"].size(), 3u);
+  const nlohmann::json& drag = analysis["runs"][0]["segments"][2];
+  EXPECT_TRUE(drag["constant_velocity"].get<bool>());
+  EXPECT_LT(drag["whole"]["mean_force_N"][0].get<double>(), 0.0);
+  EXPECT_GT(drag["whole"]["mean_depth_m"].get<double>(), 0.0);
+  EXPECT_LT(drag["steady"]["rows"].get<int>(), drag["whole"]["rows"].get<int>());
+  EXPECT_FALSE(analysis["runs"][0]["segments"][1]["constant_velocity"].get<bool>());
+  fs::remove_all(out);
+}
+
+TEST(PathRun, InterruptedRunResumesToTheSameBytes) {
+  const std::string sets = "--set run.checkpoint_interval=0.001 ";
+  const fs::path whole = run_path("resume_whole", sets);
+  const auto bed = read_bed_checkpoint<HertzHistoryLaw::History>((whole / "bed.checkpoint").string());
+  const fs::path cut = fs::temp_directory_path() / "intrude_path_run_resume_cut";
+  fs::remove_all(cut);
+  const std::string args = "run " + kScenario + " --quiet --resume --out " + cut.string() + " " + sets;
+  test::Outcome o = test::run_intrude(args + "--prepare-only");
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  // Stopped in the turning drag, after checkpoints: 7,000 steps is 10.5 ms.
+  o = test::run_intrude(args + "--set run.inject_nan_at_step=" + std::to_string(bed.step + 7000));
+  ASSERT_EQ(o.exit_code, 1) << o.err;
+  ASSERT_TRUE(fs::exists(cut / "path" / "run.checkpoint")) << o.err;
+  o = test::run_intrude(args);
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_EQ(slurp(cut / "path" / "force.csv"), slurp(whole / "path" / "force.csv"));
+  fs::remove_all(whole);
+  fs::remove_all(cut);
+}
+
+TEST(PathRun, ConstantVelocityKeysAreATwoRowPath) {
+  auto run = [](const std::string& name, const std::string& motion) {
+    const fs::path out = fs::temp_directory_path() / ("intrude_path_run_" + name);
+    fs::remove_all(out);
+    const test::Outcome o = test::run_intrude("run " + scenario_with(name, kPlate + motion) + " --quiet --out " + out.string());
+    EXPECT_EQ(o.exit_code, 0) << o.err;
+    return out;
+  };
+  const fs::path a = run("two_rows", "path = [[0.0, 0.0, 0.0, -0.4], [0.005, 0.0, 0.0, -0.4]]\n");
+  const fs::path b = run("constant", "velocity = [0.0, 0.0, -0.4]\nduration = 0.005\n");
+  EXPECT_EQ(slurp(a / "path" / "force.csv"), slurp(b / "path" / "force.csv"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+// A constant spin beside the speeds (CONTRACTS.md's angular_velocity): a rod driven down at
+// 1 m/s while turning at 50 rad/s about its axis. The grains' friction opposes the turning:
+// the torque on the rod about z is against the spin once it is in the bed; its angular
+// velocity column is the spin; its axis stays vertical (a rod's orientation does not turn).
+TEST(PathRun, SpinningRodFeelsATorqueAgainstItsSpin) {
+  const fs::path out = fs::temp_directory_path() / "intrude_path_run_spin";
+  fs::remove_all(out);
+  const test::Outcome o = test::run_intrude("run " + scenario_with("spin", "diameter = 0.006\nspeeds = [1.0]\nmax_depth = 0.004\n"
+                                                                            "angular_velocity = [0.0, 0.0, 50.0]\n") +
+                                            " --quiet --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const CsvTable t = CsvTable::read((out / "v1.000" / "force.csv").string());
+  double torque_in_bed = 0.0;
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    EXPECT_EQ(t.column("omega_z_rad_s")[i], 50.0);
+    EXPECT_EQ(t.column("q_w")[i], 1.0);
+    if (t.column("depth_m")[i] > 0.002) torque_in_bed += t.column("torque_z_N_m")[i];
+  }
+  EXPECT_LT(torque_in_bed, 0.0);
+  const nlohmann::json run = read_json(out / "v1.000" / "run.json");
+  EXPECT_EQ(run["angular_velocity_rad_s"][2], 50.0);
+  fs::remove_all(out);
+}
+
+// A plate driven straight down while spinning about z: its orientation after t is the turn
+// w t about z, q = (cos(w t / 2), 0, 0, sin(w t / 2)); Rodrigues at a constant rate is exact.
+TEST(PathRun, SpinningPlateTurnsByTheAngleOfItsSpin) {
+  const fs::path out = fs::temp_directory_path() / "intrude_path_run_plate_spin";
+  fs::remove_all(out);
+  const test::Outcome o = test::run_intrude(
+      "run " + scenario_with("plate_spin", kPlateShape + "speeds = [1.0]\nmax_depth = 0.003\nangular_velocity = [0.0, 0.0, 100.0]\n") +
+      " --quiet --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const CsvTable t = CsvTable::read((out / "v1.000" / "force.csv").string());
+  const nlohmann::json run = read_json(out / "v1.000" / "run.json");
+  const auto& time = t.column("time_s");
+  const double start = run["start_time_s"].get<double>();
+  ASSERT_GT(t.rows(), 5u);
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    const double angle = 100.0 * (time[i] - start);
+    EXPECT_NEAR(2.0 * std::atan2(t.column("q_z")[i], t.column("q_w")[i]), angle, 1e-9) << "row " << i;
+    EXPECT_NEAR(t.column("q_x")[i], 0.0, 1e-12);
+  }
+  fs::remove_all(out);
+}
+
+struct Refusal {
+  const char* name;
+  std::string intruder;  // the [intruder] table
+  const char* names;     // the key or file the message must name
+  const char* says;      // and a part of what it says is allowed
+};
+
+class PathRefusal : public ::testing::TestWithParam<Refusal> {};
+
+TEST_P(PathRefusal, ExitsTwoNamingTheKey) {
+  const Refusal& r = GetParam();
+  const fs::path out = fs::temp_directory_path() / (std::string("intrude_path_refusal_") + r.name);
+  fs::remove_all(out);
+  const test::Outcome o = test::run_intrude("run " + scenario_with(r.name, r.intruder) + " --quiet --out " + out.string());
+  EXPECT_EQ(o.exit_code, 2) << o.err;
+  EXPECT_NE(o.err.find(r.names), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find(r.says), std::string::npos) << o.err;
+  EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  fs::remove_all(out);
+}
+
+const std::string kDown = "path = [[0.0, 0, 0, -0.5], [0.004, 0, 0, -0.5]]\n";
+
+INSTANTIATE_TEST_SUITE_P(
+    Paths, PathRefusal,
+    ::testing::Values(
+        Refusal{"backwards", kPlate + "path = [[0.0, 0, 0, -0.5], [0.004, 0, 0, -0.5], [0.003, 0, 0, -0.5]]\n", "intruder.path",
+                "row 3: time 0.003 s after 0.004 s"},
+        Refusal{"late_start", kPlate + "path = [[0.001, 0, 0, -0.5], [0.004, 0, 0, -0.5]]\n", "intruder.path", "first row's time must be 0"},
+        Refusal{"short_row", kPlate + "path = [[0.0, 0, 0], [0.004, 0, 0, -0.5]]\n", "intruder.path", "row 1: 3 numbers"},
+        Refusal{"one_row", kPlate + "path = [[0.0, 0, 0, -0.5]]\n", "intruder.path", "at least two rows"},
+        Refusal{"not_rows", kPlate + "path = [0.0, 0, 0, -0.5]\n", "intruder.path", "array of rows of numbers"},
+        Refusal{"still", kPlate + "path = [[0.0, 0, 0, 0], [0.004, 0, 0, 0]]\n", "intruder.path", "every velocity is 0"},
+        Refusal{"too_far", kPlate + "path = [[0.0, 0.5, 0, -0.2], [0.02, 0.5, 0, -0.2]]\n", "intruder.path", "the container allows"},
+        Refusal{"too_deep", kPlate + "path = [[0.0, 0, 0, -1.0], [0.02, 0, 0, -1.0]]\n", "intruder.path", "3 grain diameters above the floor"},
+        Refusal{"speeds_too", kPlate + kDown + "speeds = [1.0]\n", "intruder.speeds", "is not read in path mode"},
+        Refusal{"two_ways", kPlate + kDown + "velocity = [0, 0, -1]\nduration = 0.01\n", "intruder.path", "exactly one of"},
+        Refusal{"none", kPlate, "intruder.path", "(missing)"},
+        Refusal{"no_duration", kPlate + "velocity = [0, 0, -1]\n", "intruder.duration", "needs intruder.duration"},
+        Refusal{"interval", kPlate + kDown + "sample_interval = 0.5\n", "intruder.sample_interval", "at most the path's duration"},
+        Refusal{"cone", "shape = \"cone\"\nmode = \"path\"\n" + kDown, "intruder.mode", "a rod, a sphere or a plate"},
+        Refusal{"rod_tumbles", "mode = \"path\"\ndiameter = 0.006\npath = [[0.0, 0, 0, -0.5, 1.0, 0, 0], [0.004, 0, 0, -0.5, 1.0, 0, 0]]\n",
+                "intruder.path", "turns about its own axis (z) only"},
+        Refusal{"rod_spin_tumbles", "diameter = 0.006\nspeeds = [1.0]\nmax_depth = 0.004\nangular_velocity = [1.0, 0.0, 0.0]\n",
+                "intruder.angular_velocity", "turns about its own axis (z) only"},
+        Refusal{"free_spin", "diameter = 0.006\nmode = \"free-flight\"\nspeeds = [1.0]\nmass = 0.01\nangular_velocity = [0, 0, 1]\n",
+                "intruder.angular_velocity", "is for intruder.mode"},
+        Refusal{"path_elsewhere", "diameter = 0.006\nspeeds = [1.0]\nmax_depth = 0.004\n" + kDown, "intruder.path",
+                "is for intruder.mode = \"path\" only"},
+        Refusal{"missing_file", kPlate + "trajectory_file = \"/nonexistent/motion.csv\"\n", "/nonexistent/motion.csv", "must exist"},
+        Refusal{"nan_in_file",
+                kPlate + "trajectory_file = \"" +
+                    write_file("intrude_path_nan.csv", "time_s,vx,vy,vz\n0,0,0,-0.5\n0.004,nan,0,-0.5\n") + "\"\n",
+                "intrude_path_nan.csv", "row 2: nan"},
+        Refusal{"column_missing",
+                kPlate + "trajectory_file = \"" + write_file("intrude_path_nocol.csv", "time_s,vx,vz\n0,0,-0.5\n0.004,0,-0.5\n") +
+                    "\"\n",
+                "intrude_path_nocol.csv", "vy"}),
+    [](const ::testing::TestParamInfo<Refusal>& case_info) { return std::string(case_info.param.name); });
+
+// A path from a CSV file (named relative to the scenario, without mode = "path": a trajectory
+// file makes one) gives the same bytes as the same rows inline.
+TEST(PathRun, FileAndInlineTableAreTheSameRun) {
+  const std::string file = write_file("intrude_path_table.csv", "time_s,vx,vy,vz\n0,0,0,-0.4\n0.003,0.1,0,-0.2\n0.005,0.1,0,0\n");
+  auto run = [](const std::string& name, const std::string& motion) {
+    const fs::path out = fs::temp_directory_path() / ("intrude_path_run_" + name);
+    fs::remove_all(out);
+    const test::Outcome o = test::run_intrude("run " + scenario_with(name, kPlateShape + motion) + " --quiet --out " + out.string());
+    EXPECT_EQ(o.exit_code, 0) << o.err;
+    return out;
+  };
+  // Named relative to the scenario's folder (both are in the temporary folder).
+  const fs::path a = run("from_file", "trajectory_file = \"" + fs::path(file).filename().string() + "\"\n");
+  const fs::path b = run("inline", "mode = \"path\"\npath = [[0, 0, 0, -0.4], [0.003, 0.1, 0, -0.2], [0.005, 0.1, 0, 0]]\n");
+  EXPECT_EQ(slurp(a / "path" / "force.csv"), slurp(b / "path" / "force.csv"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+}  // namespace
+}  // namespace intrude
+
+namespace intrude {
+namespace {
+
+// intrude fit --rft on a path study: a flat plate pushed down 5.5 mm, then dragged edgewise
+// along +x at depth. Two samples in Li's angles: (0, 90) and (0, 0). The signs are physics:
+// pushed down, the grains push the plate up (alpha_z > 0); dragged, they hold it back
+// (alpha_x > 0 in Li's frame, whose x points against the motion). Two samples cannot fix nine
+// coefficients, and the model says so.
+TEST(RftFitCommand, FitsPathStudiesOfPlates) {
+  const fs::path out = fs::temp_directory_path() / "intrude_rft_fit_study";
+  fs::remove_all(out);
+  test::Outcome o = test::run_intrude(
+      "run " + scenario_with("rft", kPlate + "path = [[0.0, 0, 0, -0.5], [0.011, 0, 0, -0.5], [0.0111, 0.3, 0, 0], [0.017, 0.3, 0, 0]]\n") +
+      " --quiet --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  o = test::run_intrude("fit --rft " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const nlohmann::json model = read_json(out / "rft_model.json");
+  EXPECT_EQ(model["kind"], "rft");
+  ASSERT_EQ(model["samples"].size(), 2u);
+  const nlohmann::json& down = model["samples"][0];
+  const nlohmann::json& drag = model["samples"][1];
+  EXPECT_DOUBLE_EQ(down["gamma_deg"].get<double>(), 90.0);
+  EXPECT_DOUBLE_EQ(drag["gamma_deg"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(down["beta_deg"].get<double>(), 0.0);
+  EXPECT_GT(down["alpha_z_n_m3"].get<double>(), 0.0);
+  EXPECT_GT(drag["alpha_x_n_m3"].get<double>(), 0.0);
+  EXPECT_FALSE(model["warnings"].empty());
+  EXPECT_EQ(model["against_li_generic"].size(), 7u);
+  fs::remove_all(out);
+}
+
+TEST(RftFitCommand, RefusesAStudyThatIsNotAPath) {
+  const fs::path out = fs::temp_directory_path() / "intrude_rft_fit_rod";
+  fs::remove_all(out);
+  test::Outcome o = test::run_intrude(std::string("run ") + INTRUDE_TEST_DATA_DIR + "/tiny_run.toml --quiet --out " + out.string() +
+                                      " --set intruder.speeds=[1.0]");
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  o = test::run_intrude("fit --rft " + out.string());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("intruder.mode = \"path\""), std::string::npos) << o.err;
+  fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace intrude
