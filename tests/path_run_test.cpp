@@ -132,8 +132,26 @@ TEST(PathRun, InterruptedRunResumesToTheSameBytes) {
   o = test::run_intrude(args);
   ASSERT_EQ(o.exit_code, 0) << o.err;
   EXPECT_EQ(slurp(cut / "path" / "force.csv"), slurp(whole / "path" / "force.csv"));
+  EXPECT_EQ(slurp(cut / "path" / "stress_map.csv"), slurp(whole / "path" / "stress_map.csv"));
   fs::remove_all(whole);
   fs::remove_all(cut);
+}
+
+// The stress map, one line per segment and patch, is the same bytes for 1 and 2 threads; its
+// patches sum, in the steady half of the drag, to a force of the sign the plate-level mean has.
+TEST(PathRun, StressMapIsTheSameForAnyThreadCount) {
+  const fs::path one = run_path("stress_1", "--threads 1");
+  const fs::path two = run_path("stress_2", "--threads 2");
+  ASSERT_TRUE(fs::exists(one / "path" / "stress_map.csv"));
+  EXPECT_EQ(slurp(one / "path" / "stress_map.csv"), slurp(two / "path" / "stress_map.csv"));
+  EXPECT_TRUE(fs::exists(one / "path" / "stress.pvd"));
+  EXPECT_TRUE(fs::exists(one / "path" / "stress_w2.vtu"));
+  const CsvTable t = CsvTable::read((one / "path" / "stress_map.csv").string());
+  std::vector<double> fx(3, 0.0);
+  for (std::size_t i = 0; i < t.rows(); ++i) fx[static_cast<std::size_t>(t.column("segment")[i])] += t.column("force_x_N")[i];
+  EXPECT_LT(fx[2], 0.0);  // dragged along +x, held back
+  fs::remove_all(one);
+  fs::remove_all(two);
 }
 
 TEST(PathRun, ConstantVelocityKeysAreATwoRowPath) {

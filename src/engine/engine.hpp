@@ -117,6 +117,11 @@ class Engine {
   // The drive is not part of a checkpoint: after a restore the caller sets it again, with the
   // same start, and the body continues as if never stopped.
   void drive_body(std::size_t b, BodyPath path, double start_time_s, const Vec3& start_origin);
+  // Keeps every grain contact of body `b` at each force evaluation (BodyContactRecord, handed
+  // to the probes in StateView::body_contacts), for a stress map of its surface; -1: none.
+  // The forces do not depend on it.
+  void record_contacts_of(int b) { recorded_body_ = b; }
+  std::span<const BodyContactRecord> recorded_contacts() const { return body_contacts_; }
   const Domain& domain() const { return domain_; }
   const LawTable<Law>& laws() const { return laws_; }
   const EngineSettings& settings() const { return settings_; }
@@ -127,7 +132,11 @@ class Engine {
   std::uint64_t rebuild_count() const { return rebuilds_; }
   std::uint64_t body_rebuild_count() const { return body_rebuilds_; }
   std::uint64_t near_rebuild_count() const { return near_rebuilds_; }
-  StateView view() const { return {particles_, bodies_, body_loads_, time_, step_}; }
+  StateView view() const {
+    StateView v{particles_, bodies_, body_loads_, time_, step_};
+    v.body_contacts = body_contacts_;
+    return v;
+  }
 
   // Visits every touching contact of the current configuration (positions and velocities as
   // they are now) with its stored history.
@@ -220,7 +229,8 @@ class Engine {
   // true if one is deeper than the guard allows).
   void force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch);
   void sum_batch(const ContactBatch<History>& batch, std::uint32_t m);
-  bool body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body);
+  bool body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body,
+                     std::vector<BodyContactRecord>* records);
   // The contact law over a batch of touching pairs (vectorised for one grain material).
   void evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts);
   ContactKinematics pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec3& d, double r) const;
@@ -280,6 +290,11 @@ class Engine {
 
   std::vector<BodyLoad> body_loads_;
   std::vector<std::vector<BodyLoad>> slab_loads_;
+  // The recorded body's contacts (record_contacts_of): per slab while the forces run, then all
+  // of them in slab order.
+  int recorded_body_ = -1;
+  std::vector<std::vector<BodyContactRecord>> slab_contacts_;
+  std::vector<BodyContactRecord> body_contacts_;
   std::vector<std::uint8_t> slab_deep_;
   // Each grain's position and radius in one 32-byte record, so that a neighbour's costs one
   // cache line in the force loop, not four. Refilled at each list rebuild, kept by the drift.

@@ -131,6 +131,11 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   unsigned too_deep = 0;
 
   for (auto& load : slab_loads) load = BodyLoad{};
+  std::vector<BodyContactRecord>* records = nullptr;
+  if (recorded_body_ >= 0) {
+    records = &slab_contacts_[static_cast<std::size_t>(slab)];
+    records->clear();
+  }
   const std::uint32_t slab_end = lists_.slab_begin[slab + 1];
   for (std::uint32_t chunk = lists_.slab_begin[slab]; chunk < slab_end; chunk += ContactBatch<History>::kChunkGrains) {
     const std::uint32_t chunk_end = std::min(slab_end, chunk + ContactBatch<History>::kChunkGrains);
@@ -151,7 +156,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
 
     // Pass 3: the sums, in list order (flat, as pass 1), then the grain-body contacts.
     sum_batch(batch, m);
-    too_deep |= body_contacts(chunk, chunk_end, slab_loads, deep_body) ? 1u : 0u;
+    too_deep |= body_contacts(chunk, chunk_end, slab_loads, deep_body, records) ? 1u : 0u;
   }
   deep = too_deep != 0 ? 1 : 0;
 }
@@ -194,7 +199,8 @@ void Engine<Law>::sum_batch(const ContactBatch<History>& batch, std::uint32_t m)
 }
 
 template <class Law>
-bool Engine<Law>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body) {
+bool Engine<Law>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body,
+                                std::vector<BodyContactRecord>* records) {
   Particles& p = particles_;
   const double* __restrict radius = p.radius.data();
   const std::uint32_t* __restrict body_offsets = lists_.body_offsets.data();
@@ -222,6 +228,7 @@ bool Engine<Law>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, st
       load.force -= f.on_i;
       load.torque -= cross(s.point - body.origin, f.on_i);
       ++load.contacts;
+      if (records != nullptr && b == recorded_body_) records->push_back({s.point, s.normal, -f.on_i});
     }
     p.fx[i] += force_i.x; p.fy[i] += force_i.y; p.fz[i] += force_i.z;
     p.tx[i] += torque_i.x; p.ty[i] += torque_i.y; p.tz[i] += torque_i.z;
@@ -311,6 +318,10 @@ void Engine<Law>::prepare_forces() {
 
 template <class Law>
 void Engine<Law>::finish_forces() {
+  body_contacts_.clear();
+  if (recorded_body_ >= 0) {
+    for (const auto& slab : slab_contacts_) body_contacts_.insert(body_contacts_.end(), slab.begin(), slab.end());
+  }
   for (auto& load : body_loads_) load = BodyLoad{};
   for (const auto& slab : slab_loads_) {
     for (std::size_t b = 0; b < bodies_.size(); ++b) {
@@ -352,7 +363,8 @@ void Engine<Law>::compute_forces() {
   template void Engine<L>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts); \
   template void Engine<L>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch); \
   template void Engine<L>::sum_batch(const ContactBatch<History>& batch, std::uint32_t m); \
-  template bool Engine<L>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body); \
+  template bool Engine<L>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body, \
+                                         std::vector<BodyContactRecord>* records); \
   template void Engine<L>::forces_of_thread(int thread, int team); \
   template void Engine<L>::reset_forces(std::size_t begin, std::size_t end); \
   template void Engine<L>::prepare_forces(); \

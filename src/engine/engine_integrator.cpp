@@ -296,7 +296,9 @@ void Engine<Law>::run(std::uint64_t n_steps, std::span<const ProbeSchedule> prob
     for (const auto& schedule : probes) {
       if (schedule.every > 0 && step_ % schedule.every == 0) {
         PendingGrains* read = schedule.probe->reads() == ProbeReads::grains ? &grains : nullptr;
-        schedule.probe->sample(StateView{read, bodies_, body_loads_, time_, step_});
+        StateView view{read, bodies_, body_loads_, time_, step_};
+        view.body_contacts = body_contacts_;
+        schedule.probe->sample(view);
       }
     }
   }

@@ -68,6 +68,7 @@ void Engine<Law>::rebuild_lists() {
     body_history_.assign(lists_.body_index.size(), History{});
   }
   slab_loads_.assign(lists_.n_slabs, std::vector<BodyLoad>(bodies_.size()));
+  slab_contacts_.resize(lists_.n_slabs);
   slab_deep_.assign(lists_.n_slabs, 0);
   index_near_list();
   list_state_.built = true;

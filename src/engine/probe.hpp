@@ -16,6 +16,13 @@ struct BodyLoad {
   std::uint32_t contacts = 0;
 };
 
+// One grain touching the recorded body (Engine::record_contacts_of) at the last force
+// evaluation: the contact point on the body's surface, the surface's unit normal there (towards
+// the grain) and the force the grain exerts on the body.
+struct BodyContactRecord {
+  Vec3 point, normal, force_on_body_N;
+};
+
 // Grains whose step is not yet complete: within Engine::run the second half kick of a step is
 // carried over into the next step's first (one pass over the grains instead of two). complete()
 // applies it and returns the grains as the step left them.
@@ -47,6 +54,9 @@ class StateView {
   std::span<const BodyLoad> body_loads;
   double time_s;
   std::uint64_t step;
+  // The recorded body's contacts (empty unless one is recorded), in an order that does not
+  // depend on the thread count.
+  std::span<const BodyContactRecord> body_contacts;
 
  private:
   const Particles* complete_ = nullptr;

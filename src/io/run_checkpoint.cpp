@@ -18,8 +18,9 @@ namespace fs = std::filesystem;
 constexpr char kMagic[12] = {'I', 'N', 'T', 'R', 'U', 'D', 'E', '-', 'R', 'U', 'N', '\0'};
 // 2: bodies carry their dynamics, force rows their speed; 3: bodies their side axis and half
 // size (the plate), force rows the reference point's position; 4: force rows the velocity,
-// angular velocity and orientation (the path mode).
-constexpr std::uint32_t kVersion = 4;
+// angular velocity and orientation (the path mode); 5: the intrusion's state a path plate's
+// stress map.
+constexpr std::uint32_t kVersion = 5;
 
 // The grains and contacts as for a bed (checkpoint_codec.hpp), then the bodies' own values.
 template <class History>

@@ -406,6 +406,7 @@ AnalysisSpec read_analysis(TomlSection s) {
   a.alpha_min_t_tilde = require_non_negative(s.path_of("alpha_min_t_tilde"), s.number_or("alpha_min_t_tilde", a.alpha_min_t_tilde), "(dimensionless)");
   a.alpha_min_window_m = positive("alpha_min_window", "m");
   a.floor_clearance_m = positive("floor_clearance", "m");
+  a.stress_patch_m = positive("stress_patch", "m");
   a.peak_fit_min_speed_m_s = positive("peak_fit_min_speed", "m/s");
   a.report = s.boolean_or("report", a.report);
   if (auto from = s.optional_string("alpha_from")) {

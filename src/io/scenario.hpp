@@ -163,6 +163,7 @@ struct AnalysisSpec {
   std::optional<double> smoothing_depth_m;            // force smoothing window; default d
   double alpha_min_t_tilde = 1.2;                     // the per-speed diagnostic alpha starts here
   std::optional<double> floor_clearance_m;            // alpha's window stops this far above the floor; default 2 D
+  std::optional<double> stress_patch_m;               // a plate's stress-map patch side (path mode); default 2 d
   std::optional<double> alpha_min_window_m;           // shorter late parts give no alpha; default 5 d
   std::optional<double> peak_fit_min_speed_m_s;       // default 2 v_c
   bool report = true;                                 // intrude run ends with analyze + report

@@ -72,7 +72,7 @@ RainState decode_rain_state(const std::string& payload, const std::string& name,
 }
 
 std::string encode_intrusion_state(const IntrusionState& st, const StatisticsProbe& statistics, const FieldProbe& fields,
-                                   double wall_s) {
+                                   const StressMapProbe* stress, double wall_s) {
   ByteWriter w;
   w.value(st.start_tip_z_m);
   w.value(st.start_step);
@@ -97,12 +97,13 @@ std::string encode_intrusion_state(const IntrusionState& st, const StatisticsPro
     w.array(f.slice);
   }
   w.value<std::uint64_t>(fields.next_index());
+  w.array(stress ? stress->state() : std::vector<double>{});
   w.value(wall_s);
   return w.out;
 }
 
 IntrusionState decode_intrusion_state(const std::string& payload, const std::string& name, StatisticsProbe& statistics,
-                                      FieldProbe& fields, double& wall_s) {
+                                      FieldProbe& fields, std::vector<double>& stress_state, double& wall_s) {
   ByteReader r(payload, name);
   IntrusionState st;
   st.start_tip_z_m = r.value<double>();
@@ -134,6 +135,7 @@ IntrusionState decode_intrusion_state(const std::string& payload, const std::str
     fields.frames.push_back(std::move(f));
   }
   fields.resume_at(static_cast<std::size_t>(r.value<std::uint64_t>()));
+  stress_state = r.array<double>();
   wall_s = r.value<double>();
   if (!r.at_end()) r.fail("its intrusion state has trailing bytes");
   if (st.done > st.total_steps || st.done == 0) r.fail("its step counters are inconsistent");

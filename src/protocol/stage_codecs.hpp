@@ -9,6 +9,7 @@
 #include "protocol/intrusion.hpp"
 #include "protocol/pour.hpp"
 #include "protocol/rain.hpp"
+#include "protocol/stress_map.hpp"
 
 namespace intrude {
 
@@ -18,9 +19,11 @@ SettleState decode_settle_state(const std::string& payload, const std::string& n
 std::string encode_rain_state(const RainState& state, double wall_s);
 RainState decode_rain_state(const std::string& payload, const std::string& name, double& wall_s);
 
+// `stress`: a path plate's stress map (protocol/stress_map.hpp), or null; its state comes back
+// as `stress_state` (empty without one), for the caller to restore once the probe is made.
 std::string encode_intrusion_state(const IntrusionState& state, const StatisticsProbe& statistics, const FieldProbe& fields,
-                                   double wall_s);
+                                   const StressMapProbe* stress, double wall_s);
 IntrusionState decode_intrusion_state(const std::string& payload, const std::string& name, StatisticsProbe& statistics,
-                                      FieldProbe& fields, double& wall_s);
+                                      FieldProbe& fields, std::vector<double>& stress_state, double& wall_s);
 
 }  // namespace intrude

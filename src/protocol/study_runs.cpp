@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "core/build_info.hpp"
+#include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/vtu_writer.hpp"
 #include "protocol/analysis_setup.hpp"
@@ -69,14 +70,14 @@ void Study<Law>::run_speed(std::size_t k) {
   StatisticsProbe statistics(tip, container_.domain, geometry.statistics, probe_v0, sc_.gravity_m_s2, sc_.analysis.sample_depth_m);
   FieldProbe fields(tip, container_.domain, geometry.statistics.axis, geometry.grid, geometry.statistics.kernel_width_m, probe_v0,
                     sc_.gravity_m_s2, sc_.intruder.diameter_m, sc_.analysis.field_t_tilde);
-  Probe* const analysis_probes[] = {&statistics, &fields};
   const fs::path run_checkpoint = o_.out / dir / "run.checkpoint";
   double wall_before = 0.0;
   std::optional<IntrusionState> resume_state;
   std::optional<Engine<Law>> engine;
+  std::vector<double> stress_state;
   if (run_resume_[k]) {
     RunCheckpoint<History>& c = *run_resume_[k];
-    resume_state = decode_intrusion_state(c.payload, run_checkpoint.string(), statistics, fields, wall_before);
+    resume_state = decode_intrusion_state(c.payload, run_checkpoint.string(), statistics, fields, stress_state, wall_before);
     engine.emplace(restored_engine(c.particles, c.bodies, c.contacts, c.step, plan.timestep_s));
     run_resume_[k].reset();
   } else {
@@ -85,6 +86,26 @@ void Study<Law>::run_speed(std::size_t k) {
     engine.emplace(restored_engine(std::move(bed.particles), bodies_, bed.contacts, bed.step, plan.timestep_s));
   }
   engine->set_threads(threads_per_job_);
+  // A plate on a path gets a stress map of its faces over the steady half of each segment.
+  std::optional<StressMapProbe> stress;
+  if (sc_.intruder.prescribed_path() && sc_.intruder.shape == IntruderShape::plate) {
+    const double start_s = static_cast<double>(resume_state ? resume_state->start_step : engine->step_count()) * plan.timestep_s;
+    std::vector<std::pair<double, double>> windows;
+    const auto& knots = sc_.intruder.path;
+    for (std::size_t s = 0; s + 1 < knots.size(); ++s) {
+      windows.emplace_back(start_s + 0.5 * (knots[s].time_s + knots[s + 1].time_s), start_s + knots[s + 1].time_s);
+    }
+    const double patch_m = sc_.analysis.stress_patch_m.value_or(2.0 * sc_.grains.diameter_m);
+    const Vec3 half{0.5 * sc_.intruder.length_m, 0.5 * sc_.intruder.width_m, 0.5 * sc_.intruder.thickness_m};
+    stress.emplace(intruder_index_, PlatePatches(half, patch_m), std::move(windows), plan.timestep_s);
+    if (!stress_state.empty()) stress->restore(stress_state, run_checkpoint.string());
+    engine->record_contacts_of(static_cast<int>(intruder_index_));
+  } else if (!stress_state.empty()) {
+    throw InputError(run_checkpoint.string(), "(a stress map)", "belongs to another scenario's run");
+  }
+  std::vector<Probe*> analysis_probes;
+  if (in_situ) analysis_probes = {&statistics, &fields};
+  if (stress) analysis_probes.push_back(&*stress);
   const auto t_run = WallClock::now();
   CheckpointClock clock(sc_.run, engine->time());
   const IntrusionBoundary<Law> at_boundary = [&](const Engine<Law>& e, const IntrusionState& st) {
@@ -92,7 +113,8 @@ void Study<Law>::run_speed(std::size_t k) {
     const std::vector<Body> now(e.bodies().begin(), e.bodies().end());
     write_run_checkpoint<History>(run_checkpoint.string(),
                                   {RunStage::intrusion, fp_.run, v0, e.step_count(), e.particles(), e.saved_contacts(), now,
-                                   encode_intrusion_state(st, statistics, fields, wall_before + seconds_since(t_run))});
+                                   encode_intrusion_state(st, statistics, fields, stress ? &*stress : nullptr,
+                                                          wall_before + seconds_since(t_run))});
     clock.taken(e.time());
   };
   const IntrusionResult r = drive_intruder<Law>(std::move(*engine), intruder_index_, run_scenario, v0, surface_z, [&](const IntrusionProgress& p) {
@@ -108,8 +130,7 @@ void Study<Law>::run_speed(std::size_t k) {
                           100.0 * p.fraction_done, eta), false);
   }, [&](double depth, const StateView& state) {
     write_snapshot(o_.out / dir, depth, state);
-  }, in_situ ? std::span<Probe* const>(analysis_probes) : std::span<Probe* const>(), resume_state ? &*resume_state : nullptr,
-     at_boundary);
+  }, std::span<Probe* const>(analysis_probes), resume_state ? &*resume_state : nullptr, at_boundary);
   engine.reset();
   const double wall = wall_before + seconds_since(t_run);
   {
@@ -119,8 +140,22 @@ void Study<Law>::run_speed(std::size_t k) {
     say_.end_line();
   }
   write_run_outputs(plan, r, statistics, fields, wall);
+  if (stress) write_stress_map(o_.out / dir, *stress);
   write_snapshot_collections(o_.out / dir);
   remove_run_checkpoints(run_checkpoint.string());
+}
+
+// stress_map.csv, and each window's patches as stress_w<segment>.vtu with stress.pvd.
+template <class Law>
+void Study<Law>::write_stress_map(const fs::path& dir, const StressMapProbe& stress) const {
+  write_file_atomically((dir / "stress_map.csv").string(), stress_map_csv(stress, bed_.surface_z_m));
+  std::vector<std::pair<double, std::string>> series;
+  for (std::size_t w = 0; w < stress.done().size(); ++w) {
+    const std::string name = fmt::format("stress_w{}.vtu", stress.done()[w].segment);
+    write_file_atomically((dir / name).string(), stress_map_vtu(stress, w));
+    series.emplace_back(stress.done()[w].to_s, name);
+  }
+  if (!series.empty()) write_file_atomically((dir / "stress.pvd").string(), pvd_collection(series));
 }
 
 // A snapshot: the grains, and the intruder's surface beside them (3 D of the rod above its

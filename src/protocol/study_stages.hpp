@@ -17,6 +17,7 @@
 #include "protocol/intrusion.hpp"
 #include "protocol/pour.hpp"
 #include "protocol/realizations.hpp"
+#include "protocol/stress_map.hpp"
 #include "protocol/study.hpp"
 
 namespace intrude {
@@ -47,6 +48,7 @@ class Study {
   void run_speed(std::size_t k);
   void write_snapshot(const std::filesystem::path& dir, double depth, const StateView& state) const;
   void write_snapshot_collections(const std::filesystem::path& dir) const;
+  void write_stress_map(const std::filesystem::path& dir, const StressMapProbe& stress) const;
   void write_run_outputs(const PlannedRun& plan, const IntrusionResult& r, const StatisticsProbe& statistics,
                          const FieldProbe& fields, double wall) const;
 

@@ -1,0 +1,117 @@
+// The stress map of a plate's surface (geometry/plate_patches.hpp, protocol/stress_map.hpp):
+// the patches tile the faces; a contact belongs to the patch under it; and the patches' mean
+// forces and torques sum to the engine's load on the plate over the same steps to rounding
+// (issue 29: "the facet stresses sum to the total force and torque").
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "engine/engine.hpp"
+#include "geometry/plate_patches.hpp"
+#include "protocol/stress_map.hpp"
+
+namespace intrude {
+namespace {
+
+TEST(PlatePatches, TileTheFaces) {
+  const Vec3 half{0.019, 0.0125, 0.0032};  // Li et al.'s 38 x 25 x 6.4 mm plate
+  const PlatePatches grid(half, 0.004);
+  double area = 0.0;
+  for (const SurfacePatch& p : grid.patches()) area += p.area_m2;
+  const double l = 0.038, w = 0.025, t = 0.0064;
+  EXPECT_NEAR(area, 2.0 * (l * w + l * t + w * t), 1e-15);
+  // By hand: +z face 38 / 4 -> 10 by 25 / 4 -> 6; +x face 25 / 4 -> 6 by 6.4 / 4 -> 2.
+  int on_top = 0, on_end = 0;
+  for (const SurfacePatch& p : grid.patches()) {
+    on_top += p.face == 4;
+    on_end += p.face == 0;
+    // Outward: the centre lies on the face, the normal along it.
+    EXPECT_NEAR(std::fabs(dot(p.centre, p.normal)), p.face < 2 ? half.x : (p.face < 4 ? half.y : half.z), 1e-15);
+    // The corners wind counter-clockwise seen from outside.
+    EXPECT_GT(dot(cross(p.corners[1] - p.corners[0], p.corners[3] - p.corners[0]), p.normal), 0.0);
+  }
+  EXPECT_EQ(on_top, 60);
+  EXPECT_EQ(on_end, 12);
+}
+
+TEST(PlatePatches, AContactBelongsToThePatchUnderIt) {
+  const Vec3 half{0.01, 0.005, 0.001};
+  const PlatePatches grid(half, 0.005);  // the +-z faces: 4 by 2 patches of 5 mm
+  // A point on the bottom face at (x, y) = (7, -2) mm lies in the patch whose centre is (7.5, -2.5) mm.
+  const SurfacePatch& p = grid.patches()[grid.patch_of({0.007, -0.002, -0.001}, {0.0, 0.0, -1.0})];
+  EXPECT_EQ(p.face, 5);
+  EXPECT_NEAR(p.centre.x, 0.0075, 1e-15);
+  EXPECT_NEAR(p.centre.y, -0.0025, 1e-15);
+  // On the edge between +x and -z, the contact's normal decides: one face only.
+  EXPECT_EQ(grid.patches()[grid.patch_of({0.01, 0.0, -0.001}, {0.8, 0.0, -0.6})].face, 0);
+  EXPECT_EQ(grid.patches()[grid.patch_of({0.01, 0.0, -0.001}, {0.6, 0.0, -0.8})].face, 5);
+}
+
+// Sums the engine's load on body 0 over the steps, beside the stress map.
+class LoadSum : public Probe {
+ public:
+  ProbeReads reads() const override { return ProbeReads::bodies; }
+  void sample(const StateView& s) override {
+    force += s.body_loads[0].force;
+    torque += s.body_loads[0].torque;
+    ++steps;
+  }
+  Vec3 force, torque;
+  int steps = 0;
+};
+
+TEST(StressMap, PatchesSumToTheLoadOnThePlate) {
+  // A tilted plate at rest, grains pressed onto four of its faces and an edge, no gravity:
+  // they bounce off over the steps, so the load changes from step to step.
+  const double r = 5e-4;
+  Body plate = Body::plate({0, 0, 0}, {std::cos(0.3), 0.0, -std::sin(0.3)}, {std::sin(0.3), 0.0, std::cos(0.3)}, {0.01, 0.006, 0.002});
+  const Vec3 x = plate.side_axis, y = plate.own_y(), z = plate.axis;
+  Particles p;
+  const Vec3 places[] = {z * (0.001 + 0.9 * r) + x * 0.003, z * -(0.001 + 0.9 * r) - y * 0.002, x * (0.005 + 0.9 * r),
+                         y * -(0.003 + 0.9 * r) + x * 0.001, (x * 1.0 + z * 1.0) * (1.0 / std::sqrt(2.0)) * (0.9 * r) + x * 0.005 + z * 0.001};
+  for (const Vec3& c : places) p.add({c, {}, {0.0, 0.0, 30.0}, r, 3000.0, 0});
+  EngineSettings s;
+  s.gravity = {};
+  s.timestep_s = 1e-7;
+  Engine<HertzHistoryLaw> engine(std::move(p), Domain{{-0.02, -0.02, -0.02}, {0.02, 0.02, 0.02}}, {plate},
+                                 LawTable<HertzHistoryLaw>::uniform({1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false}, 1), s);
+  engine.record_contacts_of(0);
+  engine.compute_forces();
+  StressMapProbe stress(0, PlatePatches(plate.half_size, 0.002), {{0.0, 200e-7}}, 1e-7);
+  LoadSum total;
+  const ProbeSchedule schedule[] = {{&stress, 1}, {&total, 1}};
+  engine.run(200, schedule);
+  ASSERT_EQ(stress.done().size(), 1u);
+  const StressWindow& w = stress.done()[0];
+  EXPECT_EQ(w.steps, 200u);
+  Vec3 force, torque;
+  double contacts = 0.0;
+  for (std::size_t k = 0; k < w.force_N.size(); ++k) {
+    force += w.force_N[k];
+    torque += w.torque_N_m[k];
+    contacts += w.contacts[k];
+  }
+  const Vec3 mean_force = total.force * (1.0 / total.steps), mean_torque = total.torque * (1.0 / total.steps);
+  ASSERT_GT(norm(mean_force), 1e-3);
+  EXPECT_NEAR(force.x, mean_force.x, 1e-12 * norm(mean_force));
+  EXPECT_NEAR(force.y, mean_force.y, 1e-12 * norm(mean_force));
+  EXPECT_NEAR(force.z, mean_force.z, 1e-12 * norm(mean_force));
+  EXPECT_NEAR(torque.x, mean_torque.x, 1e-12 * norm(mean_torque));
+  EXPECT_NEAR(torque.y, mean_torque.y, 1e-12 * norm(mean_torque));
+  EXPECT_NEAR(torque.z, mean_torque.z, 1e-12 * norm(mean_torque));
+  EXPECT_GT(contacts, 0.0);
+  // The patches that feel a force are those the grains touch (4 faces), not the others.
+  int loaded_faces = 0;
+  for (int face = 0; face < 6; ++face) {
+    double f = 0.0;
+    for (std::size_t k = 0; k < w.force_N.size(); ++k) {
+      if (stress.patches().patches()[k].face == face) f += norm(w.force_N[k]);
+    }
+    loaded_faces += f > 0.0;
+  }
+  EXPECT_EQ(loaded_faces, 4);
+}
+
+}  // namespace
+}  // namespace intrude
