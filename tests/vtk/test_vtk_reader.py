@@ -120,8 +120,54 @@ for run in summary["runs"]:
         checked += 1
 
 check(checked == 3 * len(summary["runs"]), "checked %d snapshots" % checked)
+
+# A plate on a path (tiny_path.toml beside the tiny scenario): each window's stress map as VTK
+# reads it, against stress_map.csv's lines for that segment: one quad per patch, its area the
+# CSV's, and sigma_n, tau and the contact count the CSV's.
+path_out = os.path.join(work, "path")
+subprocess.run([exe, "run", os.path.join(os.path.dirname(scenario), "tiny_path.toml"), "--out", path_out, "--quiet"], check=True)
+d = os.path.join(path_out, "path")
+rows = {}
+with open(os.path.join(d, "stress_map.csv")) as f:
+    header = f.readline().strip().split(",")
+    for line in f:
+        r = dict(zip(header, line.strip().split(",")))
+        rows.setdefault(int(r["segment"]), []).append(r)
+pvd = ET.parse(os.path.join(d, "stress.pvd")).getroot()
+listed = {ds.get("file"): float(ds.get("timestep")) for ds in pvd.iter("DataSet")}
+check(sorted(listed) == sorted("stress_w%d.vtu" % k for k in rows), "stress.pvd lists %s" % sorted(listed))
+stress_checked = 0
+for segment, lines in rows.items():
+    name = "stress_w%d.vtu" % segment
+    reader = vtk.vtkXMLUnstructuredGridReader()
+    reader.SetFileName(os.path.join(d, name))
+    reader.Update()
+    grid = reader.GetOutput()
+    check(grid.GetNumberOfCells() == len(lines), "%s: %d cells for %d patches" % (name, grid.GetNumberOfCells(), len(lines)))
+    time = grid.GetFieldData().GetArray("TimeValue")
+    check(time is not None and abs(time.GetValue(0) - listed.get(name, -1.0)) <= 1e-15, "%s: its TimeValue is the collection's" % name)
+    cd = grid.GetCellData()
+    sigma = vtk_to_numpy(cd.GetArray("sigma_n_Pa"))
+    tau = vtk_to_numpy(cd.GetArray("tau_Pa"))
+    contacts = vtk_to_numpy(cd.GetArray("contacts"))
+    check(cd.GetArray("tau_Pa").GetNumberOfComponents() == 3, "%s: tau has 3 components" % name)
+    for k, r in enumerate(lines):
+        cell = grid.GetCell(k)
+        p = [grid.GetPoint(cell.GetPointId(j)) for j in range(4)]
+        u = [p[1][c] - p[0][c] for c in range(3)]
+        v = [p[3][c] - p[0][c] for c in range(3)]
+        n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+        area = math.sqrt(sum(c * c for c in n))
+        check(abs(area - float(r["area_m2"])) <= 1e-6 * float(r["area_m2"]), "%s cell %d: area %g, the CSV's %s" % (name, k, area, r["area_m2"]))
+        outward = sum(n[c] * float(r["normal_" + "xyz"[c]]) for c in range(3))
+        check(outward > 0.0, "%s cell %d: its corners wind about the outward normal" % (name, k))
+        check(sigma[k] == float(r["sigma_n_Pa"]), "%s cell %d: sigma_n %g, the CSV's %s" % (name, k, sigma[k], r["sigma_n_Pa"]))
+        check(all(tau[k][c] == float(r["tau_" + "xyz"[c] + "_Pa"]) for c in range(3)), "%s cell %d: tau" % (name, k))
+        check(contacts[k] == float(r["contacts"]), "%s cell %d: contacts" % (name, k))
+    stress_checked += 1
+check(stress_checked == 3, "checked %d stress maps" % stress_checked)
 if failures:
     print("\n".join("FAIL: " + f for f in failures))
     sys.exit(1)
-print("test_vtk_reader: %d snapshots read by VTK %s agree with their text, the bed and the collections"
-      % (checked, vtk.vtkVersion.GetVTKVersion()))
+print("test_vtk_reader: %d snapshots and %d stress maps read by VTK %s agree with their text, the bed, the CSV and the collections"
+      % (checked, stress_checked, vtk.vtkVersion.GetVTKVersion()))
