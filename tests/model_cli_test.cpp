@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/csv_table.hpp"
 #include "run_executable.hpp"
 #include "synthetic_study.hpp"
 
@@ -89,6 +90,47 @@ TEST(ModelCli, BadInputExitsTwoNamingTheKey) {
   expect_two("predict " + (dir / "bad_length.json").string() + " --speed 1", "constants.decay_length_m.value");
   test::write(dir / "broken.json", "{");
   expect_two("predict " + (dir / "broken.json").string() + " --speed 1", "MODEL.json");
+}
+
+}  // namespace
+}  // namespace intrude
+
+namespace intrude {
+namespace {
+
+// intrude predict with an RFT model (intrude fit --rft's kind) and a plate scenario: Li's
+// generic map scaled by zeta = 1e5 N/m^3, tiny_plate.toml's 7 x 7 x 2 mm flat plate pushed down
+// at 1 m/s. Its bottom is flat, so every strip is at its centre's depth: F_z = zeta A |z_c|
+// once the centre is below the surface, and 0 before (by hand, row by row).
+TEST(RftPredict, FlatPlateOfTheGenericMap) {
+  const fs::path dir = fs::temp_directory_path() / "intrude_rft_predict";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const char* names[] = {"A00", "A10", "B11", "B01", "B-11", "C11", "C01", "C-11", "D10"};
+  const double generic[] = {0.206, 0.169, 0.212, 0.358, 0.055, -0.124, 0.253, 0.007, 0.088};
+  std::string model = "{\"kind\": \"rft\", \"coefficients_n_m3\": {";
+  for (int i = 0; i < 9; ++i) model += std::string(i ? ", " : "") + "\"" + names[i] + "\": " + std::to_string(1e5 * generic[i]);
+  model += "}}\n";
+  std::ofstream(dir / "rft_model.json") << model;
+  const Outcome o = intrude("predict " + (dir / "rft_model.json").string() + " --scenario " + INTRUDE_TEST_DATA_DIR +
+                            "/tiny_plate.toml --out " + (dir / "p.csv").string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const CsvTable t = CsvTable::read((dir / "p.csv").string());
+  ASSERT_GT(t.rows(), 30u);
+  const double area = 0.007 * 0.007, half_thickness = 0.001;
+  int buried = 0;
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    const double centre_depth = t.column("depth_m")[i] - half_thickness;
+    const double expected = centre_depth > 0.0 ? 1e5 * area * centre_depth : 0.0;
+    EXPECT_NEAR(t.column("force_z_N")[i], expected, 1e-9 * (1e5 * area * 0.004)) << "row " << i;
+    buried += centre_depth > 0.0;
+  }
+  EXPECT_GT(buried, 10);
+  // Without a scenario, or a rod model with one: exit 2 naming --scenario.
+  const Outcome bare = intrude("predict " + (dir / "rft_model.json").string());
+  EXPECT_EQ(bare.exit_code, 2);
+  EXPECT_NE(bare.err.find("--scenario"), std::string::npos) << bare.err;
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -97,3 +97,34 @@ TEST(RftFit, RefusesSamplesItCannotUse) {
 
 }  // namespace
 }  // namespace intrude
+
+namespace intrude {
+namespace {
+
+// A 4 x 2 cm plate, its centre 3 cm deep, in Li's generic map (zeta = 1 N/m^3 here): pushed
+// down flat it feels zeta A |z| = 0.08 * 0.03 up (by hand); tilted +45 (its +x end down: Li's
+// beta = -45) 0.564 zeta A |z| up and 0.212 zeta A |z| along +x (the grains push on its bottom
+// face along its inward normal); pulled up, 0.25 zeta A |z| down.
+TEST(RftPlate, ForcesOfTheGenericMapByHand) {
+  const double a = 0.04 * 0.02, z = -0.03;
+  const RftPlateForce flat = rft_plate_force(kLiGenericMap, 0.04, 0.02, 0.0, z, 0.0, -0.1);
+  EXPECT_NEAR(flat.force_z_N, a * 0.03, 1e-12);
+  EXPECT_NEAR(flat.force_x_N, -0.007 * a * 0.03, 1e-12);
+  const RftPlateForce tilted = rft_plate_force(kLiGenericMap, 0.04, 0.02, 0.25 * M_PI, z, 0.0, -0.1);
+  EXPECT_NEAR(tilted.force_z_N, 0.564 * a * 0.03, 1e-12);
+  EXPECT_NEAR(tilted.force_x_N, 0.212 * a * 0.03, 1e-12);
+  const RftPlateForce up = rft_plate_force(kLiGenericMap, 0.04, 0.02, 0.0, z, 0.0, 0.1);
+  EXPECT_NEAR(up.force_z_N, -0.25 * a * 0.03, 1e-12);
+}
+
+// Half buried: a vertical plate 4 cm long with its centre at the surface has its lower half
+// below, at depths 0 to 2 cm: the integral of |z| over it is W (0.02)^2 / 2 (by hand).
+TEST(RftPlate, OnlyTheBuriedPartCounts) {
+  const RftPlateForce f = rft_plate_force(kLiGenericMap, 0.04, 0.02, 0.5 * M_PI, 0.0, 0.1, 0.0, 4000);
+  const double integral = 0.02 * 0.02 * 0.02 / 2.0;
+  EXPECT_NEAR(f.force_x_N, -0.377 * integral, 1e-9 * integral);  // dragged along +x: held back
+  EXPECT_NEAR(f.force_z_N, 0.037 * integral, 1e-9 * integral);
+}
+
+}  // namespace
+}  // namespace intrude

@@ -85,6 +85,22 @@ RftAlpha rft_alpha(const RftCoefficients& c, double beta_rad, double gamma_rad) 
   return {z, f.x_sign * x};
 }
 
+RftPlateForce rft_plate_force(const RftCoefficients& c, double length_m, double width_m, double attack_angle_rad, double centre_z_m,
+                              double v_x, double v_z, int strips) {
+  if (v_x == 0.0 && v_z == 0.0) return {0.0, 0.0};
+  const RftAlpha a = rft_alpha(c, 0.0 - attack_angle_rad, std::atan2(0.0 - v_z, v_x));
+  // Our own x is (cos b, 0, -sin b): a strip at s along it sits at centre_z - s sin b.
+  const double ds = length_m / strips, drop = std::sin(attack_angle_rad);
+  double buried = 0.0;  // the integral of |z| over the buried strips, per width
+  for (int k = 0; k < strips; ++k) {
+    const double s = -0.5 * length_m + (k + 0.5) * ds;
+    const double depth = -(centre_z_m - s * drop);
+    if (depth > 0.0) buried += depth * ds;
+  }
+  // Li's x points against ours.
+  return {-a.x * buried * width_m, a.z * buried * width_m};
+}
+
 RftFit fit_rft(std::span<const RftSample> samples, const std::string& where) {
   if (samples.empty()) throw InputError(where, "(no samples)", "an RFT fit needs stresses at several orientations and directions");
   std::vector<std::array<double, 5>> z_rows;

@@ -48,6 +48,17 @@ struct RftFit {
   std::vector<std::string> warnings;  // coefficients the samples do not constrain, ...
 };
 
+// A plate of length L and width W in our x-z plane (its own y along the world's y), tilted by
+// attack_angle (our sign: > 0 turns its +x end down), its centre at height centre_z (the free
+// surface at 0), moving with velocity (v_x, v_z): the map's force on it, in our axes, as the
+// sum over `strips` strips across its length, each at its own depth (so a plate partly above the
+// surface feels only its buried part). The conversion to Li's angles is docs/rft.md's.
+struct RftPlateForce {
+  double force_x_N, force_z_N;
+};
+RftPlateForce rft_plate_force(const RftCoefficients& c, double length_m, double width_m, double attack_angle_rad, double centre_z_m,
+                              double v_x, double v_z, int strips = 256);
+
 // Least squares on sigma / |z| (the series is linear in its nine coefficients): alpha_z's five
 // from sigma_z, alpha_x's four from sigma_x. A coefficient whose basis function the samples
 // do not tell apart from the others is set to 0 and named in the warnings. Throws

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <iostream>
 
+#include "app/analysis_outputs.hpp"
 #include "app/model_json.hpp"
+#include "app/rft_predict.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 
@@ -84,7 +86,16 @@ std::string prediction_csv(const PredictOptions& o, bool warn) {
 }
 
 void predict_curve(const PredictOptions& o) {
-  const std::string csv = prediction_csv(o, true);
+  // An unreadable model is left to the reader of its kind to name.
+  bool rft = false;
+  try {
+    rft = read_json(o.model_path).value("kind", "") == "rft";
+  } catch (const InputError&) {
+  }
+  if (rft && !o.scenario_path) throw InputError("--scenario", "(missing)", "an RFT model predicts a scenario's plate and motion: give --scenario");
+  if (!rft && o.scenario_path) throw InputError("--scenario", *o.scenario_path, "is for an RFT model (intrude fit --rft); this model takes --speed");
+  if (!rft && !(o.speed_m_s > 0.0)) throw InputError("--speed", fmt::format("{:g}", o.speed_m_s), "must be > 0 m/s (required for this model)");
+  const std::string csv = rft ? rft_prediction_csv(o.model_path, *o.scenario_path) : prediction_csv(o, true);
   if (o.out_path) {
     write_file_atomically(*o.out_path, csv);
   } else {

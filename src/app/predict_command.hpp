@@ -15,6 +15,8 @@ struct PredictOptions {
   double half_angle_deg = 30.0;
   bool band = false;  // add force_low_N and force_high_N (+- 1 sigma)
   std::optional<std::string> out_path;  // default stdout
+  // With an RFT model (intrude fit --rft): the scenario whose plate and motion to predict.
+  std::optional<std::string> scenario_path;
 };
 
 void predict_curve(const PredictOptions& options);
