@@ -330,6 +330,33 @@ TEST(RftFitCommand, FitsPathStudiesOfPlates) {
   fs::remove_all(out);
 }
 
+// DRFT's term: a vertical plate (Li's beta = -90) dragged sideways at 0.1 and 0.4 m/s at the
+// same depth gives one (beta, gamma) at two speeds, and the model fits K and lambda there.
+TEST(RftFitCommand, FitsTheDynamicTermAcrossSpeeds) {
+  std::vector<fs::path> dirs;
+  for (const char* v : {"0.1", "0.4"}) {
+    const fs::path out = fs::temp_directory_path() / (std::string("intrude_drft_") + v);
+    fs::remove_all(out);
+    const double drag_s = 0.0015 / std::stod(v);
+    const test::Outcome o = test::run_intrude(
+        "run " + scenario_with(std::string("drft_") + v,
+                               "shape = \"plate\"\nlength = 0.003\nwidth = 0.005\nthickness = 0.001\nattack_angle_deg = 90.0\n"
+                               "mode = \"path\"\nsample_interval = 5e-5\npath = [[0.0, 0, 0, -0.5], [0.011, 0, 0, -0.5], [0.0111, " +
+                                   std::string(v) + ", 0, 0], [" + std::to_string(0.0111 + drag_s) + ", " + v + ", 0, 0]]\n") +
+        " --quiet --out " + out.string());
+    ASSERT_EQ(o.exit_code, 0) << o.err;
+    dirs.push_back(out);
+  }
+  const test::Outcome o = test::run_intrude("fit --rft " + dirs[0].string() + " " + dirs[1].string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const nlohmann::json model = read_json(dirs[0] / "rft_model.json");
+  ASSERT_EQ(model["drft"].size(), 1u) << model.dump(1);
+  EXPECT_DOUBLE_EQ(model["drft"][0]["gamma_deg"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(std::fabs(model["drft"][0]["beta_deg"].get<double>()), 90.0);
+  EXPECT_TRUE(model["drft"][0]["lambda"].is_number());
+  for (const fs::path& d : dirs) fs::remove_all(d);
+}
+
 TEST(RftFitCommand, RefusesAStudyThatIsNotAPath) {
   const fs::path out = fs::temp_directory_path() / "intrude_rft_fit_rod";
   fs::remove_all(out);

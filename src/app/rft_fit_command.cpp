@@ -24,6 +24,8 @@ struct Sample {
   RftSample rft;
   std::string dir;
   std::size_t segment;
+  double speed_m_s;
+  double bulk_density_kg_m3;  // phi0 times the grains' density: DRFT's rho
 };
 
 // The and Li et al.'s comparison points, in Li's angles: (beta, gamma) and the
@@ -50,6 +52,7 @@ std::vector<Sample> study_samples(const fs::path& dir, std::vector<std::string>&
   if (summary.value("mode", "") != "path") throw InputError("STUDY_DIR", dir.string(), "must be a study of intruder.mode = \"path\" for --rft");
   if (!fs::exists(analysis_path)) throw InputError("STUDY_DIR", dir.string(), "must be analysed by intrude analyze (no analysis/summary.json)");
   const json analysis = read_json(analysis_path);
+  const double phi0 = json_number(summary, "phi0", summary_path);
   std::vector<Sample> out;
   const json& runs = summary["runs"];
   for (std::size_t r = 0; r < runs.size(); ++r) {
@@ -92,8 +95,51 @@ std::vector<Sample> study_samples(const fs::path& dir, std::vector<std::string>&
         continue;
       }
       const json& f = steady["mean_force_N"];
-      out.push_back({{beta, std::atan2(0.0 - vz, vx), depth, -f[0].get<double>() / area, f[2].get<double>() / area}, name, k});
+      out.push_back({{beta, std::atan2(0.0 - vz, vx), depth, -f[0].get<double>() / area, f[2].get<double>() / area}, name, k,
+                     std::hypot(vx, vz), phi0 * json_number(run, "grain_density_kg_m3", run_path)});
     }
+  }
+  return out;
+}
+
+// DRFT (Agarwal et al., Sci. Adv. 2021): at one orientation and direction, the resistive
+// stress along the motion grows with the speed as sigma = K |z| + lambda rho v^2. Samples of
+// the same (beta, gamma), to 0.1 degree, at two speeds or more are fitted by least squares for
+// K and lambda; rho is the bed's bulk density phi0 rho_g.
+json drft_fits(const std::vector<Sample>& samples) {
+  json out = json::array();
+  std::vector<bool> used(samples.size(), false);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (used[i]) continue;
+    std::vector<std::size_t> group;
+    for (std::size_t j = i; j < samples.size(); ++j) {
+      if (std::fabs(deg(samples[j].rft.beta_rad) - deg(samples[i].rft.beta_rad)) < 0.1 &&
+          std::fabs(deg(samples[j].rft.gamma_rad) - deg(samples[i].rft.gamma_rad)) < 0.1) {
+        group.push_back(j);
+        used[j] = true;
+      }
+    }
+    double v_min = INFINITY, v_max = 0.0;
+    for (std::size_t j : group) v_min = std::min(v_min, samples[j].speed_m_s), v_max = std::max(v_max, samples[j].speed_m_s);
+    if (group.size() < 2 || !(v_max > v_min * (1.0 + 1e-9))) continue;
+    // sigma along the motion (Li's frame: x against the horizontal motion, z up), against
+    // [|z|, rho v^2]: the 2 x 2 normal equations.
+    const double g = samples[i].rft.gamma_rad;
+    double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
+    for (std::size_t j : group) {
+      const RftSample& r = samples[j].rft;
+      const double along = r.sigma_x_pa * std::cos(g) + r.sigma_z_pa * std::sin(g);
+      const double x1 = r.depth_m, x2 = samples[j].bulk_density_kg_m3 * samples[j].speed_m_s * samples[j].speed_m_s;
+      a11 += x1 * x1, a12 += x1 * x2, a22 += x2 * x2, b1 += x1 * along, b2 += x2 * along;
+    }
+    const double det = a11 * a22 - a12 * a12;
+    if (!(std::fabs(det) > 1e-12 * a11 * a22)) continue;  // the depths and speeds do not separate the two terms
+    out.push_back({{"beta_deg", deg(samples[i].rft.beta_rad)},
+                   {"gamma_deg", deg(g)},
+                   {"samples", group.size()},
+                   {"speeds_m_s", {v_min, v_max}},
+                   {"k_n_m3", (a22 * b1 - a12 * b2) / det},
+                   {"lambda", (a11 * b2 - a12 * b1) / det}});
   }
   return out;
 }
@@ -150,6 +196,7 @@ void fit_rft_model(const std::vector<std::string>& study_dirs, const std::option
                       {"samples", sample_list},
                       {"against_li_generic", against_li},
                       {"li_generic_over_zeta", generic},
+                      {"drft", drft_fits(samples)},
                       {"warnings", warnings},
                       {"studies", study_dirs}};
   const fs::path out = out_path ? fs::path(*out_path) : fs::path(study_dirs.front()) / "rft_model.json";
