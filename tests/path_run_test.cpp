@@ -215,6 +215,33 @@ TEST(PathRun, SpinningPlateTurnsByTheAngleOfItsSpin) {
   fs::remove_all(out);
 }
 
+// A rod tilted by 30 degrees (its top leaning towards +x) pushed straight down: its bottom
+// centre stays on the z axis, its lowest point (a rim point of the bottom disk) r sin 30 below
+// that centre in every row; its orientation in force.csv is the turn of 30 degrees about y,
+// q = (cos 15, 0, sin 15, 0); it has no in-situ analysis (the probes follow a vertical axis).
+TEST(PathRun, TiltedRodLeansAsGiven) {
+  const fs::path out = fs::temp_directory_path() / "intrude_path_run_tilted";
+  fs::remove_all(out);
+  const test::Outcome o = test::run_intrude(
+      "run " + scenario_with("tilted", "diameter = 0.004\nspeeds = [1.0]\nmax_depth = 0.003\ntilt_deg = 30.0\n") + " --quiet --out " +
+      out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const CsvTable t = CsvTable::read((out / "v1.000" / "force.csv").string());
+  ASSERT_GT(t.rows(), 10u);
+  const double c15 = std::cos(M_PI / 12.0), s15 = std::sin(M_PI / 12.0);
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    EXPECT_NEAR(t.column("z_m")[i] - t.column("tip_z_m")[i], 0.002 * 0.5, 1e-8) << "row " << i;
+    EXPECT_EQ(t.column("x_m")[i], 0.0);
+    EXPECT_NEAR(t.column("q_w")[i], c15, 1e-12);
+    EXPECT_NEAR(t.column("q_y")[i], s15, 1e-12);
+  }
+  const nlohmann::json run = read_json(out / "v1.000" / "run.json");
+  EXPECT_EQ(run["tilt_deg"], 30.0);
+  const nlohmann::json summary = read_json(out / "summary.json");
+  EXPECT_EQ(summary["in_situ_analysis"], false);
+  fs::remove_all(out);
+}
+
 struct Refusal {
   const char* name;
   std::string intruder;  // the [intruder] table
@@ -263,6 +290,11 @@ INSTANTIATE_TEST_SUITE_P(
                 "intruder.angular_velocity", "turns about its own axis (z) only"},
         Refusal{"free_spin", "diameter = 0.006\nmode = \"free-flight\"\nspeeds = [1.0]\nmass = 0.01\nangular_velocity = [0, 0, 1]\n",
                 "intruder.angular_velocity", "is for intruder.mode"},
+        Refusal{"tilted_plate", kPlateShape + "speeds = [1.0]\nmax_depth = 0.003\ntilt_deg = 10.0\n", "intruder.tilt_deg", "rod\" only"},
+        Refusal{"tilt_range", "diameter = 0.004\nspeeds = [1.0]\nmax_depth = 0.003\ntilt_deg = 75.0\n", "intruder.tilt_deg", "[-60, 60]"},
+        Refusal{"tilt_lean", "diameter = 0.004\nspeeds = [1.0]\nmax_depth = 0.005\ntilt_deg = 60.0\n", "intruder.tilt_deg", "the container allows"},
+        Refusal{"tilt_spin", "diameter = 0.004\nspeeds = [1.0]\nmax_depth = 0.003\ntilt_deg = 20.0\nangular_velocity = [0, 0, 5]\n",
+                "intruder.angular_velocity", "a tilted rod does not spin"},
         Refusal{"path_elsewhere", "diameter = 0.006\nspeeds = [1.0]\nmax_depth = 0.004\n" + kDown, "intruder.path",
                 "is for intruder.mode = \"path\" only"},
         Refusal{"missing_file", kPlate + "trajectory_file = \"/nonexistent/motion.csv\"\n", "/nonexistent/motion.csv", "must exist"},

@@ -176,7 +176,7 @@ void read_path(TomlSection& s, IntruderSpec& in) {
   const std::string where = s.has("trajectory_file") ? s.string_or("trajectory_file", "") : s.path_of(s.has("path") ? "path" : "angular_velocity");
   for (std::size_t k = 0; k < in.path.size(); ++k) {
     const Vec3& w = in.path[k].angular_velocity_rad_s;
-    if (in.shape == IntruderShape::rod && (w.x != 0.0 || w.y != 0.0)) {
+    if (in.shape == IntruderShape::rod && (w.x != 0.0 || w.y != 0.0 || (in.tilt_deg != 0.0 && w.z != 0.0))) {
       throw InputError(where, fmt::format("row {}: angular velocity [{:g}, {:g}, {:g}] rad/s", k + 1, w.x, w.y, w.z),
                        "a rod turns about its own axis (z) only: its x and y components must be 0");
     }
@@ -225,6 +225,9 @@ void read_intruder_motion(TomlSection& s, IntruderSpec& in) {
     const Vec3& w = in.spin_rad_s;
     if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z)) {
       throw InputError(s.path_of("angular_velocity"), fmt::format("[{:g}, {:g}, {:g}]", w.x, w.y, w.z), "must be finite (rad/s)");
+    }
+    if (in.tilt_deg != 0.0 && !(w == Vec3{})) {
+      throw InputError(s.path_of("angular_velocity"), fmt::format("[{:g}, {:g}, {:g}]", w.x, w.y, w.z), "a tilted rod does not spin (yet): give [0, 0, 0]");
     }
     if ((in.shape == IntruderShape::rod || in.shape == IntruderShape::cone) && (w.x != 0.0 || w.y != 0.0)) {
       throw InputError(s.path_of("angular_velocity"), fmt::format("[{:g}, {:g}, {:g}]", w.x, w.y, w.z),
@@ -309,6 +312,11 @@ IntruderSpec read_intruder(TomlSection s) {
     }
     in.diameter_m = require_positive(s.path_of("diameter"), s.number_or("diameter", in.diameter_m), "m");
   }
+  if (s.has("tilt_deg") && in.shape != IntruderShape::rod) {
+    throw InputError(s.path_of("tilt_deg"), "(set)", "is for intruder.shape = \"rod\" only (a plate has attack_angle_deg)");
+  }
+  in.tilt_deg = require_in_range(s.path_of("tilt_deg"), s.number_or("tilt_deg", 0.0), -60.0, 60.0,
+                                 "degrees: the rod's axis from the vertical, about y; > 0 leans its top towards +x");
   const double half_angle_deg = require_in_range(s.path_of("half_angle_deg"), s.number_or("half_angle_deg", 30.0), 1.0, 89.0,
                                                  "cone half-angle, degrees");
   in.half_angle_rad = half_angle_deg * M_PI / 180.0;
@@ -457,6 +465,7 @@ void check_path_in_container(const Scenario& sc, double min_width) {
   const BodyPath path(in.path);
   const PathExtent e = path.extent();
   double half_x = 0.5 * in.diameter_m, half_y = half_x;
+  if (in.tilt_deg != 0.0) half_x += (in.max_depth_m + in.start_gap_m + 0.5 * in.diameter_m) * std::fabs(std::tan(in.tilt_deg * M_PI / 180.0));
   if (in.shape == IntruderShape::plate) {
     const double beta = in.attack_angle_deg * M_PI / 180.0;
     half_x = 0.5 * (in.length_m * std::fabs(std::cos(beta)) + in.thickness_m * std::fabs(std::sin(beta)));
@@ -488,6 +497,16 @@ void check_consistency(const Scenario& sc) {
   } else if (sc.intruder.diameter_m >= min_width) {
     throw InputError("intruder.diameter", g(sc.intruder.diameter_m),
                      fmt::format("must be narrower than the container ({:g} m)", min_width));
+  } else if (sc.intruder.tilt_deg != 0.0) {
+    // A tilted rod leans across the bed: from its tip up to the surface its axis moves sideways.
+    const IntruderSpec& in = sc.intruder;
+    const double lean = (in.max_depth_m + in.start_gap_m + 0.5 * in.diameter_m) * std::fabs(std::tan(in.tilt_deg * M_PI / 180.0));
+    const double room = 0.5 * min_width - sc.grains.diameter_m;
+    if (0.5 * in.diameter_m + lean >= room) {
+      throw InputError("intruder.tilt_deg", g(in.tilt_deg),
+                       fmt::format("leans the rod {:g} m from the axis within the bed (radius and lean to max_depth); the container allows {:g} m",
+                                   0.5 * in.diameter_m + lean, room));
+    }
   }
   if (sc.preparation.bed_height_m >= sc.container.height_m) {
     throw InputError("preparation.bed_height", g(sc.preparation.bed_height_m),

@@ -95,6 +95,9 @@ struct IntruderSpec {
   // them into exact unit vectors at multiples of 90).
   double length_m = 0.0, width_m = 0.0, thickness_m = 0.0;
   double attack_angle_deg = 0.0;
+  // rod: its axis tilted from the vertical about the world's y (> 0 leans its top towards +x);
+  // its bottom centre stays on the z axis.
+  double tilt_deg = 0.0;
   double direction_deg = -90.0;
   std::vector<double> speeds_m_s{0.2, 0.5, 1.0, 1.6, 2.0};
   double max_depth_m = 0.05;

@@ -30,7 +30,14 @@ Body make_plate(const IntruderSpec& spec, const Vec3& tip) {
 Body make_intruder(const IntruderSpec& spec, const Vec3& tip) {
   const Vec3 up{0.0, 0.0, 1.0};
   switch (spec.shape) {
-    case IntruderShape::rod: return Body::rod(tip, up, 0.5 * spec.diameter_m);
+    case IntruderShape::rod: {
+      if (spec.tilt_deg == 0.0) return Body::rod(tip, up, 0.5 * spec.diameter_m);
+      // Tilted: the bottom disk's lowest rim point is r |sin t| below its centre.
+      const CosSin t = cos_sin_deg(spec.tilt_deg);
+      Body rod = Body::rod(tip + up * (0.5 * spec.diameter_m * std::fabs(t.sin)), {t.sin, 0.0, t.cos}, 0.5 * spec.diameter_m);
+      rod.side_axis = {t.cos, 0.0, -t.sin};  // its own x, turned with it (force.csv's orientation)
+      return rod;
+    }
     case IntruderShape::sphere: return Body::solid_sphere(tip + up * (0.5 * spec.diameter_m), 0.5 * spec.diameter_m);
     case IntruderShape::cone: return Body::cone(tip, up, spec.half_angle_rad);
     case IntruderShape::plate: return make_plate(spec, tip);
@@ -42,14 +49,15 @@ double intruder_tip_z(const IntruderSpec& spec, const Body& body) {
   switch (spec.shape) {
     case IntruderShape::sphere: return body.origin.z - body.radius;
     case IntruderShape::plate: return body.origin.z - plate_reach_below_centre(body);
-    case IntruderShape::rod:
+    case IntruderShape::rod: return body.origin.z - body.radius * std::sqrt(body.axis.x * body.axis.x + body.axis.y * body.axis.y);
     case IntruderShape::cone: break;
   }
   return body.origin.z;
 }
 
 bool in_situ_analysis(const IntruderSpec& spec) {
-  return spec.mode == IntruderMode::constant_speed && spec.shape != IntruderShape::plate && spec.direction_deg == -90.0;
+  return spec.mode == IntruderMode::constant_speed && spec.shape != IntruderShape::plate && spec.direction_deg == -90.0 &&
+         spec.tilt_deg == 0.0;
 }
 
 Vec3 motion_direction(const IntruderSpec& spec) {
@@ -190,6 +198,16 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
     }
     // Released at rest, the intruder starts on the grains rather than falling onto them.
     state.start_tip_z_m = top + (at_rest ? 0.0 : spec.start_gap_m);
+    // A tilted rod leans over grains beside its footprint: raised until it touches none.
+    if (spec.tilt_deg != 0.0) {
+      for (int pass = 0; pass < 100; ++pass) {
+        const Body trial = make_intruder(spec, {0.0, 0.0, state.start_tip_z_m});
+        double deepest = 0.0;
+        for (std::size_t i = 0; i < p.size(); ++i) deepest = std::max(deepest, p.radius[i] - trial.closest(p.position(i)).distance);
+        if (deepest <= 0.0) break;
+        state.start_tip_z_m += deepest + spec.start_gap_m;
+      }
+    }
     Body& intruder = engine.mutable_bodies()[intruder_index];
     intruder = make_intruder(spec, {0.0, 0.0, state.start_tip_z_m});
     intruder.velocity = at_rest ? Vec3{} : motion_direction(spec) * v0;

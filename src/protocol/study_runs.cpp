@@ -229,6 +229,7 @@ void Study<Law>::write_run_outputs(const PlannedRun& plan, const IntrusionResult
     run_json["attack_angle_deg"] = sc_.intruder.attack_angle_deg;
     if (!sc_.intruder.prescribed_path()) run_json["direction_deg"] = sc_.intruder.direction_deg;
   }
+  if (sc_.intruder.tilt_deg != 0.0) run_json["tilt_deg"] = sc_.intruder.tilt_deg;
   if (!(sc_.intruder.spin_rad_s == Vec3{})) {
     run_json["angular_velocity_rad_s"] = {sc_.intruder.spin_rad_s.x, sc_.intruder.spin_rad_s.y, sc_.intruder.spin_rad_s.z};
     run_json["start_time_s"] = r.start_time_s;  // where the turning starts
