@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "expect_vec.hpp"
 #include "geometry/triangle.hpp"
+#include "geometry/triangle_mesh.hpp"
 #include "io/stl_reader.hpp"
 
 namespace intrude {
@@ -119,6 +120,50 @@ TEST(Stl, BadFilesAreRefusedNamingTheFacet) {
   expect_refused(flat, "facet 4: zero area");
   expect_refused("solid empty\nendsolid empty\n", "at least one facet");
   expect_refused("garbage", "neither a binary STL file");
+}
+
+}  // namespace
+}  // namespace intrude
+
+namespace intrude {
+namespace {
+
+// A box of 12 facets against the analytic plate of the same size (geometry/body.hpp): the same
+// signed distance, outward normal and closest point, outside (faces, edges, corners) and
+// inside, at points on a grid around and through it.
+std::vector<std::array<Vec3, 3>> box_facets(const Vec3& h) {
+  const Vec3 c[8] = {{-h.x, -h.y, -h.z}, {h.x, -h.y, -h.z}, {h.x, h.y, -h.z}, {-h.x, h.y, -h.z},
+                     {-h.x, -h.y, h.z},  {h.x, -h.y, h.z},  {h.x, h.y, h.z},  {-h.x, h.y, h.z}};
+  const int quads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};  // outward
+  std::vector<std::array<Vec3, 3>> f;
+  for (const auto& q : quads) {
+    f.push_back({c[q[0]], c[q[1]], c[q[2]]});
+    f.push_back({c[q[0]], c[q[2]], c[q[3]]});
+  }
+  return f;
+}
+
+TEST(TriangleMesh, BoxAgreesWithTheAnalyticBox) {
+  const Vec3 h{0.01, 0.006, 0.002};
+  const TriangleMesh mesh(box_facets(h));
+  EXPECT_EQ(mesh.vertices().size(), 8u);
+  const Body box = Body::plate({0, 0, 0}, {1, 0, 0}, {0, 0, 1}, h * 2.0);
+  int inside = 0, checked = 0;
+  for (double x = -0.0137; x <= 0.014; x += 0.0023) {
+    for (double y = -0.0091; y <= 0.0091; y += 0.0017) {
+      for (double z = -0.0049; z <= 0.005; z += 0.0011) {
+        const Vec3 p{x, y, z};
+        const SurfacePoint m = mesh.closest(p), a = box.closest(p);
+        EXPECT_NEAR(m.distance, a.distance, 1e-15) << x << " " << y << " " << z;
+        expect_vec(m.point, a.point, 1e-15);
+        expect_vec(m.normal, a.normal, 1e-12);
+        inside += a.distance < 0.0;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(inside, 20);
+  EXPECT_GT(checked, 1000);
 }
 
 }  // namespace
