@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "expect_vec.hpp"
 #include "geometry/triangle.hpp"
+#include "geometry/body.hpp"
 #include "geometry/triangle_mesh.hpp"
 #include "io/stl_reader.hpp"
 

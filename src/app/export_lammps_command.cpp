@@ -138,8 +138,9 @@ void export_lammps(const ExportLammpsOptions& o) {
   if (sc.intruder.mode == IntruderMode::constant_force) {
     throw InputError("intruder.mode", "\"constant-force\"", "export-lammps writes the constant-speed and free-flight cases only");
   }
-  if (sc.intruder.shape == IntruderShape::plate) {
-    throw InputError("intruder.shape", "\"plate\"", "export-lammps writes the rod, sphere and cone only");
+  if (sc.intruder.shape == IntruderShape::plate || sc.intruder.shape == IntruderShape::mesh) {
+    throw InputError("intruder.shape", sc.intruder.shape == IntruderShape::plate ? "\"plate\"" : "\"mesh\"",
+                     "export-lammps writes the rod, sphere and cone only");
   }
   if (sc.intruder.mode == IntruderMode::free_flight && (sc.intruder.shape != IntruderShape::sphere || sc.intruder.guided)) {
     throw InputError("intruder.shape", "(a guided or non-sphere intruder)",

@@ -53,11 +53,13 @@ class ProgressLine {
 Scenario scenario_of(const RunOptions& o, toml::table& table) {
   table = parse_toml_file(o.scenario_path);
   for (const auto& assignment : o.overrides) apply_override(table, assignment);
-  // A trajectory file is read relative to the scenario's folder (CONTRACTS.md), as a mesh's.
+  // A trajectory or mesh file is read relative to the scenario's folder (CONTRACTS.md).
   if (auto* intruder = table["intruder"].as_table()) {
-    if (auto* file = intruder->get_as<std::string>("trajectory_file")) {
-      const fs::path given(file->get());
-      if (given.is_relative()) *file = (fs::path(o.scenario_path).parent_path() / given).lexically_normal().string();
+    for (const char* key : {"trajectory_file", "mesh_file"}) {
+      if (auto* file = intruder->get_as<std::string>(key)) {
+        const fs::path given(file->get());
+        if (given.is_relative()) *file = (fs::path(o.scenario_path).parent_path() / given).lexically_normal().string();
+      }
     }
   }
   Scenario sc = load_scenario(table);

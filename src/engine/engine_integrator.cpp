@@ -253,7 +253,7 @@ void Engine<Law>::move_bodies(double dt) {
     }
     const BodyDrive& d = body_drives_[k];
     const double t = end_time - d.start_time_s;
-    if (b.shape == BodyShape::plate) {
+    if (b.shape == BodyShape::plate || b.shape == BodyShape::mesh) {
       const Vec3 turn = d.path.angular_velocity(t - 0.5 * dt) * dt;
       if (!(turn == Vec3{})) {
         // Turned, then made orthonormal again, so that rounding does not accumulate over steps.

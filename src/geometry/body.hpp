@@ -9,6 +9,8 @@
 #include <cstdint>
 
 #include "core/vec3.hpp"
+#include "geometry/surface_point.hpp"
+#include "geometry/triangle_mesh.hpp"
 
 namespace intrude {
 
@@ -22,13 +24,10 @@ enum class BodyShape {
                     // the cone; half_angle between axis and side; endless upwards
   plate,            // solid box: origin = centre, side_axis = its own x, axis = its own z
                     // (own y = axis x side_axis); half_size = half its length, width, thickness
+  mesh,             // closed triangle mesh (geometry/triangle_mesh.hpp) in the frame of origin,
+                    // side_axis, own y and axis
 };
 
-struct SurfacePoint {
-  double distance;  // from the grain centre to the surface, along normal, m
-  Vec3 normal;      // unit, from the surface towards the grain centre
-  Vec3 point;       // closest surface point
-};
 
 // A body that the grains move (mass_kg > 0): the engine integrates it with the grains' velocity
 // Verlet from the grains' load, the applied force and gravity. The load of the last force
@@ -56,6 +55,10 @@ struct Body {
   Vec3 velocity;          // m/s
   Vec3 angular_velocity;  // rad/s, about origin
   BodyDynamics dynamics;
+  // mesh: its triangles, owned by the scenario (IntruderSpec::mesh), not by the body: a
+  // checkpoint writes the bodies as bytes with this null, and whoever restores them attaches
+  // the mesh again. Without one a mesh body touches nothing.
+  const TriangleMesh* mesh = nullptr;
 
   static Body plane(const Vec3& point, const Vec3& normal) {
     Body b;
@@ -113,6 +116,7 @@ struct Body {
     switch (shape) {
       case BodyShape::plate: return norm(half_size);
       case BodyShape::sphere: return radius;
+      case BodyShape::mesh: return mesh ? mesh->reach_m() : 0.0;
       default: return INFINITY;
     }
   }
@@ -136,6 +140,7 @@ struct Body {
       }
       case BodyShape::cone: return closest_on_cone(centre);
       case BodyShape::plate: return closest_on_plate(centre);
+      case BodyShape::mesh: return closest_on_mesh(centre);
     }
     return {INFINITY, axis, centre};
   }
@@ -217,6 +222,15 @@ struct Body {
     const double side = local[face] < 0.0 ? -1.0 : 1.0;
     const double depth = h[face] - std::fabs(local[face]);
     return {-depth, e[face] * side, centre + e[face] * (side * depth)};
+  }
+
+  // In the mesh's own frame, and back.
+  SurfacePoint closest_on_mesh(const Vec3& centre) const {
+    if (mesh == nullptr) return {INFINITY, axis, centre};
+    const Vec3 rel = centre - origin, y = own_y();
+    const SurfacePoint local = mesh->closest({dot(rel, side_axis), dot(rel, y), dot(rel, axis)});
+    auto world = [&](const Vec3& v) { return side_axis * v.x + y * v.y + axis * v.z; };
+    return {local.distance, world(local.normal), origin + world(local.point)};
   }
 
   Vec3 perpendicular_to_axis() const {

@@ -18,6 +18,13 @@ struct SurfaceMesh {
 
 inline SurfaceMesh body_mesh(const Body& b, double height_m, int segments = 48) {
   SurfaceMesh m;
+  if (b.shape == BodyShape::mesh) {
+    if (b.mesh == nullptr) return m;
+    const Vec3 y = b.own_y();
+    for (const Vec3& v : b.mesh->vertices()) m.points.push_back(b.origin + b.side_axis * v.x + y * v.y + b.axis * v.z);
+    m.triangles = b.mesh->triangles();
+    return m;
+  }
   // Two unit vectors across the axis.
   const Vec3 a = b.axis;
   const Vec3 helper = std::fabs(a.x) < 0.9 ? Vec3{1.0, 0.0, 0.0} : Vec3{0.0, 1.0, 0.0};
@@ -92,7 +99,8 @@ inline SurfaceMesh body_mesh(const Body& b, double height_m, int segments = 48) 
       break;
     }
     case BodyShape::plane:
-    case BodyShape::cylinder_inside: break;
+    case BodyShape::cylinder_inside:
+    case BodyShape::mesh: break;
   }
   return m;
 }

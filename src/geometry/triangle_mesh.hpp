@@ -16,7 +16,7 @@
 #include <utility>
 #include <vector>
 
-#include "geometry/body.hpp"
+#include "geometry/surface_point.hpp"
 #include "geometry/triangle.hpp"
 
 namespace intrude {
@@ -54,6 +54,13 @@ class TriangleMesh {
       bound_radius_.push_back(std::max({norm(a - centre), norm(b - centre), norm(c - centre)}));
     }
     for (Vec3& n : vertex_normal_) n = unit(n);
+    Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (const Vec3& v : vertices_) {
+      lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
+      hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
+    }
+    sphere_centre_ = (lo + hi) * 0.5;
+    for (const Vec3& v : vertices_) sphere_radius_ = std::max(sphere_radius_, norm(v - sphere_centre_));
     for (const auto& t : triangles_) {
       edge_normal_.push_back({unit(edge_sum[edge_key(t[0], t[1])]), unit(edge_sum[edge_key(t[1], t[2])]),
                               unit(edge_sum[edge_key(t[2], t[0])])});
@@ -61,11 +68,22 @@ class TriangleMesh {
   }
 
   const std::vector<Vec3>& vertices() const { return vertices_; }
+  // The farthest vertex from the frame's origin (a turning mesh's reach).
+  double reach_m() const {
+    double r = 0.0;
+    for (const Vec3& v : vertices_) r = std::max(r, norm(v));
+    return r;
+  }
   const std::vector<std::array<std::uint32_t, 3>>& triangles() const { return triangles_; }
 
   // In the mesh's own frame: distance positive outside, the normal outward (towards the point
   // when it is outside), the closest surface point.
   SurfacePoint closest(const Vec3& p) const {
+    // Farther from the mesh's bounding sphere than its own radius: that gap is a lower bound on
+    // the distance, far beyond any grain's reach (io refuses meshes smaller than a grain).
+    const Vec3 off = p - sphere_centre_;
+    const double gap = norm(off) - sphere_radius_;
+    if (gap > sphere_radius_) return {gap, off * (1.0 / norm(off)), sphere_centre_ + off * (sphere_radius_ / norm(off))};
     double best2 = INFINITY;
     std::size_t best = 0;
     TrianglePoint at{};
@@ -110,6 +128,8 @@ class TriangleMesh {
   std::vector<std::array<std::uint32_t, 3>> triangles_;
   std::vector<Vec3> face_normal_, vertex_normal_, bound_centre_;
   std::vector<double> bound_radius_;
+  Vec3 sphere_centre_;
+  double sphere_radius_ = 0.0;
   std::vector<std::array<Vec3, 3>> edge_normal_;
 };
 

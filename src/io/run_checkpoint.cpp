@@ -19,8 +19,8 @@ constexpr char kMagic[12] = {'I', 'N', 'T', 'R', 'U', 'D', 'E', '-', 'R', 'U', '
 // 2: bodies carry their dynamics, force rows their speed; 3: bodies their side axis and half
 // size (the plate), force rows the reference point's position; 4: force rows the velocity,
 // angular velocity and orientation (the path mode); 5: the intrusion's state a path plate's
-// stress map.
-constexpr std::uint32_t kVersion = 5;
+// stress map; 6: bodies carry a (null) mesh pointer.
+constexpr std::uint32_t kVersion = 6;
 
 // The grains and contacts as for a bed (checkpoint_codec.hpp), then the bodies' own values.
 template <class History>
@@ -39,7 +39,7 @@ void check_consistency(const ByteReader& r, const RunCheckpoint<History>& c) {
     }
     if (d.mass_kg < 0.0 || d.inertia_kg_m2 < 0.0) r.fail("a body has a negative mass or moment of inertia");
     if (d.guided > 1) r.fail("a body's guided flag is neither 0 nor 1");
-    if (static_cast<unsigned>(b.shape) > static_cast<unsigned>(BodyShape::plate)) r.fail("a body has an unknown shape");
+    if (static_cast<unsigned>(b.shape) > static_cast<unsigned>(BodyShape::mesh)) r.fail("a body has an unknown shape");
   }
 }
 
@@ -56,7 +56,9 @@ void write_run_checkpoint(const std::string& path, const RunCheckpoint<History>&
   w.value(c.v0_m_s);
   w.value(c.step);
   write_grains_and_contacts(w, c.particles, c.contacts);
-  w.array(c.bodies);
+  std::vector<Body> bodies = c.bodies;
+  for (Body& b : bodies) b.mesh = nullptr;  // the scenario's, attached again on restore (geometry/body.hpp)
+  w.array(bodies);
   w.text(c.payload);
   seal_checkpoint(w);
   std::error_code ec;
@@ -83,6 +85,7 @@ RunCheckpoint<History> read_run_checkpoint_from_bytes(const std::string& bytes, 
   c.step = r.value<std::uint64_t>();
   read_grains_and_contacts(r, c.particles, c.contacts);
   c.bodies = r.array<Body>();
+  for (Body& b : c.bodies) b.mesh = nullptr;
   c.payload = r.text();
   if (!r.at_end()) r.fail("it has bytes after its last array");
   if (!std::isfinite(c.v0_m_s)) r.fail("its speed is not finite");

@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <tuple>
 
 #include "core/error.hpp"
 #include "io/path_table.hpp"
+#include "io/stl_reader.hpp"
 #include "io/toml_section.hpp"
 
 namespace intrude {
@@ -134,6 +136,7 @@ PreparationSpec read_preparation(TomlSection s) {
 // How far the intruder reaches from its reference point (Body::origin) across the motion: a
 // plate's half diagonal, a rod's or a sphere's radius.
 double turning_reach_m(const IntruderSpec& in) {
+  if (in.shape == IntruderShape::mesh) return in.mesh->reach_m();
   if (in.shape == IntruderShape::plate) {
     return 0.5 * std::sqrt(in.length_m * in.length_m + in.width_m * in.width_m + in.thickness_m * in.thickness_m);
   }
@@ -296,6 +299,23 @@ void read_plate(TomlSection& s, IntruderSpec& in) {
   }
 }
 
+// A mesh intruder: its STL file, scaled (docs/motion.md); the diameter the force analysis
+// scales with defaults to the mesh's larger extent across x and y.
+void read_mesh(TomlSection& s, IntruderSpec& in) {
+  for (const char* key : {"length", "width", "thickness", "attack_angle_deg", "direction_deg"}) {
+    if (s.has(key)) throw InputError(s.path_of(key), "(set)", "is not read for a mesh (the file gives its shape and orientation)");
+  }
+  if (!s.has("mesh_file")) throw InputError(s.path_of("mesh_file"), "(missing)", "a mesh intruder needs intruder.mesh_file (an STL file)");
+  const std::string file = s.string_or("mesh_file", "");
+  const double scale = require_positive(s.path_of("mesh_scale"), s.number_or("mesh_scale", 1.0), "m per file unit");
+  in.mesh = std::make_shared<const TriangleMesh>(read_stl(file, scale).facets);
+  double lo_x = INFINITY, hi_x = -INFINITY, lo_y = INFINITY, hi_y = -INFINITY;
+  for (const Vec3& v : in.mesh->vertices()) {
+    lo_x = std::min(lo_x, v.x), hi_x = std::max(hi_x, v.x), lo_y = std::min(lo_y, v.y), hi_y = std::max(hi_y, v.y);
+  }
+  in.diameter_m = require_positive(s.path_of("diameter"), s.number_or("diameter", std::max(hi_x - lo_x, hi_y - lo_y)), "m");
+}
+
 IntruderSpec read_intruder(TomlSection s) {
   IntruderSpec in;
   const std::string shape = s.string_or("shape", "rod");
@@ -303,9 +323,17 @@ IntruderSpec read_intruder(TomlSection s) {
   else if (shape == "sphere") in.shape = IntruderShape::sphere;
   else if (shape == "cone") in.shape = IntruderShape::cone;
   else if (shape == "plate") in.shape = IntruderShape::plate;
-  else throw InputError(s.path_of("shape"), '"' + shape + '"', "must be \"rod\", \"sphere\", \"cone\" or \"plate\"");
+  else if (shape == "mesh") in.shape = IntruderShape::mesh;
+  else throw InputError(s.path_of("shape"), '"' + shape + '"', "must be \"rod\", \"sphere\", \"cone\", \"plate\" or \"mesh\"");
+  if (in.shape != IntruderShape::mesh) {
+    for (const char* key : {"mesh_file", "mesh_scale"}) {
+      if (s.has(key)) throw InputError(s.path_of(key), "(set)", "is for intruder.shape = \"mesh\" only");
+    }
+  }
   if (in.shape == IntruderShape::plate) {
     read_plate(s, in);
+  } else if (in.shape == IntruderShape::mesh) {
+    read_mesh(s, in);
   } else {
     for (const char* key : {"length", "width", "thickness", "attack_angle_deg", "direction_deg"}) {
       if (s.has(key)) throw InputError(s.path_of(key), "(set)", "is for intruder.shape = \"plate\" only (the rod, sphere and cone move straight down)");
@@ -458,6 +486,13 @@ void check_plate_in_container(const Scenario& sc, double min_width) {
   }
 }
 
+// How far a mesh reaches from its reference point along x and along y.
+std::pair<double, double> mesh_half_extent(const TriangleMesh& mesh) {
+  double x = 0.0, y = 0.0;
+  for (const Vec3& v : mesh.vertices()) x = std::max(x, std::fabs(v.x)), y = std::max(y, std::fabs(v.y));
+  return {x, y};
+}
+
 // A path's intruder touches no periodic image of the grains either: its footprint, carried by
 // the path's sideways travel, stays a grain diameter inside the container.
 void check_path_in_container(const Scenario& sc, double min_width) {
@@ -465,6 +500,10 @@ void check_path_in_container(const Scenario& sc, double min_width) {
   const BodyPath path(in.path);
   const PathExtent e = path.extent();
   double half_x = 0.5 * in.diameter_m, half_y = half_x;
+  if (in.shape == IntruderShape::mesh) {
+    std::tie(half_x, half_y) = mesh_half_extent(*in.mesh);
+    if (path.peak_angular_speed_rad_s() > 0.0) half_x = half_y = in.mesh->reach_m();
+  }
   if (in.tilt_deg != 0.0) half_x += (in.max_depth_m + in.start_gap_m + 0.5 * in.diameter_m) * std::fabs(std::tan(in.tilt_deg * M_PI / 180.0));
   if (in.shape == IntruderShape::plate) {
     const double beta = in.attack_angle_deg * M_PI / 180.0;
@@ -490,8 +529,21 @@ void check_consistency(const Scenario& sc) {
   const double min_width = sc.container.shape == ContainerShape::box
                                ? std::min(sc.container.length_x_m, sc.container.length_y_m)
                                : sc.container.diameter_m;
+  if (sc.intruder.shape == IntruderShape::mesh) {
+    const auto [half_x, half_y] = mesh_half_extent(*sc.intruder.mesh);
+    if (!(std::max(half_x, half_y) > sc.grains.diameter_m)) {
+      throw InputError("intruder.mesh_file", fmt::format("{:g} m across", 2.0 * std::max(half_x, half_y)),
+                       fmt::format("a mesh intruder must be larger than a grain ({:g} m): check intruder.mesh_scale", sc.grains.diameter_m));
+    }
+    const double room = 0.5 * min_width - sc.grains.diameter_m;
+    if (!sc.intruder.prescribed_path() && !(half_x < room && half_y < room)) {
+      throw InputError("intruder.mesh_file", fmt::format("reaches [{:g}, {:g}] m from the axis", half_x, half_y),
+                       fmt::format("must leave a grain diameter to the container's sides: < {:g} m", room));
+    }
+  }
   if (sc.intruder.prescribed_path()) {
     check_path_in_container(sc, min_width);
+  } else if (sc.intruder.shape == IntruderShape::mesh) {
   } else if (sc.intruder.shape == IntruderShape::plate) {
     check_plate_in_container(sc, min_width);
   } else if (sc.intruder.diameter_m >= min_width) {

@@ -2,6 +2,7 @@
 // A study's scenario (CONTRACTS.md, "Scenario keys"): plain structs in SI units, parsed and
 // validated strictly from TOML. Every key is documented in docs/scenario.md.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <optional>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "geometry/body_path.hpp"
+#include "geometry/triangle_mesh.hpp"
 #include "io/impact_spec.hpp"
 
 namespace intrude {
@@ -75,7 +77,7 @@ struct PreparationSpec {
   int replicate_x = 1, replicate_y = 1;
 };
 
-enum class IntruderShape { rod, sphere, cone, plate };
+enum class IntruderShape { rod, sphere, cone, plate, mesh };
 
 // How the intruder moves: driven at each of `speeds`; launched at each of `speeds` (impact
 // speeds) and stopped by the grains; released at rest on the surface under each of `forces`
@@ -94,6 +96,9 @@ struct IntruderSpec {
   // (gamma = -90: straight down; 0: +x), degrees as in the keys (geometry/angles.hpp turns
   // them into exact unit vectors at multiples of 90).
   double length_m = 0.0, width_m = 0.0, thickness_m = 0.0;
+  // mesh: the closed triangle mesh of intruder.mesh_file (STL) scaled by intruder.mesh_scale,
+  // in its file's frame; its reference point is the file's origin.
+  std::shared_ptr<const TriangleMesh> mesh;
   double attack_angle_deg = 0.0;
   // rod: its axis tilted from the vertical about the world's y (> 0 leans its top towards +x);
   // its bottom centre stays on the z axis.

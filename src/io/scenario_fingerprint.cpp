@@ -40,7 +40,7 @@ StudyFingerprints study_fingerprints(const toml::table& table, const Scenario& s
     for (const char* k : {"shape", "diameter", "half_angle_deg", "speeds", "max_depth", "max_depths", "start_gap", "realizations",
                           "realization_depth", "timesteps", "mode", "mass", "density", "forces", "guided", "max_time", "sample_interval",
                           "length", "width", "thickness", "attack_angle_deg", "direction_deg", "path", "trajectory_file",
-                          "velocity", "angular_velocity", "duration", "tilt_deg"}) {
+                          "velocity", "angular_velocity", "duration", "tilt_deg", "mesh_file", "mesh_scale"}) {
       t->erase(k);
     }
   }
@@ -56,6 +56,13 @@ StudyFingerprints study_fingerprints(const toml::table& table, const Scenario& s
     const std::string content_hash = file_content_hash(sc.preparation.bed_file);
     bed_print << "\nbed_file_fnv1a=" << content_hash;
     run_print << "\nbed_file_fnv1a=" << content_hash;
+  }
+  // A mesh stands in by its vertices and triangles as read, so that an edited file is a new run.
+  if (sc.intruder.mesh) {
+    std::string bytes;
+    for (const Vec3& v : sc.intruder.mesh->vertices()) bytes += fmt::format("{:a},{:a},{:a};", v.x, v.y, v.z);
+    for (const auto& t : sc.intruder.mesh->triangles()) bytes += fmt::format("{},{},{};", t[0], t[1], t[2]);
+    run_print << "\nmesh_fnv1a=" << fmt::format("{:016x}", fnv1a(bytes.data(), bytes.size()));
   }
   // A path read from a file stands in by its knots, so that an edited file is a new run.
   if (sc.intruder.prescribed_path()) {

@@ -41,6 +41,16 @@ Body make_intruder(const IntruderSpec& spec, const Vec3& tip) {
     case IntruderShape::sphere: return Body::solid_sphere(tip + up * (0.5 * spec.diameter_m), 0.5 * spec.diameter_m);
     case IntruderShape::cone: return Body::cone(tip, up, spec.half_angle_rad);
     case IntruderShape::plate: return make_plate(spec, tip);
+    case IntruderShape::mesh: {
+      // In its file's orientation, the reference point on the vertical through the tip.
+      Body b;
+      b.shape = BodyShape::mesh;
+      b.mesh = spec.mesh.get();
+      double lowest = INFINITY;
+      for (const Vec3& v : spec.mesh->vertices()) lowest = std::min(lowest, v.z);
+      b.origin = tip - up * lowest;
+      return b;
+    }
   }
   return Body::rod(tip, up, 0.5 * spec.diameter_m);
 }
@@ -49,6 +59,12 @@ double intruder_tip_z(const IntruderSpec& spec, const Body& body) {
   switch (spec.shape) {
     case IntruderShape::sphere: return body.origin.z - body.radius;
     case IntruderShape::plate: return body.origin.z - plate_reach_below_centre(body);
+    case IntruderShape::mesh: {
+      double lowest = INFINITY;
+      const Vec3 y = body.own_y();
+      for (const Vec3& v : body.mesh->vertices()) lowest = std::min(lowest, v.x * body.side_axis.z + v.y * y.z + v.z * body.axis.z);
+      return body.origin.z + lowest;
+    }
     case IntruderShape::rod: return body.origin.z - body.radius * std::sqrt(body.axis.x * body.axis.x + body.axis.y * body.axis.y);
     case IntruderShape::cone: break;
   }
@@ -56,8 +72,8 @@ double intruder_tip_z(const IntruderSpec& spec, const Body& body) {
 }
 
 bool in_situ_analysis(const IntruderSpec& spec) {
-  return spec.mode == IntruderMode::constant_speed && spec.shape != IntruderShape::plate && spec.direction_deg == -90.0 &&
-         spec.tilt_deg == 0.0;
+  return spec.mode == IntruderMode::constant_speed && spec.shape != IntruderShape::plate && spec.shape != IntruderShape::mesh &&
+         spec.direction_deg == -90.0 && spec.tilt_deg == 0.0;
 }
 
 Vec3 motion_direction(const IntruderSpec& spec) {
@@ -188,8 +204,15 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
     const double reach_x = placed.half_size.x * std::fabs(placed.side_axis.x) + placed.half_size.z * std::fabs(placed.axis.x) +
                            s.grains.diameter_m;
     const double reach_y = placed.half_size.y + s.grains.diameter_m;
+    double mesh_x = 0.0, mesh_y = 0.0;  // a mesh's footprint: how far its vertices reach along x and y
+    if (spec.shape == IntruderShape::mesh) {
+      for (const Vec3& v : spec.mesh->vertices()) mesh_x = std::max(mesh_x, std::fabs(v.x)), mesh_y = std::max(mesh_y, std::fabs(v.y));
+    }
     auto under = [&](std::size_t i) {
       if (spec.shape == IntruderShape::plate) return std::fabs(p.x[i]) < reach_x && std::fabs(p.y[i]) < reach_y;
+      if (spec.shape == IntruderShape::mesh) {
+        return std::fabs(p.x[i]) < mesh_x + s.grains.diameter_m && std::fabs(p.y[i]) < mesh_y + s.grains.diameter_m;
+      }
       return std::hypot(p.x[i], p.y[i]) < reach;
     };
     double top = surface_z;

@@ -30,6 +30,7 @@ const char* shape_name(IntruderShape s) {
     case IntruderShape::sphere: return "sphere";
     case IntruderShape::cone: return "cone";
     case IntruderShape::plate: return "plate";
+    case IntruderShape::mesh: return "mesh";
   }
   return "rod";
 }
@@ -78,6 +79,10 @@ void Study<Law>::run_speed(std::size_t k) {
   if (run_resume_[k]) {
     RunCheckpoint<History>& c = *run_resume_[k];
     resume_state = decode_intrusion_state(c.payload, run_checkpoint.string(), statistics, fields, stress_state, wall_before);
+    // A mesh is the scenario's, not the checkpoint's (geometry/body.hpp).
+    for (Body& b : c.bodies) {
+      if (b.shape == BodyShape::mesh) b.mesh = sc_.intruder.mesh.get();
+    }
     engine.emplace(restored_engine(c.particles, c.bodies, c.contacts, c.step, plan.timestep_s));
     run_resume_[k].reset();
   } else {

@@ -1,0 +1,209 @@
+// A mesh intruder end to end (intruder.shape = "mesh"): a 12-facet box against the analytic
+// plate of the same size, and a 128-sided rod against the analytic rod, each in tiny_run's
+// bed; a stopped mesh run resumes to the same bytes (the mesh is attached again, not read from
+// the checkpoint); a bad STL file exits 2 naming the file and the facet.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "contact/hertz_history.hpp"
+#include "core/vec3.hpp"
+#include "io/bed_checkpoint.hpp"
+#include "io/csv_table.hpp"
+#include "run_executable.hpp"
+
+namespace intrude {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp(const std::string& name) { return fs::temp_directory_path() / ("intrude_mesh_" + name); }
+
+void write_ascii_stl(const fs::path& path, const std::vector<std::array<Vec3, 3>>& facets, const std::string& bad_vertex = "") {
+  std::ofstream f(path);
+  f << "solid part\n";
+  for (std::size_t k = 0; k < facets.size(); ++k) {
+    f << "facet normal 0 0 0\nouter loop\n";
+    for (int v = 0; v < 3; ++v) {
+      if (k == 2 && v == 0 && !bad_vertex.empty()) {
+        f << "vertex " << bad_vertex << "\n";
+        continue;
+      }
+      char line[200];
+      std::snprintf(line, sizeof line, "vertex %.17g %.17g %.17g\n", facets[k][v].x, facets[k][v].y, facets[k][v].z);
+      f << line;
+    }
+    f << "endloop\nendfacet\n";
+  }
+  f << "endsolid part\n";
+}
+
+std::vector<std::array<Vec3, 3>> box(const Vec3& h) {
+  const Vec3 c[8] = {{-h.x, -h.y, -h.z}, {h.x, -h.y, -h.z}, {h.x, h.y, -h.z}, {-h.x, h.y, -h.z},
+                     {-h.x, -h.y, h.z},  {h.x, -h.y, h.z},  {h.x, h.y, h.z},  {-h.x, h.y, h.z}};
+  const int quads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
+  std::vector<std::array<Vec3, 3>> f;
+  for (const auto& q : quads) {
+    f.push_back({c[q[0]], c[q[1]], c[q[2]]});
+    f.push_back({c[q[0]], c[q[2]], c[q[3]]});
+  }
+  return f;
+}
+
+// A closed n-sided prism of radius r (vertices on the circle) from z = 0 to z = height.
+std::vector<std::array<Vec3, 3>> rod(double r, double height, int n) {
+  std::vector<std::array<Vec3, 3>> f;
+  for (int k = 0; k < n; ++k) {
+    const double a0 = 2.0 * M_PI * k / n, a1 = 2.0 * M_PI * (k + 1) / n;
+    const Vec3 p0{r * std::cos(a0), r * std::sin(a0), 0.0}, p1{r * std::cos(a1), r * std::sin(a1), 0.0};
+    const Vec3 up{0.0, 0.0, height};
+    f.push_back({p0, p1, p1 + up});
+    f.push_back({p0, p1 + up, p0 + up});
+    f.push_back({Vec3{0, 0, 0}, p1, p0});          // bottom, seen from below
+    f.push_back({up, p0 + up, p1 + up});          // top
+  }
+  return f;
+}
+
+std::string scenario(const std::string& name, const std::string& intruder) {
+  const fs::path p = temp(name + ".toml");
+  std::ofstream(p) << "seed = 5\nthreads = 2\n[container]\nlength_x = 0.02\nlength_y = 0.02\nheight = 0.05\n[preparation]\n"
+                      "bed_height = 0.012\n[run]\ntimestep = 1.5e-6\n[analysis]\nreport = false\n[intruder]\nspeeds = [1.0]\n"
+                      "max_depth = 0.004\n"
+                   << intruder;
+  return p.string();
+}
+
+fs::path run(const std::string& name, const std::string& intruder, const std::string& flags = "") {
+  const fs::path out = temp(name);
+  fs::remove_all(out);
+  const test::Outcome o = test::run_intrude("run " + scenario(name, intruder) + " --quiet --out " + out.string() + " " + flags);
+  EXPECT_EQ(o.exit_code, 0) << o.err;
+  return out;
+}
+
+double mean_force_z(const fs::path& dir, double from_m, double to_m) {
+  const CsvTable t = CsvTable::read((dir / "v1.000" / "force.csv").string());
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    if (t.column("depth_m")[i] < from_m || t.column("depth_m")[i] > to_m) continue;
+    sum += t.column("force_z_N")[i];
+    ++n;
+  }
+  return n ? sum / n : NAN;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// The mesh box is the plate's geometry to 1e-15 (tests/stl_test.cpp), so the runs agree to
+// rounding at first and part only as the bed's chaos amplifies the last bits: the first
+// millimetre's rows within 1e-4, the mean over 1 to 4 mm within 5 %.
+TEST(MeshRun, BoxFeelsWhatThePlateFeels) {
+  write_ascii_stl(temp("box.stl"), box({0.0035, 0.0025, 0.001}));
+  const fs::path plate = run("plate", "shape = \"plate\"\nlength = 0.007\nwidth = 0.005\nthickness = 0.002\n");
+  const fs::path mesh = run("box", "shape = \"mesh\"\nmesh_file = \"intrude_mesh_box.stl\"\n");
+  const CsvTable a = CsvTable::read((plate / "v1.000" / "force.csv").string());
+  const CsvTable b = CsvTable::read((mesh / "v1.000" / "force.csv").string());
+  ASSERT_EQ(a.rows(), b.rows());
+  for (std::size_t i = 0; i < a.rows() && a.column("depth_m")[i] < 0.001; ++i) {
+    EXPECT_NEAR(b.column("force_z_N")[i], a.column("force_z_N")[i], 1e-4 * std::fabs(a.column("force_z_N")[i]) + 1e-9) << "row " << i;
+  }
+  const double fa = mean_force_z(plate, 0.001, 0.004), fb = mean_force_z(mesh, 0.001, 0.004);
+  EXPECT_NEAR(fb / fa, 1.0, 0.05) << fa << " " << fb;
+  fs::remove_all(plate);
+  fs::remove_all(mesh);
+}
+
+// Polygon rods against the analytic rod (6 mm across, 3 grains) over the same 4 realizations,
+// the mean force over 1 to 4 mm. A polygon's sides lie inside the circle by up to
+// r (1 - cos(pi / n)): 0.9 um at 128 sides, 0.014 um at 1024, against contact overlaps of a few
+// um, so the faceted rod feels less, and less so the more sides it has. Measured when this was
+// written: 0.934 of the rod's force at 128 sides (each realization 0.92-0.95), 0.984 at 1024.
+// The test asks for the convergence, and for 1024 sides within 3 % (three times the standard
+// error of the realizations' ratio).
+double mean_over_realizations(const fs::path& dir) {
+  double sum = 0.0;
+  for (const char* r : {"v1.000", "v1.000_r1", "v1.000_r2", "v1.000_r3"}) {
+    const CsvTable t = CsvTable::read((dir / r / "force.csv").string());
+    double s = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < t.rows(); ++i) {
+      if (t.column("depth_m")[i] < 0.001 || t.column("depth_m")[i] > 0.004) continue;
+      s += t.column("force_z_N")[i];
+      ++n;
+    }
+    sum += s / n;
+  }
+  return sum / 4.0;
+}
+
+TEST(MeshRun, PolygonRodsConvergeToTheRod) {
+  write_ascii_stl(temp("rod128.stl"), rod(0.003, 0.02, 128));
+  write_ascii_stl(temp("rod1024.stl"), rod(0.003, 0.02, 1024));
+  const std::string four = "realizations = 4\n";
+  const fs::path analytic = run("rod_analytic", four + "diameter = 0.006\n");
+  const fs::path coarse = run("rod_128", four + "shape = \"mesh\"\nmesh_file = \"intrude_mesh_rod128.stl\"\n");
+  const fs::path fine = run("rod_1024", four + "shape = \"mesh\"\nmesh_file = \"intrude_mesh_rod1024.stl\"\n");
+  const double fa = mean_over_realizations(analytic), f128 = mean_over_realizations(coarse), f1024 = mean_over_realizations(fine);
+  std::cout << "polygon rods / analytic rod: 128 sides " << f128 / fa << ", 1024 sides " << f1024 / fa << "\n";
+  EXPECT_LT(f128, f1024);
+  EXPECT_NEAR(f1024 / fa, 1.0, 0.03);
+  for (const fs::path& d : {analytic, coarse, fine}) fs::remove_all(d);
+}
+
+TEST(MeshRun, InterruptedRunResumesToTheSameBytes) {
+  write_ascii_stl(temp("box_resume.stl"), box({0.0035, 0.0025, 0.001}));
+  const std::string intruder = "shape = \"mesh\"\nmesh_file = \"intrude_mesh_box_resume.stl\"\n";
+  const fs::path whole = run("resume_whole", intruder, "--set run.checkpoint_interval=0.001");
+  const auto bed = read_bed_checkpoint<HertzHistoryLaw::History>((whole / "bed.checkpoint").string());
+  const fs::path cut = temp("resume_cut");
+  fs::remove_all(cut);
+  const std::string args = "run " + scenario("resume_cut", intruder) + " --quiet --resume --out " + cut.string() +
+                           " --set run.checkpoint_interval=0.001 ";
+  test::Outcome o = test::run_intrude(args + "--prepare-only");
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  o = test::run_intrude(args + "--set run.inject_nan_at_step=" + std::to_string(bed.step + 2500));
+  ASSERT_EQ(o.exit_code, 1) << o.err;
+  ASSERT_TRUE(fs::exists(cut / "v1.000" / "run.checkpoint")) << o.err;
+  o = test::run_intrude(args);
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_EQ(slurp(cut / "v1.000" / "force.csv"), slurp(whole / "v1.000" / "force.csv"));
+  fs::remove_all(whole);
+  fs::remove_all(cut);
+}
+
+TEST(MeshRun, BadMeshFilesExitTwoNamingFileAndFacet) {
+  write_ascii_stl(temp("nan.stl"), box({0.0035, 0.0025, 0.001}), "nan 0 0");
+  const fs::path out = temp("nan_out");
+  fs::remove_all(out);
+  test::Outcome o = test::run_intrude("run " + scenario("nan", "shape = \"mesh\"\nmesh_file = \"intrude_mesh_nan.stl\"\n") + " --quiet --out " +
+                                      out.string());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("intrude_mesh_nan.stl"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("facet 3"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  o = test::run_intrude("run " + scenario("nofile", "shape = \"mesh\"\n") + " --quiet --out " + out.string());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("intruder.mesh_file"), std::string::npos) << o.err;
+  write_ascii_stl(temp("tiny.stl"), box({0.0002, 0.0002, 0.0002}));
+  o = test::run_intrude("run " + scenario("tiny", "shape = \"mesh\"\nmesh_file = \"intrude_mesh_tiny.stl\"\n") + " --quiet --out " + out.string());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("larger than a grain"), std::string::npos) << o.err;
+  o = test::run_intrude("run " + scenario("meshkey", "diameter = 0.006\nmesh_scale = 2.0\n") + " --quiet --out " + out.string());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("intruder.mesh_scale"), std::string::npos) << o.err;
+}
+
+}  // namespace
+}  // namespace intrude
