@@ -1,7 +1,8 @@
 // A mesh intruder end to end (intruder.shape = "mesh"): a 12-facet box against the analytic
 // plate of the same size, and a 128-sided rod against the analytic rod, each in tiny_run's
 // bed; a stopped mesh run resumes to the same bytes (the mesh is attached again, not read from
-// the checkpoint); a bad STL file exits 2 naming the file and the facet.
+// the checkpoint); a bad STL file exits 2 naming the file and the facet; a grain rebounds from a
+// facet as from the analytic plane.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -15,6 +16,8 @@
 
 #include "contact/hertz_history.hpp"
 #include "core/vec3.hpp"
+#include "engine/engine.hpp"
+#include "geometry/triangle_mesh.hpp"
 #include "io/bed_checkpoint.hpp"
 #include "io/csv_table.hpp"
 #include "run_executable.hpp"
@@ -203,6 +206,44 @@ TEST(MeshRun, BadMeshFilesExitTwoNamingFileAndFacet) {
   o = test::run_intrude("run " + scenario("meshkey", "diameter = 0.006\nmesh_scale = 2.0\n") + " --quiet --out " + out.string());
   EXPECT_EQ(o.exit_code, 2);
   EXPECT_NE(o.err.find("intruder.mesh_scale"), std::string::npos) << o.err;
+}
+
+}  // namespace
+}  // namespace intrude
+
+namespace intrude {
+namespace {
+
+// A grain striking a mesh's facet rebounds as from the analytic plane (issue 29): a 2 cm
+// box's top face at z = 0 against Body::plane at z = 0, a 1 mm grain arriving at 0.5 m/s
+// straight down and obliquely with spin; the velocities after the contact agree to 1e-12.
+Vec3 rebound(const Body& surface, const Vec3& velocity, const Vec3& spin) {
+  Particles p;
+  p.add({{0.001, -0.002, 0.0012}, velocity, spin, 1e-3, 2500.0, 0});
+  EngineSettings s;
+  s.gravity = {};
+  s.timestep_s = 1e-7;
+  Engine<HertzHistoryLaw> engine(std::move(p), Domain{{-0.03, -0.03, -0.03}, {0.03, 0.03, 0.03}}, {surface},
+                                 LawTable<HertzHistoryLaw>::uniform({1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false}, 1), s);
+  engine.compute_forces();
+  engine.run(20000);
+  return engine.particles().velocity(0);
+}
+
+TEST(MeshContact, GrainReboundsFromAFacetAsFromThePlane) {
+  const TriangleMesh cube(box({0.01, 0.01, 0.01}));
+  Body mesh_body;
+  mesh_body.shape = BodyShape::mesh;
+  mesh_body.mesh = &cube;
+  mesh_body.origin = {0.0, 0.0, -0.01};  // its top face at z = 0
+  const Body plane = Body::plane({0, 0, 0}, {0, 0, 1});
+  for (const auto& [v, w] : {std::pair{Vec3{0, 0, -0.5}, Vec3{}}, std::pair{Vec3{0.3, -0.1, -0.4}, Vec3{20.0, 5.0, -3.0}}}) {
+    const Vec3 a = rebound(plane, v, w), b = rebound(mesh_body, v, w);
+    ASSERT_GT(a.z, 0.1);  // it did bounce
+    EXPECT_NEAR(b.x, a.x, 1e-12);
+    EXPECT_NEAR(b.y, a.y, 1e-12);
+    EXPECT_NEAR(b.z, a.z, 1e-12);
+  }
 }
 
 }  // namespace
