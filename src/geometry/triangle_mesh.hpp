@@ -49,9 +49,6 @@ class TriangleMesh {
         vertex_normal_[t[k]] += n * std::acos(std::clamp(dot(e1, e2), -1.0, 1.0));
         edge_sum[edge_key(t[k], t[(k + 1) % 3])] += n;
       }
-      Vec3 centre = (a + b + c) * (1.0 / 3.0);
-      bound_centre_.push_back(centre);
-      bound_radius_.push_back(std::max({norm(a - centre), norm(b - centre), norm(c - centre)}));
     }
     for (Vec3& n : vertex_normal_) n = unit(n);
     Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
@@ -61,6 +58,11 @@ class TriangleMesh {
     }
     sphere_centre_ = (lo + hi) * 0.5;
     for (const Vec3& v : vertices_) sphere_radius_ = std::max(sphere_radius_, norm(v - sphere_centre_));
+    order_.resize(triangles_.size());
+    for (std::uint32_t k = 0; k < order_.size(); ++k) order_[k] = k;
+    nodes_.reserve(2 * triangles_.size());
+    nodes_.push_back({});
+    build(0, 0, static_cast<std::uint32_t>(triangles_.size()), 0);
     for (const auto& t : triangles_) {
       edge_normal_.push_back({unit(edge_sum[edge_key(t[0], t[1])]), unit(edge_sum[edge_key(t[1], t[2])]),
                               unit(edge_sum[edge_key(t[2], t[0])])});
@@ -87,13 +89,28 @@ class TriangleMesh {
     double best2 = INFINITY;
     std::size_t best = 0;
     TrianglePoint at{};
-    for (std::size_t k = 0; k < triangles_.size(); ++k) {
-      const double reach = norm(p - bound_centre_[k]) - bound_radius_[k];  // no point of it is nearer
-      if (reach > 0.0 && reach * reach >= best2) continue;
-      const auto& t = triangles_[k];
-      const TrianglePoint q = closest_on_triangle(p, vertices_[t[0]], vertices_[t[1]], vertices_[t[2]]);
-      const double d2 = norm2(p - q.point);
-      if (d2 < best2) best2 = d2, best = k, at = q;
+    // Branch and bound down the tree, the nearer child first; a box no nearer than the best
+    // facet so far is passed over.
+    std::uint32_t stack[64];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& node = nodes_[stack[--top]];
+      if (box_distance2(p, node) >= best2) continue;
+      if (node.count > 0) {
+        for (std::uint32_t i = node.first; i < node.first + node.count; ++i) {
+          const std::size_t k = order_[i];
+          const auto& t = triangles_[k];
+          const TrianglePoint q = closest_on_triangle(p, vertices_[t[0]], vertices_[t[1]], vertices_[t[2]]);
+          const double d2 = norm2(p - q.point);
+          if (d2 < best2 || (d2 == best2 && k < best)) best2 = d2, best = k, at = q;  // ties: the lowest facet, as a scan would
+        }
+        continue;
+      }
+      const std::uint32_t a = node.first, b = node.first + 1;
+      const bool a_first = box_distance2(p, nodes_[a]) <= box_distance2(p, nodes_[b]);
+      stack[top++] = a_first ? b : a;
+      stack[top++] = a_first ? a : b;
     }
     const Vec3 pseudo = pseudo_normal(best, at.feature);
     const Vec3 away = p - at.point;
@@ -104,6 +121,60 @@ class TriangleMesh {
   }
 
  private:
+  // A bounding-volume tree over the facets: an inner node's children are nodes_[first] and
+  // nodes_[first + 1]; a leaf (count > 0) holds order_[first, first + count).
+  struct Node {
+    Vec3 lo, hi;
+    std::uint32_t first = 0, count = 0;
+  };
+  static constexpr std::uint32_t kLeafFacets = 4;
+
+  void build(std::uint32_t at, std::uint32_t first, std::uint32_t count, int depth) {
+    Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY}, clo = lo, chi = hi;
+    auto grow = [](Vec3& l, Vec3& h, const Vec3& v) {
+      l = {std::min(l.x, v.x), std::min(l.y, v.y), std::min(l.z, v.z)};
+      h = {std::max(h.x, v.x), std::max(h.y, v.y), std::max(h.z, v.z)};
+    };
+    for (std::uint32_t i = first; i < first + count; ++i) {
+      const auto& t = triangles_[order_[i]];
+      for (int k = 0; k < 3; ++k) grow(lo, hi, vertices_[t[k]]);
+      grow(clo, chi, centroid(order_[i]));
+    }
+    nodes_[at].lo = lo, nodes_[at].hi = hi;
+    if (count <= kLeafFacets || depth >= 60) {
+      nodes_[at].first = first, nodes_[at].count = count;
+      return;
+    }
+    // Halves by the facets' centroids along the box's longest side.
+    const Vec3 span = chi - clo;
+    const int axis = span.x >= span.y && span.x >= span.z ? 0 : (span.y >= span.z ? 1 : 2);
+    auto key = [&](std::uint32_t k) {
+      const Vec3 c = centroid(k);
+      return axis == 0 ? c.x : (axis == 1 ? c.y : c.z);
+    };
+    const std::uint32_t half = count / 2;
+    std::nth_element(order_.begin() + first, order_.begin() + first + half, order_.begin() + first + count,
+                     [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b) || (key(a) == key(b) && a < b); });
+    const auto children = static_cast<std::uint32_t>(nodes_.size());
+    nodes_.push_back({});
+    nodes_.push_back({});
+    nodes_[at].first = children, nodes_[at].count = 0;
+    build(children, first, half, depth + 1);
+    build(children + 1, first + half, count - half, depth + 1);
+  }
+
+  Vec3 centroid(std::size_t k) const {
+    const auto& t = triangles_[k];
+    return (vertices_[t[0]] + vertices_[t[1]] + vertices_[t[2]]) * (1.0 / 3.0);
+  }
+
+  static double box_distance2(const Vec3& p, const Node& n) {
+    const double dx = std::max({n.lo.x - p.x, 0.0, p.x - n.hi.x});
+    const double dy = std::max({n.lo.y - p.y, 0.0, p.y - n.hi.y});
+    const double dz = std::max({n.lo.z - p.z, 0.0, p.z - n.hi.z});
+    return dx * dx + dy * dy + dz * dz;
+  }
+
   static Vec3 unit(const Vec3& v) {
     const double n = norm(v);
     return n > 0.0 ? v * (1.0 / n) : v;
@@ -126,8 +197,9 @@ class TriangleMesh {
 
   std::vector<Vec3> vertices_;
   std::vector<std::array<std::uint32_t, 3>> triangles_;
-  std::vector<Vec3> face_normal_, vertex_normal_, bound_centre_;
-  std::vector<double> bound_radius_;
+  std::vector<Vec3> face_normal_, vertex_normal_;
+  std::vector<Node> nodes_;
+  std::vector<std::uint32_t> order_;
   Vec3 sphere_centre_;
   double sphere_radius_ = 0.0;
   std::vector<std::array<Vec3, 3>> edge_normal_;
