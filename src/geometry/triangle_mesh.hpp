@@ -89,14 +89,14 @@ class TriangleMesh {
     double best2 = INFINITY;
     std::size_t best = 0;
     TrianglePoint at{};
-    // Branch and bound down the tree, the nearer child first; a box no nearer than the best
-    // facet so far is passed over.
+    // Branch and bound down the tree, the nearer child first; a box farther than the best facet
+    // so far is passed over.
     std::uint32_t stack[64];
     int top = 0;
     stack[top++] = 0;
     while (top > 0) {
       const Node& node = nodes_[stack[--top]];
-      if (box_distance2(p, node) >= best2) continue;
+      if (box_distance2(p, node) > best2) continue;  // not >=: a tie may hold a lower facet
       if (node.count > 0) {
         for (std::uint32_t i = node.first; i < node.first + node.count; ++i) {
           const std::size_t k = order_[i];
