@@ -8,6 +8,9 @@ add_library(intrude_fuzz_io STATIC
   ${PROJECT_SOURCE_DIR}/src/io/scenario.cpp
   ${PROJECT_SOURCE_DIR}/src/io/impact_spec.cpp
   ${PROJECT_SOURCE_DIR}/src/io/toml_section.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/path_table.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/csv_table.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/stl_reader.cpp
   ${PROJECT_SOURCE_DIR}/src/io/bed_checkpoint.cpp
   ${PROJECT_SOURCE_DIR}/src/io/run_checkpoint.cpp
   ${PROJECT_SOURCE_DIR}/src/io/checkpoint_codec.cpp
