@@ -186,6 +186,37 @@ TEST(MeshRun, InterruptedRunResumesToTheSameBytes) {
   fs::remove_all(cut);
 }
 
+// A mesh on a path writes its stress map per facet: the box pushed down and dragged along +x
+// has 12 facet lines per window, and in the drag's window the facets' forces sum to a force
+// against the motion; a second run on 1 thread gives the same bytes.
+TEST(MeshRun, StressMapPerFacetOnAPath) {
+  write_ascii_stl(temp("box_path.stl"), box({0.0035, 0.0025, 0.001}));
+  const std::string intruder = "shape = \"mesh\"\nmesh_file = \"intrude_mesh_box_path.stl\"\nmode = \"path\"\n"
+                               "path = [[0.0, 0, 0, -0.5], [0.01, 0, 0, -0.5], [0.0101, 0.3, 0, 0], [0.016, 0.3, 0, 0]]\n";
+  const fs::path out = temp("box_path_out");
+  fs::remove_all(out);
+  std::string text = slurp(scenario("box_path", intruder));
+  text.replace(text.find("speeds = [1.0]\nmax_depth = 0.004\n"), std::string("speeds = [1.0]\nmax_depth = 0.004\n").size(), "");
+  std::ofstream(temp("box_path.toml")) << text;
+  test::Outcome o = test::run_intrude("run " + temp("box_path.toml").string() + " --quiet --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const CsvTable t = CsvTable::read((out / "path" / "stress_map.csv").string());
+  EXPECT_EQ(t.rows(), 3u * 12u);
+  double fx = 0.0;
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    if (t.column("segment")[i] == 2.0) fx += t.column("force_x_N")[i];
+  }
+  EXPECT_LT(fx, 0.0);
+  const fs::path one = temp("box_path_out1");
+  fs::remove_all(one);
+  o = test::run_intrude("run " + temp("box_path.toml").string() + " --quiet --threads 1 --out " + one.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_EQ(slurp(one / "path" / "stress_map.csv"), slurp(out / "path" / "stress_map.csv"));
+  EXPECT_TRUE(fs::exists(out / "path" / "stress_w2.vtu"));
+  fs::remove_all(out);
+  fs::remove_all(one);
+}
+
 TEST(MeshRun, BadMeshFilesExitTwoNamingFileAndFacet) {
   write_ascii_stl(temp("nan.stl"), box({0.0035, 0.0025, 0.001}), "nan 0 0");
   const fs::path out = temp("nan_out");

@@ -78,7 +78,7 @@ TEST(StressMap, PatchesSumToTheLoadOnThePlate) {
                                  LawTable<HertzHistoryLaw>::uniform({1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false}, 1), s);
   engine.record_contacts_of(0);
   engine.compute_forces();
-  StressMapProbe stress(0, PlatePatches(plate.half_size, 0.002), {{0.0, 200e-7}}, 1e-7);
+  StressMapProbe stress(0, PlatePatches(plate.half_size, 0.002).as_set(), {{0.0, 200e-7}}, 1e-7);
   LoadSum total;
   const ProbeSchedule schedule[] = {{&stress, 1}, {&total, 1}};
   engine.run(200, schedule);
@@ -106,7 +106,7 @@ TEST(StressMap, PatchesSumToTheLoadOnThePlate) {
   for (int face = 0; face < 6; ++face) {
     double f = 0.0;
     for (std::size_t k = 0; k < w.force_N.size(); ++k) {
-      if (stress.patches().patches()[k].face == face) f += norm(w.force_N[k]);
+      if (stress.patches().patches[k].face == face) f += norm(w.force_N[k]);
     }
     loaded_faces += f > 0.0;
   }

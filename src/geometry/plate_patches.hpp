@@ -10,15 +10,9 @@
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "geometry/surface_patches.hpp"
 
 namespace intrude {
-
-struct SurfacePatch {
-  int face;
-  Vec3 centre, normal;            // own frame; the normal points out of the plate
-  std::array<Vec3, 4> corners;    // own frame, counter-clockwise seen from outside
-  double area_m2;
-};
 
 class PlatePatches {
  public:
@@ -54,6 +48,9 @@ class PlatePatches {
   }
 
   const std::vector<SurfacePatch>& patches() const { return patches_; }
+  SurfacePatches as_set() const {
+    return {patches_, [copy = *this](const Vec3& point, const Vec3& normal) { return copy.patch_of(point, normal); }};
+  }
 
   // The patch of a contact at `point` (own frame, on the surface) whose normal (own frame,
   // towards the grain) is `normal`: the face the normal points out of most (on an edge or a

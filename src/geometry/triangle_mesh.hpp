@@ -80,12 +80,34 @@ class TriangleMesh {
 
   // In the mesh's own frame: distance positive outside, the normal outward (towards the point
   // when it is outside), the closest surface point.
+  // The facet a point nearest to (the lowest of equally near ones): a contact's facet.
+  std::size_t closest_facet(const Vec3& p) const { return nearest(p).facet; }
+
   SurfacePoint closest(const Vec3& p) const {
     // Farther from the mesh's bounding sphere than its own radius: that gap is a lower bound on
     // the distance, far beyond any grain's reach (io refuses meshes smaller than a grain).
     const Vec3 off = p - sphere_centre_;
     const double gap = norm(off) - sphere_radius_;
     if (gap > sphere_radius_) return {gap, off * (1.0 / norm(off)), sphere_centre_ + off * (sphere_radius_ / norm(off))};
+    const Nearest n = nearest(p);
+    const double best2 = n.distance2;
+    const std::size_t best = n.facet;
+    const TrianglePoint at = n.at;
+    const Vec3 pseudo = pseudo_normal(best, at.feature);
+    const Vec3 away = p - at.point;
+    const double d = std::sqrt(best2);
+    const bool outside = dot(away, pseudo) >= 0.0;
+    const Vec3 normal = d > 0.0 ? away * ((outside ? 1.0 : -1.0) / d) : pseudo;
+    return {outside ? d : -d, normal, at.point};
+  }
+
+ private:
+  struct Nearest {
+    double distance2;
+    std::size_t facet;
+    TrianglePoint at;
+  };
+  Nearest nearest(const Vec3& p) const {
     double best2 = INFINITY;
     std::size_t best = 0;
     TrianglePoint at{};
@@ -112,15 +134,9 @@ class TriangleMesh {
       stack[top++] = a_first ? b : a;
       stack[top++] = a_first ? a : b;
     }
-    const Vec3 pseudo = pseudo_normal(best, at.feature);
-    const Vec3 away = p - at.point;
-    const double d = std::sqrt(best2);
-    const bool outside = dot(away, pseudo) >= 0.0;
-    const Vec3 normal = d > 0.0 ? away * ((outside ? 1.0 : -1.0) / d) : pseudo;
-    return {outside ? d : -d, normal, at.point};
+    return {best2, best, at};
   }
 
- private:
   // A bounding-volume tree over the facets: an inner node's children are nodes_[first] and
   // nodes_[first + 1]; a leaf (count > 0) holds order_[first, first + count).
   struct Node {

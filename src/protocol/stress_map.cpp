@@ -21,7 +21,7 @@ struct PatchStress {
 // A patch in one window: in the world frame at the window's end; sigma_n > 0 is compression
 // (the grains push into the face), tau the rest of the force per area.
 PatchStress patch_stress(const StressMapProbe& probe, const StressWindow& w, std::size_t k) {
-  const SurfacePatch& p = probe.patches().patches()[k];
+  const SurfacePatch& p = probe.patches().patches[k];
   PatchStress out;
   out.centre = w.origin + to_world(p.centre, w.side_axis, w.axis);
   out.normal = to_world(p.normal, w.side_axis, w.axis);
@@ -36,11 +36,11 @@ PatchStress patch_stress(const StressMapProbe& probe, const StressWindow& w, std
 
 }  // namespace
 
-StressMapProbe::StressMapProbe(std::size_t body, PlatePatches patches, std::vector<std::pair<double, double>> windows, double dt)
+StressMapProbe::StressMapProbe(std::size_t body, SurfacePatches patches, std::vector<std::pair<double, double>> windows, double dt)
     : body_(body), patches_(std::move(patches)), windows_(std::move(windows)), dt_(dt) {
-  open_.force_N.assign(patches_.patches().size(), Vec3{});
-  open_.torque_N_m.assign(patches_.patches().size(), Vec3{});
-  open_.contacts.assign(patches_.patches().size(), 0.0);
+  open_.force_N.assign(patches_.patches.size(), Vec3{});
+  open_.torque_N_m.assign(patches_.patches.size(), Vec3{});
+  open_.contacts.assign(patches_.patches.size(), 0.0);
 }
 
 void StressMapProbe::sample(const StateView& s) {
@@ -57,7 +57,8 @@ void StressMapProbe::sample(const StateView& s) {
   }
   ++open_.steps;
   // The window's last step: its means, and the plate as it is now.
-  if (s.time_s + 0.5 * dt_ > windows_[next_].second) {
+  // The window's last step: the next one's time, as the engine will compute it, lies beyond it.
+  if (static_cast<double>(s.step + 1) * dt_ > windows_[next_].second) {
     StressWindow w = open_;
     w.segment = next_;
     w.from_s = windows_[next_].first;
@@ -92,7 +93,7 @@ std::vector<double> StressMapProbe::state() const {
 }
 
 void StressMapProbe::restore(const std::vector<double>& state, const std::string& name) {
-  const std::size_t n = patches_.patches().size();
+  const std::size_t n = patches_.patches.size();
   const std::size_t per_window = 4 + 6 * n + n + 15;
   if (state.size() < 3) throw InputError(name, "(stress map state)", "is truncated");
   const auto n_done = static_cast<std::size_t>(state[2]);
@@ -129,11 +130,11 @@ std::string stress_map_csv(const StressMapProbe& probe, double surface_z_m) {
       "contacts\n";
   for (std::size_t w = 0; w < probe.done().size(); ++w) {
     const StressWindow& win = probe.done()[w];
-    for (std::size_t k = 0; k < probe.patches().patches().size(); ++k) {
+    for (std::size_t k = 0; k < probe.patches().patches.size(); ++k) {
       const PatchStress p = patch_stress(probe, win, k);
       out += fmt::format("{},{:.9g},{:.9g},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
                          "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g}\n",
-                         win.segment, win.from_s, win.to_s, probe.patches().patches()[k].face, k, p.centre.x, p.centre.y, p.centre.z,
+                         win.segment, win.from_s, win.to_s, probe.patches().patches[k].face, k, p.centre.x, p.centre.y, p.centre.z,
                          surface_z_m - p.centre.z, p.normal.x, p.normal.y, p.normal.z, p.area, p.velocity.x, p.velocity.y,
                          p.velocity.z, p.sigma_n, p.tau.x, p.tau.y, p.tau.z, p.force.x, p.force.y, p.force.z, win.torque_N_m[k].x,
                          win.torque_N_m[k].y, win.torque_N_m[k].z, win.contacts[k]);
@@ -144,24 +145,33 @@ std::string stress_map_csv(const StressMapProbe& probe, double surface_z_m) {
 
 std::string stress_map_vtu(const StressMapProbe& probe, std::size_t window) {
   const StressWindow& win = probe.done()[window];
-  const auto& patches = probe.patches().patches();
+  const auto& patches = probe.patches().patches;
   std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n";
   out += "<UnstructuredGrid>\n<FieldData>\n<DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">\n";
   out += fmt::format("{:.17g}\n</DataArray>\n</FieldData>\n", win.to_s);
-  out += fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", 4 * patches.size(), patches.size());
+  std::size_t n_points = 0;
+  for (const SurfacePatch& p : patches) n_points += static_cast<std::size_t>(p.corner_count);
+  out += fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n_points, patches.size());
   out += "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (const SurfacePatch& p : patches) {
-    for (const Vec3& c : p.corners) {
-      const Vec3 q = win.origin + to_world(c, win.side_axis, win.axis);
+    for (int c = 0; c < p.corner_count; ++c) {
+      const Vec3 q = win.origin + to_world(p.corners[static_cast<std::size_t>(c)], win.side_axis, win.axis);
       out += fmt::format("{:.9g} {:.9g} {:.9g}\n", q.x, q.y, q.z);
     }
   }
   out += "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < patches.size(); ++k) out += fmt::format("{} {} {} {}\n", 4 * k, 4 * k + 1, 4 * k + 2, 4 * k + 3);
+  std::size_t at = 0;
+  for (const SurfacePatch& p : patches) {
+    for (int c = 0; c < p.corner_count; ++c) {
+      out += fmt::format("{}", at++);
+      out += c + 1 < p.corner_count ? " " : "\n";
+    }
+  }
   out += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < patches.size(); ++k) out += fmt::format("{}\n", 4 * (k + 1));
+  at = 0;
+  for (const SurfacePatch& p : patches) out += fmt::format("{}\n", at += static_cast<std::size_t>(p.corner_count));
   out += "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < patches.size(); ++k) out += "9\n";  // VTK_QUAD
+  for (const SurfacePatch& p : patches) out += p.corner_count == 3 ? "5\n" : "9\n";  // VTK_TRIANGLE, VTK_QUAD
   out += "</DataArray>\n</Cells>\n<CellData Scalars=\"sigma_n_Pa\" Vectors=\"tau_Pa\">\n";
   out += "<DataArray type=\"Float64\" Name=\"sigma_n_Pa\" format=\"ascii\">\n";
   for (std::size_t k = 0; k < patches.size(); ++k) out += fmt::format("{:.6g}\n", patch_stress(probe, win, k).sigma_n);

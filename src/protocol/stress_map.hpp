@@ -1,6 +1,6 @@
 #pragma once
-// The stress map of a plate moved along a path (docs/rft.md): per patch of its faces
-// (geometry/plate_patches.hpp) and per window, the mean force of the grains on the patch over
+// The stress map of a plate or a mesh moved along a path (docs/rft.md): per patch of its faces
+// (geometry/plate_patches.hpp) or per facet (geometry/mesh_patches.hpp) and per window, the mean force of the grains on the patch over
 // the window's steps, with where the patch was and how it moved at the window's end. The
 // windows are the second halves of the path's segments, the "steady" means of the path
 // analysis, so that the local map and the plate-level one read the same rows.
@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "engine/probe.hpp"
-#include "geometry/plate_patches.hpp"
+#include "geometry/surface_patches.hpp"
 
 namespace intrude {
 
@@ -28,13 +28,13 @@ struct StressWindow {
 class StressMapProbe : public Probe {
  public:
   // windows: (from, to] of the engine's time, one per segment of the path, in order; dt the
-  // time step (a window closes at its last step).
-  StressMapProbe(std::size_t body, PlatePatches patches, std::vector<std::pair<double, double>> windows, double dt);
+  // time step (a window closes at its last step: the engine's time is step times dt).
+  StressMapProbe(std::size_t body, SurfacePatches patches, std::vector<std::pair<double, double>> windows, double dt);
 
   ProbeReads reads() const override { return ProbeReads::bodies; }
   void sample(const StateView& s) override;
 
-  const PlatePatches& patches() const { return patches_; }
+  const SurfacePatches& patches() const { return patches_; }
   const std::vector<StressWindow>& done() const { return done_; }
 
   // For a run checkpoint (protocol/stage_codecs.hpp): the closed windows and the open one's sums.
@@ -43,7 +43,7 @@ class StressMapProbe : public Probe {
 
  private:
   std::size_t body_;
-  PlatePatches patches_;
+  SurfacePatches patches_;
   std::vector<std::pair<double, double>> windows_;
   double dt_;
   std::size_t next_ = 0;  // the window being summed

@@ -10,6 +10,8 @@
 
 #include "core/build_info.hpp"
 #include "core/error.hpp"
+#include "geometry/mesh_patches.hpp"
+#include "geometry/plate_patches.hpp"
 #include "io/atomic_file.hpp"
 #include "io/vtu_writer.hpp"
 #include "protocol/analysis_setup.hpp"
@@ -91,9 +93,10 @@ void Study<Law>::run_speed(std::size_t k) {
     engine.emplace(restored_engine(std::move(bed.particles), bodies_, bed.contacts, bed.step, plan.timestep_s));
   }
   engine->set_threads(threads_per_job_);
-  // A plate on a path gets a stress map of its faces over the steady half of each segment.
+  // A plate or a mesh on a path gets a stress map of its faces (facets) over the steady half of
+  // each segment.
   std::optional<StressMapProbe> stress;
-  if (sc_.intruder.prescribed_path() && sc_.intruder.shape == IntruderShape::plate) {
+  if (sc_.intruder.prescribed_path() && (sc_.intruder.shape == IntruderShape::plate || sc_.intruder.shape == IntruderShape::mesh)) {
     const double start_s = static_cast<double>(resume_state ? resume_state->start_step : engine->step_count()) * plan.timestep_s;
     std::vector<std::pair<double, double>> windows;
     const auto& knots = sc_.intruder.path;
@@ -102,7 +105,8 @@ void Study<Law>::run_speed(std::size_t k) {
     }
     const double patch_m = sc_.analysis.stress_patch_m.value_or(2.0 * sc_.grains.diameter_m);
     const Vec3 half{0.5 * sc_.intruder.length_m, 0.5 * sc_.intruder.width_m, 0.5 * sc_.intruder.thickness_m};
-    stress.emplace(intruder_index_, PlatePatches(half, patch_m), std::move(windows), plan.timestep_s);
+    stress.emplace(intruder_index_, sc_.intruder.mesh ? mesh_patches(sc_.intruder.mesh) : PlatePatches(half, patch_m).as_set(),
+                   std::move(windows), plan.timestep_s);
     if (!stress_state.empty()) stress->restore(stress_state, run_checkpoint.string());
     engine->record_contacts_of(static_cast<int>(intruder_index_));
   } else if (!stress_state.empty()) {
