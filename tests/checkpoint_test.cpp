@@ -68,8 +68,11 @@ timestep = 2e-6
   const Particles& b = restored.particles();
   ASSERT_EQ(a.id, b.id);  // the same sort
   for (auto member : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
-                      &Particles::wx, &Particles::wy, &Particles::wz, &Particles::fx, &Particles::fy, &Particles::fz}) {
+                      &Particles::wx, &Particles::wy, &Particles::wz}) {
     EXPECT_EQ(a.*member, b.*member);  // bit for bit
+  }
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(a.force(i) == b.force(i) && a.torque(i) == b.torque(i)) << "grain " << i;
   }
   const auto sa = original.saved_contacts(), sb = restored.saved_contacts();
   ASSERT_EQ(sa.pair_history.size(), sb.pair_history.size());

@@ -88,7 +88,7 @@ TEST(Engine, GrainInsideCylinderFeelsTheWallAndTheWallFeelsTheGrain) {
   engine.compute_forces();
   const double overlap = 1e-3 - (0.0104 - 0.0095);
   const double expected = std::sqrt(overlap * 1e-3) * 1e9 * overlap;
-  EXPECT_NEAR(engine.particles().fx[0], -expected, 1e-12 * expected);
+  EXPECT_NEAR(engine.particles().load[0].fx, -expected, 1e-12 * expected);
   ASSERT_EQ(engine.body_loads().size(), 1u);
   EXPECT_NEAR(engine.body_loads()[0].force.x, expected, 1e-12 * expected);
   EXPECT_EQ(engine.body_loads()[0].contacts, 1u);

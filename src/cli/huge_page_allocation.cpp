@@ -15,6 +15,7 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <new>
 
@@ -24,12 +25,25 @@ namespace {
 using intrude::kHugePage;
 using intrude::kLargeBlock;
 
-void* allocate(std::size_t bytes) {
-  if (bytes < kLargeBlock) return std::malloc(bytes == 0 ? 1 : bytes);
+void* allocate_huge(std::size_t bytes) {
   void* block = nullptr;
   if (posix_memalign(&block, kHugePage, bytes) != 0) return nullptr;
   // Advice only: a kernel without transparent huge pages refuses it, and the block is as good.
   (void)madvise(block, bytes, MADV_HUGEPAGE);
+  return block;
+}
+
+void* allocate(std::size_t bytes) {
+  if (bytes < kLargeBlock) return std::malloc(bytes == 0 ? 1 : bytes);
+  return allocate_huge(bytes);
+}
+
+// Over-aligned types (the grains' 64-byte load and motion records) take the same way: a huge
+// page's boundary is aligned for any of them.
+void* allocate_aligned(std::size_t bytes, std::size_t alignment) {
+  if (bytes >= kLargeBlock && alignment <= kHugePage) return allocate_huge(bytes);
+  void* block = nullptr;
+  if (posix_memalign(&block, std::max(alignment, sizeof(void*)), bytes == 0 ? 1 : bytes) != 0) return nullptr;
   return block;
 }
 
@@ -40,9 +54,18 @@ void* operator new(std::size_t bytes) {
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t bytes) { return operator new(bytes); }
-// Both come from malloc or posix_memalign, so free releases either.
+void* operator new(std::size_t bytes, std::align_val_t alignment) {
+  if (void* block = allocate_aligned(bytes, static_cast<std::size_t>(alignment))) return block;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t bytes, std::align_val_t alignment) { return operator new(bytes, alignment); }
+// All come from malloc or posix_memalign, so free releases any.
 void operator delete(void* block) noexcept { std::free(block); }
 void operator delete[](void* block) noexcept { std::free(block); }
 void operator delete(void* block, std::size_t) noexcept { std::free(block); }
 void operator delete[](void* block, std::size_t) noexcept { std::free(block); }
+void operator delete(void* block, std::align_val_t) noexcept { std::free(block); }
+void operator delete[](void* block, std::align_val_t) noexcept { std::free(block); }
+void operator delete(void* block, std::size_t, std::align_val_t) noexcept { std::free(block); }
+void operator delete[](void* block, std::size_t, std::align_val_t) noexcept { std::free(block); }
 #endif  // INTRUDE_SANITIZER_ALLOCATOR

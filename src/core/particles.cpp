@@ -11,8 +11,7 @@ GrainId Particles::add(const GrainInit& g) {
   x.push_back(g.position.x); y.push_back(g.position.y); z.push_back(g.position.z);
   vx.push_back(g.velocity.x); vy.push_back(g.velocity.y); vz.push_back(g.velocity.z);
   wx.push_back(g.angular_velocity.x); wy.push_back(g.angular_velocity.y); wz.push_back(g.angular_velocity.z);
-  fx.push_back(0.0); fy.push_back(0.0); fz.push_back(0.0);
-  tx.push_back(0.0); ty.push_back(0.0); tz.push_back(0.0);
+  load.push_back(GrainLoad{});
   radius.push_back(g.radius);
   mass.push_back(m);
   inv_mass.push_back(1.0 / m);
@@ -35,10 +34,11 @@ void apply_order(std::vector<T>& a, std::span<const std::uint32_t> order, std::v
 
 void Particles::permute(std::span<const std::uint32_t> order, int threads) {
   std::vector<double> scratch;
-  for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz,
-                  &radius, &mass, &inv_mass, &inv_inertia}) {
+  for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &mass, &inv_mass, &inv_inertia}) {
     apply_order(*a, order, scratch, threads);
   }
+  std::vector<GrainLoad> load_scratch;
+  apply_order(load, order, load_scratch, threads);
   std::vector<GrainId> id_scratch;
   apply_order(id, order, id_scratch, threads);
   std::vector<std::uint8_t> material_scratch;

@@ -16,6 +16,15 @@ namespace intrude {
 
 using GrainId = std::uint32_t;
 
+// A grain's force and torque in one cache line. The force loop adds each contact to both of its
+// grains, and the partner is a scattered access: one line per partner, where six arrays cost six
+// (docs/performance.md, "One line per grain's load").
+struct alignas(64) GrainLoad {
+  double fx, fy, fz;  // force, N
+  double tx, ty, tz;  // torque, N m
+  double unused0, unused1;
+};
+
 struct GrainInit {
   Vec3 position;
   Vec3 velocity;
@@ -30,8 +39,7 @@ class Particles {
   std::vector<double> x, y, z;        // position, m
   std::vector<double> vx, vy, vz;     // velocity, m/s
   std::vector<double> wx, wy, wz;     // angular velocity, rad/s
-  std::vector<double> fx, fy, fz;     // force, N
-  std::vector<double> tx, ty, tz;     // torque, N m
+  std::vector<GrainLoad> load;        // force and torque
   std::vector<double> radius;         // m
   std::vector<double> mass;           // kg
   std::vector<double> inv_mass;       // 1/kg
@@ -51,8 +59,8 @@ class Particles {
   Vec3 position(std::size_t i) const { return {x[i], y[i], z[i]}; }
   Vec3 velocity(std::size_t i) const { return {vx[i], vy[i], vz[i]}; }
   Vec3 angular_velocity(std::size_t i) const { return {wx[i], wy[i], wz[i]}; }
-  Vec3 force(std::size_t i) const { return {fx[i], fy[i], fz[i]}; }
-  Vec3 torque(std::size_t i) const { return {tx[i], ty[i], tz[i]}; }
+  Vec3 force(std::size_t i) const { return {load[i].fx, load[i].fy, load[i].fz}; }
+  Vec3 torque(std::size_t i) const { return {load[i].tx, load[i].ty, load[i].tz}; }
   void set_position(std::size_t i, const Vec3& p) { x[i] = p.x; y[i] = p.y; z[i] = p.z; }
   void set_velocity(std::size_t i, const Vec3& v) { vx[i] = v.x; vy[i] = v.y; vz[i] = v.z; }
   void set_angular_velocity(std::size_t i, const Vec3& w) { wx[i] = w.x; wy[i] = w.y; wz[i] = w.z; }

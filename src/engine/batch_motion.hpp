@@ -9,13 +9,13 @@
 // instead costs eight scattered loads per field and was most of the law's time.
 #include <cstdint>
 
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#define INTRUDE_BATCH_MOTION_AVX512 1
-#endif
-
 #include "contact/effective_pair.hpp"
 #include "engine/contact_batch.hpp"
+#include "engine/transpose8.hpp"
+
+#ifdef INTRUDE_TRANSPOSE8_AVX512
+#define INTRUDE_BATCH_MOTION_AVX512 1
+#endif
 
 namespace intrude {
 
@@ -54,37 +54,15 @@ inline void batch_motion_portable(const GrainMotion* motion, const std::uint32_t
 // GCC 12 warns about the intrinsics' own undefined upper lanes (its bug 105593).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// Eight records as eight rows; returns the eight columns (field f of the eight records in
-// column f).
+// The eight records of `index` as eight columns (field f of the eight records in column f).
 struct MotionColumns {
   __m512d field[8];
 };
 inline MotionColumns transpose_records(const GrainMotion* motion, const std::uint32_t (&index)[8]) {
   __m512d row[8];
   for (int r = 0; r < 8; ++r) row[r] = _mm512_load_pd(&motion[index[r]].vx);
-  // Pairs of rows interleaved, then 128-bit lanes regrouped twice.
-  __m512d a[8], b[8];
-  for (int r = 0; r < 8; r += 2) {
-    a[r] = _mm512_unpacklo_pd(row[r], row[r + 1]);      // fields 0 2 4 6 of rows r, r+1
-    a[r + 1] = _mm512_unpackhi_pd(row[r], row[r + 1]);  // fields 1 3 5 7
-  }
-  // b[0..3]: rows 0-3; b[4..7]: rows 4-7. Lanes (0, 2) and (1, 3) of two interleaved pairs.
-  for (int half = 0; half < 2; ++half) {
-    const int o = 4 * half;
-    b[o + 0] = _mm512_shuffle_f64x2(a[o + 0], a[o + 2], _MM_SHUFFLE(2, 0, 2, 0));  // fields 0, 4
-    b[o + 1] = _mm512_shuffle_f64x2(a[o + 0], a[o + 2], _MM_SHUFFLE(3, 1, 3, 1));  // fields 2, 6
-    b[o + 2] = _mm512_shuffle_f64x2(a[o + 1], a[o + 3], _MM_SHUFFLE(2, 0, 2, 0));  // fields 1, 5
-    b[o + 3] = _mm512_shuffle_f64x2(a[o + 1], a[o + 3], _MM_SHUFFLE(3, 1, 3, 1));  // fields 3, 7
-  }
   MotionColumns c;
-  c.field[0] = _mm512_shuffle_f64x2(b[0], b[4], _MM_SHUFFLE(2, 0, 2, 0));
-  c.field[4] = _mm512_shuffle_f64x2(b[0], b[4], _MM_SHUFFLE(3, 1, 3, 1));
-  c.field[2] = _mm512_shuffle_f64x2(b[1], b[5], _MM_SHUFFLE(2, 0, 2, 0));
-  c.field[6] = _mm512_shuffle_f64x2(b[1], b[5], _MM_SHUFFLE(3, 1, 3, 1));
-  c.field[1] = _mm512_shuffle_f64x2(b[2], b[6], _MM_SHUFFLE(2, 0, 2, 0));
-  c.field[5] = _mm512_shuffle_f64x2(b[2], b[6], _MM_SHUFFLE(3, 1, 3, 1));
-  c.field[3] = _mm512_shuffle_f64x2(b[3], b[7], _MM_SHUFFLE(2, 0, 2, 0));
-  c.field[7] = _mm512_shuffle_f64x2(b[3], b[7], _MM_SHUFFLE(3, 1, 3, 1));
+  transpose8(row, c.field);
   return c;
 }
 

@@ -60,9 +60,10 @@ void Engine<Law>::add_free_grains(std::span<const GrainInit> grains) {
   for (const GrainInit& grain : grains) {
     particles_.add(grain);
     const std::size_t i = particles_.size() - 1;
-    particles_.fx[i] = particles_.mass[i] * g.x;
-    particles_.fy[i] = particles_.mass[i] * g.y;
-    particles_.fz[i] = particles_.mass[i] * g.z;
+    GrainLoad& load = particles_.load[i];
+    load.fx = particles_.mass[i] * g.x;
+    load.fy = particles_.mass[i] * g.y;
+    load.fz = particles_.mass[i] * g.z;
   }
 }
 

@@ -18,17 +18,10 @@
 #include "engine/batch_motion.hpp"
 #include "engine/body_lists.hpp"
 #include "engine/screen_pairs.hpp"
+#include "engine/sum_loads.hpp"
 #include "engine/timestep.hpp"
 
 namespace intrude {
-
-namespace {
-
-// How far ahead the sums ask for a partner's force lines (in-process A/B on the 104k bed:
-// 0.955 of the time at 8, 0.923 at 16, 0.927 at 32).
-constexpr std::uint32_t kSumsAhead = 16;
-
-}  // namespace
 
 template <class Law>
 ContactKinematics Engine<Law>::pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec3& d, double r) const {
@@ -163,39 +156,14 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
 
 template <class Law>
 void Engine<Law>::sum_batch(const ContactBatch<History>& batch, std::uint32_t m) {
-  Particles& p = particles_;
-  double* __restrict fx = p.fx.data();
-  double* __restrict fy = p.fy.data();
-  double* __restrict fz = p.fz.data();
-  double* __restrict tx = p.tx.data();
-  double* __restrict ty = p.ty.data();
-  double* __restrict tz = p.tz.data();
   StoredHistory* __restrict history = pair_history_.data();
-  const std::uint32_t* __restrict owner = batch.owner.data();
-  const std::uint32_t* __restrict partner = batch.partner.data();
   const std::uint32_t* __restrict entry = batch.entry.data();
   const History* __restrict bhistory = batch.history.data();
-  const double* __restrict bfx = batch.fx.data();
-  const double* __restrict bfy = batch.fy.data();
-  const double* __restrict bfz = batch.fz.data();
-  const double* __restrict btx = batch.nx_ft_x.data();
-  const double* __restrict bty = batch.nx_ft_y.data();
-  const double* __restrict btz = batch.nx_ft_z.data();
-  const double* __restrict bradius_i = batch.radius_i.data();
-  const double* __restrict bradius_j = batch.radius_j.data();
-  for (std::uint32_t c = 0; c < m; ++c) {
-    // The partners' forces are the pass's scattered loads (six lines each): asked for ahead.
-    const std::uint32_t ahead = partner[std::min(c + kSumsAhead, m - 1)];
-    __builtin_prefetch(&fx[ahead], 1); __builtin_prefetch(&fy[ahead], 1); __builtin_prefetch(&fz[ahead], 1);
-    __builtin_prefetch(&tx[ahead], 1); __builtin_prefetch(&ty[ahead], 1); __builtin_prefetch(&tz[ahead], 1);
-    history[entry[c]] = narrow_history<StoredHistory>(bhistory[c]);
-    const std::uint32_t i = owner[c], j = partner[c];
-    const double ri = bradius_i[c], rj = bradius_j[c];
-    fx[i] += bfx[c]; fy[i] += bfy[c]; fz[i] += bfz[c];
-    tx[i] -= ri * btx[c]; ty[i] -= ri * bty[c]; tz[i] -= ri * btz[c];
-    fx[j] -= bfx[c]; fy[j] -= bfy[c]; fz[j] -= bfz[c];
-    tx[j] -= rj * btx[c]; ty[j] -= rj * bty[c]; tz[j] -= rj * btz[c];
-  }
+  for (std::uint32_t c = 0; c < m; ++c) history[entry[c]] = narrow_history<StoredHistory>(bhistory[c]);
+  sum_loads(particles_.load.data(), {batch.fx.data(), batch.fy.data(), batch.fz.data(), batch.nx_ft_x.data(), batch.nx_ft_y.data(),
+                                     batch.nx_ft_z.data(), batch.owner.data(), batch.partner.data(), batch.radius_i.data(),
+                                     batch.radius_j.data()},
+            m);
 }
 
 template <class Law>
@@ -230,8 +198,9 @@ bool Engine<Law>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, st
       ++load.contacts;
       if (records != nullptr && b == recorded_body_) records->push_back({s.point, s.normal, -f.on_i});
     }
-    p.fx[i] += force_i.x; p.fy[i] += force_i.y; p.fz[i] += force_i.z;
-    p.tx[i] += torque_i.x; p.ty[i] += torque_i.y; p.tz[i] += torque_i.z;
+    GrainLoad& load = p.load[i];
+    load.fx += force_i.x; load.fy += force_i.y; load.fz += force_i.z;
+    load.tx += torque_i.x; load.ty += torque_i.y; load.tz += torque_i.z;
   }
   return too_deep;
 }
@@ -274,21 +243,11 @@ void Engine<Law>::forces_of_thread(int thread, int team) {
 
 template <class Law>
 void Engine<Law>::reset_forces(std::size_t begin, std::size_t end) {
-  // Restrict pointers, or the compiler assumes the arrays may overlap and does not vectorise.
   Particles& p = particles_;
   const Vec3 g = settings_.gravity;
-  double* __restrict fx = p.fx.data();
-  double* __restrict fy = p.fy.data();
-  double* __restrict fz = p.fz.data();
-  double* __restrict tx = p.tx.data();
-  double* __restrict ty = p.ty.data();
-  double* __restrict tz = p.tz.data();
+  GrainLoad* __restrict load = p.load.data();
   const double* __restrict mass = p.mass.data();
-#pragma omp simd
-  for (std::size_t i = begin; i < end; ++i) {
-    fx[i] = mass[i] * g.x; fy[i] = mass[i] * g.y; fz[i] = mass[i] * g.z;
-    tx[i] = 0.0; ty[i] = 0.0; tz[i] = 0.0;
-  }
+  for (std::size_t i = begin; i < end; ++i) load[i] = {mass[i] * g.x, mass[i] * g.y, mass[i] * g.z, 0.0, 0.0, 0.0, 0.0, 0.0};
 }
 
 template <class Law>

@@ -17,6 +17,7 @@
 #include "engine/body_lists.hpp"
 #include "engine/screen_pairs.hpp"
 #include "engine/timestep.hpp"
+#include "engine/transpose8.hpp"
 
 namespace intrude {
 
@@ -48,41 +49,49 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end,
   double* __restrict wx = p.wx.data();
   double* __restrict wy = p.wy.data();
   double* __restrict wz = p.wz.data();
-  const double* __restrict fx = p.fx.data();
-  const double* __restrict fy = p.fy.data();
-  const double* __restrict fz = p.fz.data();
-  const double* __restrict tx = p.tx.data();
-  const double* __restrict ty = p.ty.data();
-  const double* __restrict tz = p.tz.data();
+  const GrainLoad* __restrict load = p.load.data();
   const double* __restrict inv_mass = p.inv_mass.data();
   const double* __restrict inv_inertia = p.inv_inertia.data();
-  auto kick_one = [=](std::size_t i) {
-    const double a = half_dt * inv_mass[i];
-    vx[i] += a * fx[i]; vy[i] += a * fy[i]; vz[i] += a * fz[i];
-    const double b = half_dt * inv_inertia[i];
-    wx[i] += b * tx[i]; wy[i] += b * ty[i]; wz[i] += b * tz[i];
-  };
   // The pending half kick is applied as before, one kick after the other, so the velocities
   // are the same to the bit as with a pass of its own. A NaN or Inf anywhere makes the sum of
   // squares non-finite; checked after both kicks (a velocity that is finite after the two was
   // finite after the first, as both add the same finite a F).
+  const int kicks = pass.twice ? 2 : 1;
+  std::size_t i = begin;
   double sum = 0.0;
-  auto check_one = [&](std::size_t i) {
-    sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
-  };
-  if (pass.twice) {
-#pragma omp simd reduction(+ : sum)
-    for (std::size_t i = begin; i < end; ++i) {
-      kick_one(i);
-      kick_one(i);
-      if (pass.check) check_one(i);
+#ifdef INTRUDE_TRANSPOSE8_AVX512
+  // Eight grains at a time: their load records transposed into the six columns, then the
+  // scalar loop's operations lane by lane.
+  const __m512d h = _mm512_set1_pd(half_dt);
+  __m512d sum8 = _mm512_setzero_pd();
+  for (; i + 8 <= end; i += 8) {
+    __m512d record[8], f[8];
+    for (int r = 0; r < 8; ++r) record[r] = _mm512_load_pd(&load[i + static_cast<std::size_t>(r)].fx);
+    transpose8(record, f);
+    const __m512d a = _mm512_mul_pd(h, _mm512_loadu_pd(inv_mass + i));
+    const __m512d b = _mm512_mul_pd(h, _mm512_loadu_pd(inv_inertia + i));
+    double* velocity[6] = {vx + i, vy + i, vz + i, wx + i, wy + i, wz + i};
+    __m512d v[6];
+    for (int d = 0; d < 6; ++d) {
+      v[d] = _mm512_loadu_pd(velocity[d]);
+      for (int k = 0; k < kicks; ++k) v[d] = _mm512_add_pd(v[d], _mm512_mul_pd(d < 3 ? a : b, f[d]));
+      _mm512_storeu_pd(velocity[d], v[d]);
+      if (pass.check) sum8 = _mm512_add_pd(sum8, _mm512_mul_pd(v[d], v[d]));
     }
-  } else {
-#pragma omp simd reduction(+ : sum)
-    for (std::size_t i = begin; i < end; ++i) {
-      kick_one(i);
-      if (pass.check) check_one(i);
+  }
+  alignas(64) double lanes[8];
+  _mm512_store_pd(lanes, sum8);
+  for (double l : lanes) sum += l;
+#endif
+  for (; i < end; ++i) {
+    const double a = half_dt * inv_mass[i];
+    const double b = half_dt * inv_inertia[i];
+    const GrainLoad& f = load[i];
+    for (int k = 0; k < kicks; ++k) {
+      vx[i] += a * f.fx; vy[i] += a * f.fy; vz[i] += a * f.fz;
+      wx[i] += b * f.tx; wy[i] += b * f.ty; wz[i] += b * f.tz;
     }
+    if (pass.check) sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
   }
   // The law's records from the kicked velocities, still in L1 (the caller kicks blocks of a few
   // hundred grains); in a loop of their own, as their strided stores keep a loop from vectorising.

@@ -28,15 +28,28 @@ ByteReader open_checkpoint(const std::string& bytes, const std::string& name, st
 // Appends the checksum of everything written so far: the frame's end.
 inline void seal_checkpoint(ByteWriter& w) { w.value(fnv1a(w.out.data(), w.out.size())); }
 
+// The grains' arrays in the checkpoint's order: the motion, then the loads' six columns (one
+// array each, as the file has always held them), then the sizes.
 template <class P>
-auto grain_arrays(P& p) {
-  return std::array{&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz,
-                    &p.tx, &p.ty, &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia};
+auto motion_arrays(P& p) {
+  return std::array{&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz};
 }
+template <class P>
+auto size_arrays(P& p) {
+  return std::array{&p.radius, &p.mass, &p.inv_mass, &p.inv_inertia};
+}
+inline constexpr std::array kLoadColumns{&GrainLoad::fx, &GrainLoad::fy, &GrainLoad::fz,
+                                         &GrainLoad::tx, &GrainLoad::ty, &GrainLoad::tz};
 
 template <class History>
 void write_grains_and_contacts(ByteWriter& w, const Particles& p, const SavedContacts<History>& s) {
-  for (const auto* a : grain_arrays(p)) w.array(*a);
+  for (const auto* a : motion_arrays(p)) w.array(*a);
+  std::vector<double> column(p.load.size());
+  for (const auto field : kLoadColumns) {
+    for (std::size_t i = 0; i < column.size(); ++i) column[i] = p.load[i].*field;
+    w.array(column);
+  }
+  for (const auto* a : size_arrays(p)) w.array(*a);
   w.array(p.id);
   w.array(p.material);
   w.value(p.next_id());
@@ -50,7 +63,14 @@ void write_grains_and_contacts(ByteWriter& w, const Particles& p, const SavedCon
 
 template <class History>
 void read_grains_and_contacts(ByteReader& r, Particles& p, SavedContacts<History>& s) {
-  for (auto* a : grain_arrays(p)) *a = r.array<double>();
+  for (auto* a : motion_arrays(p)) *a = r.array<double>();
+  for (std::size_t k = 0; k < kLoadColumns.size(); ++k) {
+    const std::vector<double> column = r.array<double>();
+    if (k == 0) p.load.assign(column.size(), GrainLoad{});
+    if (column.size() != p.load.size()) r.fail("its grain arrays differ in length");
+    for (std::size_t i = 0; i < column.size(); ++i) p.load[i].*kLoadColumns[k] = column[i];
+  }
+  for (auto* a : size_arrays(p)) *a = r.array<double>();
   p.id = r.array<GrainId>();
   p.material = r.array<std::uint8_t>();
   p.set_next_id(r.value<GrainId>());
@@ -71,10 +91,18 @@ template <class History>
 void check_grains_and_contacts(const ByteReader& r, const Particles& p, const SavedContacts<History>& s,
                                std::size_t n_bodies = kBodiesUnknown) {
   const std::size_t n = p.id.size();
-  for (const auto* a : grain_arrays(p)) {
-    if (a->size() != n) r.fail("its grain arrays differ in length");
-    for (double v : *a) {
+  auto check_finite = [&](const std::vector<double>& a) {
+    if (a.size() != n) r.fail("its grain arrays differ in length");
+    for (double v : a) {
       if (!std::isfinite(v)) r.fail("a grain value is not a finite number");
+    }
+  };
+  for (const auto* a : motion_arrays(p)) check_finite(*a);
+  for (const auto* a : size_arrays(p)) check_finite(*a);
+  if (p.load.size() != n) r.fail("its grain arrays differ in length");
+  for (const GrainLoad& l : p.load) {
+    for (const auto field : kLoadColumns) {
+      if (!std::isfinite(l.*field)) r.fail("a grain value is not a finite number");
     }
   }
   if (p.material.size() != n) r.fail("its grain arrays differ in length");
