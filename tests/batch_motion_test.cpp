@@ -35,7 +35,7 @@ Grains make_grains(unsigned seed) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int k = 0; k < 300; ++k) {
     const double r = 0.001 * (1.0 + 0.2 * u(rng));
-    g.motion.push_back({u(rng), u(rng), u(rng), u(rng) * 0.1, u(rng) * 0.1, u(rng) * 0.1, r, 3000.0 * 4.19 * r * r * r});
+    g.motion.push_back({u(rng), u(rng), u(rng), u(rng) * 100.0, u(rng) * 100.0, u(rng) * 100.0, r, 3000.0 * 4.19 * r * r * r});
   }
   for (int c = 0; c < 77; ++c) {
     g.owner.push_back(static_cast<std::uint32_t>(c));
@@ -56,9 +56,9 @@ TEST(BatchMotion, GivesEachPairsRelativeMotionAndEffectiveRadiusAndMass) {
         EXPECT_DOUBLE_EQ(c.dvx[k], a.vx - b.vx);
         EXPECT_DOUBLE_EQ(c.dvy[k], a.vy - b.vy);
         EXPECT_DOUBLE_EQ(c.dvz[k], a.vz - b.vz);
-        EXPECT_DOUBLE_EQ(c.sx[k], a.sx + b.sx);
-        EXPECT_DOUBLE_EQ(c.sy[k], a.sy + b.sy);
-        EXPECT_DOUBLE_EQ(c.sz[k], a.sz + b.sz);
+        EXPECT_DOUBLE_EQ(c.sx[k], a.wx * a.radius + b.wx * b.radius);
+        EXPECT_DOUBLE_EQ(c.sy[k], a.wy * a.radius + b.wy * b.radius);
+        EXPECT_DOUBLE_EQ(c.sz[k], a.wz * a.radius + b.wz * b.radius);
         EXPECT_EQ(c.radius_i[k], a.radius);
         EXPECT_EQ(c.radius_j[k], b.radius);
         EXPECT_DOUBLE_EQ(c.radius_sum[k], a.radius + b.radius);

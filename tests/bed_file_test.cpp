@@ -78,7 +78,7 @@ TEST(BedFile, ReadsEveryGrainShiftedOntoTheContainer) {
     EXPECT_DOUBLE_EQ(p.z[i], atoms[k].z);
     EXPECT_DOUBLE_EQ(p.radius[i], 0.5 * atoms[k].diameter);
     EXPECT_NEAR(p.mass[i], atoms[k].density * M_PI / 6.0 * std::pow(atoms[k].diameter, 3), 1e-12 * p.mass[i]);
-    EXPECT_DOUBLE_EQ(p.vz[i], atoms[k].vz);
+    EXPECT_DOUBLE_EQ(p.motion[i].vz, atoms[k].vz);
   }
 }
 

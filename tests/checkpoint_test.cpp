@@ -67,12 +67,13 @@ timestep = 2e-6
   const Particles& a = original.particles();
   const Particles& b = restored.particles();
   ASSERT_EQ(a.id, b.id);  // the same sort
-  for (auto member : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
-                      &Particles::wx, &Particles::wy, &Particles::wz}) {
+  for (auto member : {&Particles::x, &Particles::y, &Particles::z}) {
     EXPECT_EQ(a.*member, b.*member);  // bit for bit
   }
   for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_TRUE(a.force(i) == b.force(i) && a.torque(i) == b.torque(i)) << "grain " << i;
+    EXPECT_TRUE(a.velocity(i) == b.velocity(i) && a.angular_velocity(i) == b.angular_velocity(i) && a.force(i) == b.force(i) &&
+                a.torque(i) == b.torque(i))
+        << "grain " << i;
   }
   const auto sa = original.saved_contacts(), sb = restored.saved_contacts();
   ASSERT_EQ(sa.pair_history.size(), sb.pair_history.size());

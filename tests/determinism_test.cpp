@@ -83,7 +83,7 @@ struct GrainState {
 std::vector<GrainState> state_by_id(const Particles& p) {
   std::vector<GrainState> out(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double v[9] = {p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i]};
+    const double v[9] = {p.x[i], p.y[i], p.z[i], p.motion[i].vx, p.motion[i].vy, p.motion[i].vz, p.motion[i].wx, p.motion[i].wy, p.motion[i].wz};
     GrainState& s = out.at(p.id[i]);
     for (int k = 0; k < 9; ++k) s.bits[k] = std::bit_cast<std::uint64_t>(v[k]);
   }

@@ -57,9 +57,9 @@ TEST(FreeBody, GuidedRodStruckByAGrainKeepsTheMomentumAlongZ) {
   Engine<HertzHistoryLaw> e = engine_with(one_grain({0.001, 0, -0.0015}, {0, 0, 1.0}), rod, {});
   const double before = grain_mass() * 1.0;
   e.run(3000);  // the grain meets the bottom after 0.5 ms and leaves again
-  const double after = grain_mass() * e.particles().vz[0] + rod.dynamics.mass_kg * e.bodies()[0].velocity.z;
+  const double after = grain_mass() * e.particles().motion[0].vz + rod.dynamics.mass_kg * e.bodies()[0].velocity.z;
   ASSERT_GT(e.bodies()[0].velocity.z, 0.0) << "no collision happened";
-  EXPECT_LT(e.particles().vz[0], 1.0);
+  EXPECT_LT(e.particles().motion[0].vz, 1.0);
   EXPECT_NEAR(after, before, 1e-9 * before);
 }
 
@@ -76,11 +76,11 @@ TEST(FreeBody, FreeSphereStruckObliquelyKeepsMomentumAndAngularMomentum) {
   const double m = grain_mass(), i_g = 0.4 * m * 1e-6;
   auto momentum = [&] {
     const Particles& q = e.particles();
-    return Vec3{m * q.vx[0], m * q.vy[0], m * q.vz[0]} + e.bodies()[0].velocity * M;
+    return Vec3{m * q.motion[0].vx, m * q.motion[0].vy, m * q.motion[0].vz} + e.bodies()[0].velocity * M;
   };
   auto angular = [&] {
     const Particles& q = e.particles();
-    const Vec3 r{q.x[0], q.y[0], q.z[0]}, v{q.vx[0], q.vy[0], q.vz[0]}, w{q.wx[0], q.wy[0], q.wz[0]};
+    const Vec3 r{q.x[0], q.y[0], q.z[0]}, v{q.motion[0].vx, q.motion[0].vy, q.motion[0].vz}, w{q.motion[0].wx, q.motion[0].wy, q.motion[0].wz};
     const Body& b = e.bodies()[0];
     return cross(r, v * m) + w * i_g + cross(b.origin, b.velocity * M) + b.angular_velocity * I;
   };
@@ -126,7 +126,7 @@ TEST(FreeBody, RodStrikingAGrainIsHertzsElasticImpact) {
   EXPECT_NEAR(overlap_max, overlap_expected, 2e-3 * overlap_expected);
   EXPECT_NEAR(touching_s, 2.94316 * overlap_expected / v, 2e-3 * 2.94316 * overlap_expected / v);
   EXPECT_NEAR(-e.bodies()[0].velocity.z, (M - m) / (M + m) * v, 1e-3 * v);
-  EXPECT_NEAR(-e.particles().vz[0], 2.0 * M / (M + m) * v, 1e-3 * v);
+  EXPECT_NEAR(-e.particles().motion[0].vz, 2.0 * M / (M + m) * v, 1e-3 * v);
 }
 
 // A rod under its weight and a constant force, released on a grain that rests on a rigid floor,

@@ -497,8 +497,8 @@ TEST(EngineRebuild, MutableParticlesAccessKeepsContactHistory) {
   // Not bitwise: recomputing the forces at the same state advances the spring once more by
   // slip * dt (slip ~ 0 while rolling), a ~1e-9 relative change; a dropped spring is O(1).
   EXPECT_NEAR(norm(spring(touched) - spring(untouched)) / norm(spring(untouched)), 0.0, 1e-6);
-  EXPECT_NEAR(touched.particles().vx[0], untouched.particles().vx[0], 1e-12);
-  EXPECT_NEAR(touched.particles().wy[0], untouched.particles().wy[0], 1e-9);
+  EXPECT_NEAR(touched.particles().motion[0].vx, untouched.particles().motion[0].vx, 1e-12);
+  EXPECT_NEAR(touched.particles().motion[0].wy, untouched.particles().motion[0].wy, 1e-9);
 }
 
 TEST(EngineRebuild, MutableParticlesChangeInvalidatesForces) {
@@ -519,9 +519,9 @@ TEST(EngineRebuild, MutableParticlesChangeInvalidatesForces) {
   engine.run(100);
   Particles& q = engine.mutable_particles();
   q.z[0] += 1e-3;
-  q.vz[0] = 0.0;
+  q.motion[0].vz = 0.0;
   engine.step();
-  EXPECT_NEAR(engine.particles().vz[0] / (-g * dt), 1.0, 1e-9);
+  EXPECT_NEAR(engine.particles().motion[0].vz / (-g * dt), 1.0, 1e-9);
 }
 
 }  // namespace

@@ -234,16 +234,16 @@ TEST(RestAndIncline, SlipToRollOnFlatPlane) {
   for (std::uint64_t s = 0; s < steps; ++s) {
     engine.step();
     const Particles& q = engine.particles();
-    const double slip = q.vx[0] - r * q.wy[0];
+    const double slip = q.motion[0].vx - r * q.motion[0].wy;
     if (t_roll < 0.0 && slip < 1e-3 * v0) t_roll = engine.time();
   }
   ASSERT_GT(t_roll, 0.0) << "never started rolling";
   EXPECT_NEAR(t_roll / t_star, 1.0, 0.02) << "t_roll " << t_roll << " t* " << t_star;
 
   const Particles& q = engine.particles();
-  EXPECT_NEAR(q.vx[0] / (5.0 / 7.0 * v0), 1.0, tol);
-  EXPECT_NEAR(q.wy[0] * r / q.vx[0], 1.0, tol);
-  EXPECT_NEAR(q.wy[0] / (5.0 / 7.0 * v0 / r), 1.0, tol);
+  EXPECT_NEAR(q.motion[0].vx / (5.0 / 7.0 * v0), 1.0, tol);
+  EXPECT_NEAR(q.motion[0].wy * r / q.motion[0].vx, 1.0, tol);
+  EXPECT_NEAR(q.motion[0].wy / (5.0 / 7.0 * v0 / r), 1.0, tol);
 }
 
 }  // namespace

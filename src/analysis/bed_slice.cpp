@@ -10,7 +10,7 @@ std::vector<SliceGrain> bed_slice(const Particles& g, const Domain& domain, cons
     const Vec3 off = domain.displacement(g.position(i), {axis.x_m, axis.y_m, g.z[i]});
     if (std::abs(off.y) >= g.radius[i]) continue;
     slice.push_back({off.x, surface_z - g.z[i], std::sqrt(g.radius[i] * g.radius[i] - off.y * off.y),
-                     std::sqrt(g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i] + g.vz[i] * g.vz[i])});
+                     std::sqrt(g.motion[i].vx * g.motion[i].vx + g.motion[i].vy * g.motion[i].vy + g.motion[i].vz * g.motion[i].vz)});
   }
   return slice;
 }

@@ -31,7 +31,7 @@ CylindricalGrain cylindrical(const Particles& g, std::size_t i, const Domain& do
   const double cos_t = r > 0.0 ? d.x / r : 1.0, sin_t = r > 0.0 ? d.y / r : 0.0;
   const double m = g.mass[i];
   const double volume = 4.0 / 3.0 * M_PI * g.radius[i] * g.radius[i] * g.radius[i];
-  return {r, g.z[i], volume, m, m * (g.vx[i] * cos_t + g.vy[i] * sin_t), m * (g.vy[i] * cos_t - g.vx[i] * sin_t), m * g.vz[i]};
+  return {r, g.z[i], volume, m, m * (g.motion[i].vx * cos_t + g.motion[i].vy * sin_t), m * (g.motion[i].vy * cos_t - g.motion[i].vx * sin_t), m * g.motion[i].vz};
 }
 
 void add_weighted(RegionSums& s, const CylindricalGrain& c, double weight) {

@@ -29,8 +29,8 @@ PaperStatistics paper_statistics(const Particles& grains, const Domain& domain, 
   double moving_momentum = 0.0, moving_count = 0.0;
   double far_surface_mass = 0.0, far_surface_momentum = 0.0;
   for (std::size_t i = 0; i < grains.size(); ++i) {
-    const double m = grains.mass[i], vz = grains.vz[i], vz_abs = std::abs(vz);
-    const double speed = std::sqrt(grains.vx[i] * grains.vx[i] + grains.vy[i] * grains.vy[i] + vz * vz);
+    const double m = grains.mass[i], vz = grains.motion[i].vz, vz_abs = std::abs(vz);
+    const double speed = std::sqrt(grains.motion[i].vx * grains.motion[i].vx + grains.motion[i].vy * grains.motion[i].vy + vz * vz);
     const Vec3 off = domain.displacement(grains.position(i), {g.axis.x_m, g.axis.y_m, grains.z[i]});
     const double r = std::hypot(off.x, off.y);
     if (vz > moving) s.moving_mass_kg += m;

@@ -9,11 +9,11 @@ namespace intrude {
 GrainId Particles::add(const GrainInit& g) {
   const double m = 4.0 / 3.0 * M_PI * g.radius * g.radius * g.radius * g.density;
   x.push_back(g.position.x); y.push_back(g.position.y); z.push_back(g.position.z);
-  vx.push_back(g.velocity.x); vy.push_back(g.velocity.y); vz.push_back(g.velocity.z);
-  wx.push_back(g.angular_velocity.x); wy.push_back(g.angular_velocity.y); wz.push_back(g.angular_velocity.z);
   load.push_back(GrainLoad{});
   radius.push_back(g.radius);
   mass.push_back(m);
+  motion.push_back({g.velocity.x, g.velocity.y, g.velocity.z, g.angular_velocity.x, g.angular_velocity.y, g.angular_velocity.z,
+                    g.radius, m});
   inv_mass.push_back(1.0 / m);
   inv_inertia.push_back(1.0 / (0.4 * m * g.radius * g.radius));
   material.push_back(g.material);
@@ -34,9 +34,11 @@ void apply_order(std::vector<T>& a, std::span<const std::uint32_t> order, std::v
 
 void Particles::permute(std::span<const std::uint32_t> order, int threads) {
   std::vector<double> scratch;
-  for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &mass, &inv_mass, &inv_inertia}) {
+  for (auto* a : {&x, &y, &z, &radius, &mass, &inv_mass, &inv_inertia}) {
     apply_order(*a, order, scratch, threads);
   }
+  std::vector<GrainMotion> motion_scratch;
+  apply_order(motion, order, motion_scratch, threads);
   std::vector<GrainLoad> load_scratch;
   apply_order(load, order, load_scratch, threads);
   std::vector<GrainId> id_scratch;

@@ -25,6 +25,17 @@ struct alignas(64) GrainLoad {
   double unused0, unused1;
 };
 
+// A grain's velocity and spin in one cache line, with its radius and mass: what the contact law
+// reads of both grains of a pair (one line per partner, where separate arrays cost eight) and
+// what the kick updates. The radius and mass are copies of Particles::radius and ::mass, set
+// with them in add() and permuted with them; a grain's size never changes.
+struct alignas(64) GrainMotion {
+  double vx, vy, vz;  // velocity, m/s
+  double wx, wy, wz;  // angular velocity, rad/s
+  double radius;      // m
+  double mass;        // kg
+};
+
 struct GrainInit {
   Vec3 position;
   Vec3 velocity;
@@ -37,8 +48,7 @@ struct GrainInit {
 class Particles {
  public:
   std::vector<double> x, y, z;        // position, m
-  std::vector<double> vx, vy, vz;     // velocity, m/s
-  std::vector<double> wx, wy, wz;     // angular velocity, rad/s
+  std::vector<GrainMotion> motion;    // velocity and spin (and the radius and mass)
   std::vector<GrainLoad> load;        // force and torque
   std::vector<double> radius;         // m
   std::vector<double> mass;           // kg
@@ -57,13 +67,13 @@ class Particles {
   void permute(std::span<const std::uint32_t> order, int threads = 1);
 
   Vec3 position(std::size_t i) const { return {x[i], y[i], z[i]}; }
-  Vec3 velocity(std::size_t i) const { return {vx[i], vy[i], vz[i]}; }
-  Vec3 angular_velocity(std::size_t i) const { return {wx[i], wy[i], wz[i]}; }
+  Vec3 velocity(std::size_t i) const { return {motion[i].vx, motion[i].vy, motion[i].vz}; }
+  Vec3 angular_velocity(std::size_t i) const { return {motion[i].wx, motion[i].wy, motion[i].wz}; }
   Vec3 force(std::size_t i) const { return {load[i].fx, load[i].fy, load[i].fz}; }
   Vec3 torque(std::size_t i) const { return {load[i].tx, load[i].ty, load[i].tz}; }
   void set_position(std::size_t i, const Vec3& p) { x[i] = p.x; y[i] = p.y; z[i] = p.z; }
-  void set_velocity(std::size_t i, const Vec3& v) { vx[i] = v.x; vy[i] = v.y; vz[i] = v.z; }
-  void set_angular_velocity(std::size_t i, const Vec3& w) { wx[i] = w.x; wy[i] = w.y; wz[i] = w.z; }
+  void set_velocity(std::size_t i, const Vec3& v) { motion[i].vx = v.x; motion[i].vy = v.y; motion[i].vz = v.z; }
+  void set_angular_velocity(std::size_t i, const Vec3& w) { motion[i].wx = w.x; motion[i].wy = w.y; motion[i].wz = w.z; }
 
   // For a checkpoint: the next id add() hands out.
   GrainId next_id() const { return next_id_; }

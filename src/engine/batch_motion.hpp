@@ -4,12 +4,13 @@
 // their surface spins w r, the radius sum, the effective radius and mass), laid out
 // contiguously so that the law's vectorised loop reads no grain data itself.
 //
-// The grains' records (GrainMotion, one cache line each) are read whole: with AVX-512, eight
+// The grains' records (GrainMotion, core/particles.hpp, one cache line each) are read whole: with AVX-512, eight
 // pairs at a time, the eight records of each side transposed in registers; a gather per field
 // instead costs eight scattered loads per field and was most of the law's time.
 #include <cstdint>
 
 #include "contact/effective_pair.hpp"
+#include "core/particles.hpp"
 #include "engine/contact_batch.hpp"
 #include "engine/transpose8.hpp"
 
@@ -41,7 +42,9 @@ inline void batch_motion_portable(const GrainMotion* motion, const std::uint32_t
     const GrainMotion& a = motion[owner[c]];
     const GrainMotion& b = motion[partner[c]];
     out.dvx[c] = a.vx - b.vx; out.dvy[c] = a.vy - b.vy; out.dvz[c] = a.vz - b.vz;
-    out.sx[c] = a.sx + b.sx; out.sy[c] = a.sy + b.sy; out.sz[c] = a.sz + b.sz;
+    out.sx[c] = a.wx * a.radius + b.wx * b.radius;
+    out.sy[c] = a.wy * a.radius + b.wy * b.radius;
+    out.sz[c] = a.wz * a.radius + b.wz * b.radius;
     const double radius_sum = a.radius + b.radius;
     out.radius_i[c] = a.radius; out.radius_j[c] = b.radius;
     out.radius_sum[c] = radius_sum;
@@ -83,9 +86,11 @@ inline void batch_motion_avx512(const GrainMotion* motion, const std::uint32_t* 
     _mm512_storeu_pd(out.dvx + c, _mm512_sub_pd(a.field[0], b.field[0]));
     _mm512_storeu_pd(out.dvy + c, _mm512_sub_pd(a.field[1], b.field[1]));
     _mm512_storeu_pd(out.dvz + c, _mm512_sub_pd(a.field[2], b.field[2]));
-    _mm512_storeu_pd(out.sx + c, _mm512_add_pd(a.field[3], b.field[3]));
-    _mm512_storeu_pd(out.sy + c, _mm512_add_pd(a.field[4], b.field[4]));
-    _mm512_storeu_pd(out.sz + c, _mm512_add_pd(a.field[5], b.field[5]));
+    // w r of each side, then their sum.
+    for (int d = 0; d < 3; ++d) {
+      const __m512d spin = _mm512_add_pd(_mm512_mul_pd(a.field[3 + d], a.field[6]), _mm512_mul_pd(b.field[3 + d], b.field[6]));
+      _mm512_storeu_pd((d == 0 ? out.sx : d == 1 ? out.sy : out.sz) + c, spin);
+    }
     const __m512d radius_sum = _mm512_add_pd(a.field[6], b.field[6]);
     _mm512_storeu_pd(out.radius_i + c, a.field[6]);
     _mm512_storeu_pd(out.radius_j + c, b.field[6]);

@@ -18,16 +18,6 @@ struct alignas(32) PositionRadius {
   double x, y, z, radius;  // m
 };
 
-// What the contact law reads of each grain, in one cache line: the velocity, the spin as the
-// velocity it gives the surface (w r), the radius and the mass. Separate arrays cost the law
-// eight scattered loads per partner, and those loads were most of its time.
-struct alignas(64) GrainMotion {
-  double vx, vy, vz;  // m/s
-  double sx, sy, sz;  // w r, m/s
-  double radius;      // m
-  double mass;        // kg
-};
-
 template <class History>
 struct ContactBatch {
   // Owner grains per chunk: at most 256, as an entry's owner is kept as its place in the chunk

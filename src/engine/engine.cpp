@@ -55,7 +55,6 @@ void Engine<Law>::add_free_grains(std::span<const GrainInit> grains) {
   }
   list_state_.built = false;
   list_state_.drift.known = false;
-  step_state_.motion_current = false;
   const Vec3 g = settings_.gravity;
   for (const GrainInit& grain : grains) {
     particles_.add(grain);
@@ -80,7 +79,6 @@ Particles Engine<Law>::release_particles() {
   release_storage(body_history_);
   memory_ = ContactMemory<History>{};
   release_storage(packed_position_);
-  release_storage(motion_);
   release_storage(owner_in_chunk_);
   release_storage(batches_);
   release_storage(old_body_offsets_);

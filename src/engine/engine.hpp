@@ -87,7 +87,6 @@ class Engine {
   // recomputed before the next step, and contact histories are kept (under grain ids).
   Particles& mutable_particles() {
     list_state_.drift.known = false;
-    step_state_.motion_current = false;
     if (list_state_.built) {
       memory_.remember(particles_, near_entries(), pair_history_, lists_, body_history_);
       list_state_.histories_by_id = true;
@@ -206,21 +205,20 @@ class Engine {
   void evaluate_forces();
   // A half kick of grains [begin, end). `twice`: the pending half kick of the last step first,
   // in the same pass. `check`: false if a kicked velocity is not finite (one reduction).
-  // `record`: also writes the law's records (motion_, see record_motion). drift returns the
-  // largest squared displacement since the list build, or infinity if a position is not
-  // finite or a grain left the container.
+  // drift returns the largest squared displacement since the list build, or infinity if a
+  // position is not finite or a grain left the container.
   struct KickPass {
-    bool twice = false, check = false, record = false;
+    bool twice = false, check = false;
   };
   bool kick_range(double half_dt, std::size_t begin, std::size_t end, KickPass pass);
-  // speed2: the largest squared speed of the drift, for the near list's travel bound.
+  // speed2: the largest squared speed of the drift, for the near list's travel bound. Both run
+  // over blocks of at most kIntegrateBlock grains, so that the drift finds the kicked
+  // velocities in L1.
+  static constexpr std::size_t kIntegrateBlock = 512;
   double drift_range(double dt, std::size_t begin, std::size_t end, double& speed2);
-  // Fills motion_ for grains [begin, end) from their current velocities.
-  void record_motion(std::size_t begin, std::size_t end);
   // Whether the law has a per-pair evaluator for the vectorised batch (contact/pair_batch.hpp),
-  // which runs for one material and reads motion_.
+  // which runs for one material.
   static constexpr bool kVectorisable = PairEvaluator<Law>;
-  bool reads_motion() const { return kVectorisable && laws_.n_materials == 1; }
   [[noreturn]] void report_bad_grain(const char* where) const;
   [[noreturn]] void report_deep_overlap() const;
   [[noreturn]] void fail(const std::string& what) const;
@@ -269,11 +267,10 @@ class Engine {
   // The step's standing. forces_current: the grains' forces and torques belong to their current
   // positions (and the springs were advanced by that evaluation); kick_pending: the last step's
   // second half kick is not yet applied (only inside run(), see StateView; never between public
-  // calls); motion_current: motion_ holds the grains' current velocities for the contact law.
+  // calls).
   struct StepState {
     bool forces_current = false;
     bool kick_pending = false;
-    bool motion_current = false;
   } step_state_;
   using StoredHistory = typename Law::StoredHistory;
   // The pairs the force loop screens, with their histories (zero if the pair does not touch),
@@ -299,9 +296,6 @@ class Engine {
   // Each grain's position and radius in one 32-byte record, so that a neighbour's costs one
   // cache line in the force loop, not four. Refilled at each list rebuild, kept by the drift.
   std::vector<PositionRadius> packed_position_;
-  // Each grain's velocity, spin, radius and mass for the contact law (GrainMotion), written by
-  // the first half kick of each step; fresh from then until the second half kick.
-  std::vector<GrainMotion> motion_;
   // Per near-list entry: its owner's place in its chunk of ContactBatch::kChunkGrains grains,
   // so the force loop can walk a chunk's entries in one flat loop.
   std::vector<std::uint8_t> owner_in_chunk_;

@@ -34,9 +34,9 @@ void Engine<Law>::report_bad_grain(const char* where) const {
   std::size_t worst = p.size();
   bool non_finite = false;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const bool nf = !(std::isfinite(p.x[i]) && std::isfinite(p.y[i]) && std::isfinite(p.z[i]) && std::isfinite(p.vx[i]) &&
-                      std::isfinite(p.vy[i]) && std::isfinite(p.vz[i]) && std::isfinite(p.wx[i]) &&
-                      std::isfinite(p.wy[i]) && std::isfinite(p.wz[i]));
+    const bool nf = !(std::isfinite(p.x[i]) && std::isfinite(p.y[i]) && std::isfinite(p.z[i]) && std::isfinite(p.motion[i].vx) &&
+                      std::isfinite(p.motion[i].vy) && std::isfinite(p.motion[i].vz) && std::isfinite(p.motion[i].wx) &&
+                      std::isfinite(p.motion[i].wy) && std::isfinite(p.motion[i].wz));
     const double ax = p.x[i] - c.axis_x, ay = p.y[i] - c.axis_y;
     const bool out = (c.bounded[0] && (p.x[i] < c.lo.x || p.x[i] > c.hi.x)) ||
                      (c.bounded[1] && (p.y[i] < c.lo.y || p.y[i] > c.hi.y)) ||
@@ -54,7 +54,7 @@ void Engine<Law>::report_bad_grain(const char* where) const {
   if (non_finite) {
     fail(fmt::format("grain {} has a non-finite position or velocity (x = ({:g}, {:g}, {:g}) m, v = ({:g}, {:g}, {:g}) m/s, "
                      "w = ({:g}, {:g}, {:g}) rad/s)",
-                     p.id[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i]));
+                     p.id[i], p.x[i], p.y[i], p.z[i], p.motion[i].vx, p.motion[i].vy, p.motion[i].vz, p.motion[i].wx, p.motion[i].wy, p.motion[i].wz));
   }
   fail(fmt::format("grain {} left the container (centre at ({:.6g}, {:.6g}, {:.6g}) m, speed {:.3g} m/s)", p.id[i], p.x[i],
                    p.y[i], p.z[i], norm(p.velocity(i))));

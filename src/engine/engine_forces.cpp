@@ -50,12 +50,7 @@ ContactKinematics Engine<Law>::body_kinematics(std::uint32_t i, const Body& b, c
 template <class Law>
 void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts) {
   const Particles& p = particles_;
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  const double* __restrict wx = p.wx.data();
-  const double* __restrict wy = p.wy.data();
-  const double* __restrict wz = p.wz.data();
+  const GrainMotion* __restrict motion = p.motion.data();
   const double* __restrict radius = p.radius.data();
   const double* __restrict mass = p.mass.data();
   const std::uint32_t* __restrict owner = batch.owner.data();
@@ -74,7 +69,7 @@ void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_c
   const double dt = settings_.timestep_s;
   if constexpr (kVectorisable) {
     if (laws_.n_materials == 1) {
-      batch_motion(motion_.data(), owner, partner, n_contacts,
+      batch_motion(motion, owner, partner, n_contacts,
                    {batch.dvx.data(), batch.dvy.data(), batch.dvz.data(), batch.sx.data(), batch.sy.data(), batch.sz.data(),
                     batch.radius_i.data(), batch.radius_j.data(), batch.radius_sum.data(), batch.effective_radius.data(), batch.effective_mass.data()});
       evaluate_pair_batch(laws_.grain_grain.front(), n_contacts, dt, batch.dvx.data(), batch.dvy.data(),
@@ -87,14 +82,15 @@ void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_c
   for (std::uint32_t c = 0; c < n_contacts; ++c) {
     const std::uint32_t i = owner[c], j = partner[c];
     const double ri = radius[i], rj = radius[j], mi = mass[i], mj = mass[j];
+    const GrainMotion &a = motion[i], &b = motion[j];
     const double r = std::sqrt(dx[c] * dx[c] + dy[c] * dy[c] + dz[c] * dz[c]);
     const double inv_r = 1.0 / r;
     const double radius_sum = ri + rj;
     const Vec3 n{dx[c] * inv_r, dy[c] * inv_r, dz[c] * inv_r};
     const ContactKinematics kinematics{n,
                                        std::max(radius_sum - r, 0.0),
-                                       {vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j]},
-                                       {wx[i] * ri + wx[j] * rj, wy[i] * ri + wy[j] * rj, wz[i] * ri + wz[j] * rj},
+                                       {a.vx - b.vx, a.vy - b.vy, a.vz - b.vz},
+                                       {a.wx * ri + b.wx * rj, a.wy * ri + b.wy * rj, a.wz * ri + b.wz * rj},
                                        effective_radius(ri, rj),
                                        effective_mass(mi, mj)};
     const ContactForce f = laws_.between(material[i], material[j]).evaluate(kinematics, dt, history[c]);
@@ -262,10 +258,6 @@ void Engine<Law>::prepare_forces() {
   } else {
     if (bodies_stale) rebuild_body_lists_only();
     if (near_stale) rebuild_near_list();
-  }
-  if (!step_state_.motion_current && reads_motion()) {
-    motion_.resize(particles_.size());
-    record_motion(0, particles_.size());
   }
   if (shared_team_ != team_size() || shared_rebuild_ != rebuilds_) share_slabs(team_size());
   const std::size_t n_batches = static_cast<std::size_t>(team_size());

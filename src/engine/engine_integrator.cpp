@@ -21,11 +21,33 @@
 
 namespace intrude {
 
+namespace {
+
+// Grains [begin, end)'s velocities as three columns (at most kIntegrateBlock grains).
+void velocity_columns(const GrainMotion* __restrict motion, std::size_t begin, std::size_t end, double* __restrict vx,
+                      double* __restrict vy, double* __restrict vz) {
+  std::size_t i = begin;
+#ifdef INTRUDE_TRANSPOSE8_AVX512
+  for (; i + 8 <= end; i += 8) {
+    __m512d record[8], column[8];
+    for (int r = 0; r < 8; ++r) record[r] = _mm512_load_pd(&motion[i + static_cast<std::size_t>(r)].vx);
+    transpose8(record, column);
+    _mm512_storeu_pd(vx + (i - begin), column[0]);
+    _mm512_storeu_pd(vy + (i - begin), column[1]);
+    _mm512_storeu_pd(vz + (i - begin), column[2]);
+  }
+#endif
+  for (; i < end; ++i) {
+    vx[i - begin] = motion[i].vx; vy[i - begin] = motion[i].vy; vz[i - begin] = motion[i].vz;
+  }
+}
+
+}  // namespace
+
 template <class Law>
 void Engine<Law>::complete_kick() {
   if (!step_state_.kick_pending) return;
   step_state_.kick_pending = false;
-  step_state_.motion_current = false;
   const int team = team_size();
   thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
 #pragma omp parallel num_threads(team) if (team > 1)
@@ -43,12 +65,7 @@ void Engine<Law>::complete_kick() {
 template <class Law>
 bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end, KickPass pass) {
   Particles& p = particles_;
-  double* __restrict vx = p.vx.data();
-  double* __restrict vy = p.vy.data();
-  double* __restrict vz = p.vz.data();
-  double* __restrict wx = p.wx.data();
-  double* __restrict wy = p.wy.data();
-  double* __restrict wz = p.wz.data();
+  GrainMotion* __restrict motion = p.motion.data();
   const GrainLoad* __restrict load = p.load.data();
   const double* __restrict inv_mass = p.inv_mass.data();
   const double* __restrict inv_inertia = p.inv_inertia.data();
@@ -60,24 +77,17 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end,
   std::size_t i = begin;
   double sum = 0.0;
 #ifdef INTRUDE_TRANSPOSE8_AVX512
-  // Eight grains at a time: their load records transposed into the six columns, then the
-  // scalar loop's operations lane by lane.
-  const __m512d h = _mm512_set1_pd(half_dt);
+  // A grain's motion record and load record line up field by field (v, w against F, T): one
+  // multiply by (a, a, a, b, b, b) and one add, the radius and mass lanes left as they are.
+  constexpr __mmask8 kVelocityLanes = 0x3f, kSpinLanes = 0x38;
   __m512d sum8 = _mm512_setzero_pd();
-  for (; i + 8 <= end; i += 8) {
-    __m512d record[8], f[8];
-    for (int r = 0; r < 8; ++r) record[r] = _mm512_load_pd(&load[i + static_cast<std::size_t>(r)].fx);
-    transpose8(record, f);
-    const __m512d a = _mm512_mul_pd(h, _mm512_loadu_pd(inv_mass + i));
-    const __m512d b = _mm512_mul_pd(h, _mm512_loadu_pd(inv_inertia + i));
-    double* velocity[6] = {vx + i, vy + i, vz + i, wx + i, wy + i, wz + i};
-    __m512d v[6];
-    for (int d = 0; d < 6; ++d) {
-      v[d] = _mm512_loadu_pd(velocity[d]);
-      for (int k = 0; k < kicks; ++k) v[d] = _mm512_add_pd(v[d], _mm512_mul_pd(d < 3 ? a : b, f[d]));
-      _mm512_storeu_pd(velocity[d], v[d]);
-      if (pass.check) sum8 = _mm512_add_pd(sum8, _mm512_mul_pd(v[d], v[d]));
-    }
+  for (; i < end; ++i) {
+    const __m512d scale = _mm512_mask_mov_pd(_mm512_set1_pd(half_dt * inv_mass[i]), kSpinLanes, _mm512_set1_pd(half_dt * inv_inertia[i]));
+    const __m512d f = _mm512_load_pd(&load[i].fx);
+    __m512d v = _mm512_load_pd(&motion[i].vx);
+    for (int k = 0; k < kicks; ++k) v = _mm512_mask_add_pd(v, kVelocityLanes, v, _mm512_mul_pd(scale, f));
+    _mm512_store_pd(&motion[i].vx, v);
+    if (pass.check) sum8 = _mm512_mask_add_pd(sum8, kVelocityLanes, sum8, _mm512_mul_pd(v, v));
   }
   alignas(64) double lanes[8];
   _mm512_store_pd(lanes, sum8);
@@ -87,50 +97,35 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end,
     const double a = half_dt * inv_mass[i];
     const double b = half_dt * inv_inertia[i];
     const GrainLoad& f = load[i];
+    GrainMotion& m = motion[i];
     for (int k = 0; k < kicks; ++k) {
-      vx[i] += a * f.fx; vy[i] += a * f.fy; vz[i] += a * f.fz;
-      wx[i] += b * f.tx; wy[i] += b * f.ty; wz[i] += b * f.tz;
+      m.vx += a * f.fx; m.vy += a * f.fy; m.vz += a * f.fz;
+      m.wx += b * f.tx; m.wy += b * f.ty; m.wz += b * f.tz;
     }
-    if (pass.check) sum += (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]) + (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]);
+    if (pass.check) sum += (m.vx * m.vx + m.vy * m.vy + m.vz * m.vz) + (m.wx * m.wx + m.wy * m.wy + m.wz * m.wz);
   }
-  // The law's records from the kicked velocities, still in L1 (the caller kicks blocks of a few
-  // hundred grains); in a loop of their own, as their strided stores keep a loop from vectorising.
-  if (pass.record) record_motion(begin, end);
   return std::isfinite(sum);
-}
-
-template <class Law>
-void Engine<Law>::record_motion(std::size_t begin, std::size_t end) {
-  const Particles& p = particles_;
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  const double* __restrict wx = p.wx.data();
-  const double* __restrict wy = p.wy.data();
-  const double* __restrict wz = p.wz.data();
-  const double* __restrict radius = p.radius.data();
-  const double* __restrict mass = p.mass.data();
-  GrainMotion* __restrict motion = motion_.data();
-  for (std::size_t i = begin; i < end; ++i) {
-    const double r = radius[i];
-    motion[i] = {vx[i], vy[i], vz[i], wx[i] * r, wy[i] * r, wz[i] * r, r, mass[i]};
-  }
 }
 
 template <class Law>
 double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end, double& speed2) {
   Particles& p = particles_;
-  double* __restrict x = p.x.data();
-  double* __restrict y = p.y.data();
-  double* __restrict z = p.z.data();
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
+  // The drift's loop runs over the velocity's columns: the block's, from its motion records
+  // (the caller's blocks are at most kIntegrateBlock grains, just kicked, in L1).
+  alignas(64) double vx_block[kIntegrateBlock], vy_block[kIntegrateBlock], vz_block[kIntegrateBlock];
+  velocity_columns(p.motion.data(), begin, end, vx_block, vy_block, vz_block);
+  double* __restrict x = p.x.data() + begin;
+  double* __restrict y = p.y.data() + begin;
+  double* __restrict z = p.z.data() + begin;
+  const double* __restrict vx = vx_block;
+  const double* __restrict vy = vy_block;
+  const double* __restrict vz = vz_block;
+  const std::size_t n = end - begin;
   // The skin criterion rides along: the largest displacement since the last list build.
   const bool have_origin = list_state_.built && lists_.x0.size() == p.size();
-  const double* __restrict x0 = lists_.x0.data();
-  const double* __restrict y0 = lists_.y0.data();
-  const double* __restrict z0 = lists_.z0.data();
+  const double* __restrict x0 = lists_.x0.data() + begin;
+  const double* __restrict y0 = lists_.y0.data() + begin;
+  const double* __restrict z0 = lists_.z0.data() + begin;
   // So do the instability guards: finite positions (0 x is 0 only for a finite x) and the
   // container; a grain failing either makes the result infinite.
   const auto& c = settings_.containment;
@@ -140,7 +135,7 @@ double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end, d
   const double r2 = c.radius > 0.0 ? c.radius * c.radius : INFINITY, cx = c.axis_x, cy = c.axis_y;
   double local = 0.0, finite = 0.0, fastest = 0.0;
   unsigned outside = 0;
-  PositionRadius* __restrict packed = packed_position_.data();
+  PositionRadius* __restrict packed = packed_position_.data() + begin;
   const bool have_packed = packed_position_.size() == p.size();
   // The guards of one grain, by masks (no branch, so that the loops vectorise).
   auto guard = [&](std::size_t i, double& finite_sum, unsigned& out) {
@@ -151,7 +146,7 @@ double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end, d
   };
   if (have_origin) {
 #pragma omp simd reduction(max : local, fastest) reduction(+ : finite) reduction(| : outside)
-    for (std::size_t i = begin; i < end; ++i) {
+    for (std::size_t i = 0; i < n; ++i) {
       x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
       const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
       local = std::max(local, dx * dx + dy * dy + dz * dz);
@@ -160,7 +155,7 @@ double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end, d
     }
   } else {
 #pragma omp simd reduction(+ : finite) reduction(| : outside)
-    for (std::size_t i = begin; i < end; ++i) {
+    for (std::size_t i = 0; i < n; ++i) {
       x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
       guard(i, finite, outside);
     }
@@ -168,7 +163,7 @@ double Engine<Law>::drift_range(double dt, std::size_t begin, std::size_t end, d
   // The packed records in a loop of their own: their stores are strided, and in the loop
   // above they kept it from vectorising (3 % of the step).
   if (have_packed) {
-    for (std::size_t i = begin; i < end; ++i) {
+    for (std::size_t i = 0; i < n; ++i) {
       packed[i].x = x[i]; packed[i].y = y[i]; packed[i].z = z[i];
     }
   }
@@ -194,18 +189,16 @@ void Engine<Law>::advance() {
   thread_speed2_.resize(static_cast<std::size_t>(team));
   thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
   const bool have_origin = list_state_.built && lists_.x0.size() == particles_.size();
-  const bool record = reads_motion() && motion_.size() == particles_.size();
-  const KickPass kicks{.twice = step_state_.kick_pending, .check = step_state_.kick_pending, .record = record};
+  const KickPass kicks{.twice = step_state_.kick_pending, .check = step_state_.kick_pending};
 #pragma omp parallel num_threads(team) if (team > 1)
   {
     const int t = omp_get_thread_num();
     const auto [begin, end] = thread_grains(t, team);
     // Kick and drift block by block, so the drift finds the kicked velocities in L1.
-    constexpr std::size_t kBlock = 512;
     double largest = 0.0, speed2 = 0.0;
     bool finite = true;
-    for (std::size_t b = begin; b < end; b += kBlock) {
-      const std::size_t block_end = std::min(end, b + kBlock);
+    for (std::size_t b = begin; b < end; b += kIntegrateBlock) {
+      const std::size_t block_end = std::min(end, b + kIntegrateBlock);
       finite &= kick_range(0.5 * dt, b, block_end, kicks);
       largest = std::max(largest, drift_range(dt, b, block_end, speed2));
     }
@@ -224,7 +217,6 @@ void Engine<Law>::advance() {
   near_travel_m_ += dt * std::sqrt(speed2);
   kick_free_bodies(0.5 * dt);
   move_bodies(dt);
-  step_state_.motion_current = record;
   list_state_.drift.known = have_origin;
   list_state_.drift.grains_moved = max2 > 0.25 * settings_.skin_m * settings_.skin_m;
   list_state_.drift.bodies_moved = have_origin && bodies_moved_past_half_skin(bodies_, lists_, settings_.skin_m);
@@ -317,10 +309,8 @@ void Engine<Law>::run(std::uint64_t n_steps, std::span<const ProbeSchedule> prob
 template <class Law>
 void Engine<Law>::scale_velocities(double factor) {
   complete_kick();
-  step_state_.motion_current = false;
-  Particles& p = particles_;
-  for (auto* a : {&p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) {
-    for (double& v : *a) v *= factor;
+  for (GrainMotion& m : particles_.motion) {
+    for (double* v : {&m.vx, &m.vy, &m.vz, &m.wx, &m.wy, &m.wz}) *v *= factor;
   }
 }
 
@@ -330,7 +320,6 @@ void Engine<Law>::scale_velocities(double factor) {
   template void Engine<L>::drive_body(std::size_t b, BodyPath path, double start_time_s, const Vec3& start_origin); \
   template void Engine<L>::move_bodies(double dt); \
   template bool Engine<L>::kick_range(double half_dt, std::size_t begin, std::size_t end, KickPass pass); \
-  template void Engine<L>::record_motion(std::size_t begin, std::size_t end); \
   template double Engine<L>::drift_range(double dt, std::size_t begin, std::size_t end, double& speed2); \
   template void Engine<L>::step(); \
   template void Engine<L>::advance(); \

@@ -72,8 +72,6 @@ void Engine<Law>::rebuild_lists() {
   slab_deep_.assign(lists_.n_slabs, 0);
   index_near_list();
   list_state_.built = true;
-  step_state_.motion_current = false;
-  if (reads_motion()) motion_.resize(p.size());
   ++rebuilds_;
 }
 

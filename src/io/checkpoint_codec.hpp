@@ -28,12 +28,15 @@ ByteReader open_checkpoint(const std::string& bytes, const std::string& name, st
 // Appends the checksum of everything written so far: the frame's end.
 inline void seal_checkpoint(ByteWriter& w) { w.value(fnv1a(w.out.data(), w.out.size())); }
 
-// The grains' arrays in the checkpoint's order: the motion, then the loads' six columns (one
-// array each, as the file has always held them), then the sizes.
+// The grains' arrays in the checkpoint's order, one array a quantity as the file has always held
+// them: the positions, the velocity and spin columns of the motion records, the force and
+// torque columns of the loads, then the sizes.
 template <class P>
-auto motion_arrays(P& p) {
-  return std::array{&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz};
+auto position_arrays(P& p) {
+  return std::array{&p.x, &p.y, &p.z};
 }
+inline constexpr std::array kMotionColumns{&GrainMotion::vx, &GrainMotion::vy, &GrainMotion::vz,
+                                           &GrainMotion::wx, &GrainMotion::wy, &GrainMotion::wz};
 template <class P>
 auto size_arrays(P& p) {
   return std::array{&p.radius, &p.mass, &p.inv_mass, &p.inv_inertia};
@@ -43,8 +46,13 @@ inline constexpr std::array kLoadColumns{&GrainLoad::fx, &GrainLoad::fy, &GrainL
 
 template <class History>
 void write_grains_and_contacts(ByteWriter& w, const Particles& p, const SavedContacts<History>& s) {
-  for (const auto* a : motion_arrays(p)) w.array(*a);
-  std::vector<double> column(p.load.size());
+  for (const auto* a : position_arrays(p)) w.array(*a);
+  std::vector<double> column(p.motion.size());
+  for (const auto field : kMotionColumns) {
+    for (std::size_t i = 0; i < column.size(); ++i) column[i] = p.motion[i].*field;
+    w.array(column);
+  }
+  column.resize(p.load.size());
   for (const auto field : kLoadColumns) {
     for (std::size_t i = 0; i < column.size(); ++i) column[i] = p.load[i].*field;
     w.array(column);
@@ -63,7 +71,13 @@ void write_grains_and_contacts(ByteWriter& w, const Particles& p, const SavedCon
 
 template <class History>
 void read_grains_and_contacts(ByteReader& r, Particles& p, SavedContacts<History>& s) {
-  for (auto* a : motion_arrays(p)) *a = r.array<double>();
+  for (auto* a : position_arrays(p)) *a = r.array<double>();
+  for (std::size_t k = 0; k < kMotionColumns.size(); ++k) {
+    const std::vector<double> column = r.array<double>();
+    if (k == 0) p.motion.assign(column.size(), GrainMotion{});
+    if (column.size() != p.motion.size()) r.fail("its grain arrays differ in length");
+    for (std::size_t i = 0; i < column.size(); ++i) p.motion[i].*kMotionColumns[k] = column[i];
+  }
   for (std::size_t k = 0; k < kLoadColumns.size(); ++k) {
     const std::vector<double> column = r.array<double>();
     if (k == 0) p.load.assign(column.size(), GrainLoad{});
@@ -71,6 +85,12 @@ void read_grains_and_contacts(ByteReader& r, Particles& p, SavedContacts<History
     for (std::size_t i = 0; i < column.size(); ++i) p.load[i].*kLoadColumns[k] = column[i];
   }
   for (auto* a : size_arrays(p)) *a = r.array<double>();
+  if (p.radius.size() == p.motion.size() && p.mass.size() == p.motion.size()) {
+    for (std::size_t i = 0; i < p.motion.size(); ++i) {
+      p.motion[i].radius = p.radius[i];
+      p.motion[i].mass = p.mass[i];
+    }
+  }
   p.id = r.array<GrainId>();
   p.material = r.array<std::uint8_t>();
   p.set_next_id(r.value<GrainId>());
@@ -97,9 +117,14 @@ void check_grains_and_contacts(const ByteReader& r, const Particles& p, const Sa
       if (!std::isfinite(v)) r.fail("a grain value is not a finite number");
     }
   };
-  for (const auto* a : motion_arrays(p)) check_finite(*a);
+  for (const auto* a : position_arrays(p)) check_finite(*a);
   for (const auto* a : size_arrays(p)) check_finite(*a);
-  if (p.load.size() != n) r.fail("its grain arrays differ in length");
+  if (p.motion.size() != n || p.load.size() != n) r.fail("its grain arrays differ in length");
+  for (const GrainMotion& m : p.motion) {
+    for (const auto field : kMotionColumns) {
+      if (!std::isfinite(m.*field)) r.fail("a grain value is not a finite number");
+    }
+  }
   for (const GrainLoad& l : p.load) {
     for (const auto field : kLoadColumns) {
       if (!std::isfinite(l.*field)) r.fail("a grain value is not a finite number");

@@ -314,7 +314,7 @@ std::string lammps_data_text(const Particles& g, const Domain& d) {
   out += "\nVelocities\n\n";
   for (std::size_t k = 0; k < order.size(); ++k) {
     const std::size_t i = order[k];
-    out += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", k + 1, g.vx[i], g.vy[i], g.vz[i], g.wx[i], g.wy[i], g.wz[i]);
+    out += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", k + 1, g.motion[i].vx, g.motion[i].vy, g.motion[i].vz, g.motion[i].wx, g.motion[i].wy, g.motion[i].wz);
   }
   return out;
 }

@@ -33,9 +33,9 @@ std::string grains_vtu(const Particles& p, std::optional<double> time_s) {
   out += "</DataArray>\n<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i) out += fmt::format("{:.9g}\n", p.radius[i]);
   out += "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out += fmt::format("{:.9g} {:.9g} {:.9g}\n", p.vx[i], p.vy[i], p.vz[i]);
+  for (std::size_t i = 0; i < n; ++i) out += fmt::format("{:.9g} {:.9g} {:.9g}\n", p.motion[i].vx, p.motion[i].vy, p.motion[i].vz);
   out += "</DataArray>\n<DataArray type=\"Float64\" Name=\"speed\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) out += fmt::format("{:.9g}\n", std::sqrt(p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]));
+  for (std::size_t i = 0; i < n; ++i) out += fmt::format("{:.9g}\n", std::sqrt(p.motion[i].vx * p.motion[i].vx + p.motion[i].vy * p.motion[i].vy + p.motion[i].vz * p.motion[i].vz));
   out += "</DataArray>\n</PointData>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i) out += fmt::format("{}\n", i);
   out += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";

@@ -192,7 +192,7 @@ void run_steps(Engine<Law>& engine, std::uint64_t n, std::span<const ProbeSchedu
     engine.run(inject - now, probes);
     Particles& p = engine.mutable_particles();
     const std::size_t i = p.index_of(0);
-    if (i < p.size()) p.vx[i] = std::numeric_limits<double>::quiet_NaN();
+    if (i < p.size()) p.motion[i].vx = std::numeric_limits<double>::quiet_NaN();
     engine.run(now + n - inject, probes);
     return;
   }
@@ -221,8 +221,8 @@ std::pair<double, double> kinetic_and_total_energy(const Engine<Law>& engine) {
   const Vec3 g = engine.settings().gravity;
   double kinetic = 0.0, potential = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    kinetic += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]) +
-               0.5 / p.inv_inertia[i] * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i]);
+    const GrainMotion& m = p.motion[i];
+    kinetic += 0.5 * p.mass[i] * (m.vx * m.vx + m.vy * m.vy + m.vz * m.vz) + 0.5 / p.inv_inertia[i] * (m.wx * m.wx + m.wy * m.wy + m.wz * m.wz);
     potential -= p.mass[i] * dot(g, p.position(i));
   }
   double elastic = 0.0;
@@ -260,7 +260,7 @@ void watch_energy(const Engine<Law>& engine, EnergyWatch& w, double energy_unit_
 
 double rms_speed_m_s(const Particles& p) {
   double sum = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) sum += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
+  for (const GrainMotion& m : p.motion) sum += m.vx * m.vx + m.vy * m.vy + m.vz * m.vz;
   return p.size() > 0 ? std::sqrt(sum / static_cast<double>(p.size())) : 0.0;
 }
 
