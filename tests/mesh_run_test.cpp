@@ -20,6 +20,7 @@
 #include "geometry/triangle_mesh.hpp"
 #include "io/bed_checkpoint.hpp"
 #include "io/csv_table.hpp"
+#include "resume_support.hpp"
 #include "run_executable.hpp"
 
 namespace intrude {
@@ -174,14 +175,7 @@ TEST(MeshRun, InterruptedRunResumesToTheSameBytes) {
   fs::remove_all(cut);
   const std::string args = "run " + scenario("resume_cut", intruder) + " --quiet --resume --out " + cut.string() +
                            " --set run.checkpoint_interval=0.001 ";
-  test::Outcome o = test::run_intrude(args + "--prepare-only");
-  ASSERT_EQ(o.exit_code, 0) << o.err;
-  o = test::run_intrude(args + "--set run.inject_nan_at_step=" + std::to_string(bed.step + 2500));
-  ASSERT_EQ(o.exit_code, 1) << o.err;
-  ASSERT_TRUE(fs::exists(cut / "v1.000" / "run.checkpoint")) << o.err;
-  o = test::run_intrude(args);
-  ASSERT_EQ(o.exit_code, 0) << o.err;
-  EXPECT_EQ(slurp(cut / "v1.000" / "force.csv"), slurp(whole / "v1.000" / "force.csv"));
+  test::expect_resumed_bytes(args, bed.step, 2500, cut, whole, "v1.000");
   fs::remove_all(whole);
   fs::remove_all(cut);
 }

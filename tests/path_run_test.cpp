@@ -17,6 +17,7 @@
 #include "contact/hertz_history.hpp"
 #include "io/bed_checkpoint.hpp"
 #include "io/csv_table.hpp"
+#include "resume_support.hpp"
 #include "run_executable.hpp"
 
 namespace intrude {
@@ -123,16 +124,8 @@ TEST(PathRun, InterruptedRunResumesToTheSameBytes) {
   const fs::path cut = fs::temp_directory_path() / "intrude_path_run_resume_cut";
   fs::remove_all(cut);
   const std::string args = "run " + kScenario + " --quiet --resume --out " + cut.string() + " " + sets;
-  test::Outcome o = test::run_intrude(args + "--prepare-only");
-  ASSERT_EQ(o.exit_code, 0) << o.err;
   // Stopped in the turning drag, after checkpoints: 7,000 steps is 10.5 ms.
-  o = test::run_intrude(args + "--set run.inject_nan_at_step=" + std::to_string(bed.step + 7000));
-  ASSERT_EQ(o.exit_code, 1) << o.err;
-  ASSERT_TRUE(fs::exists(cut / "path" / "run.checkpoint")) << o.err;
-  o = test::run_intrude(args);
-  ASSERT_EQ(o.exit_code, 0) << o.err;
-  EXPECT_EQ(slurp(cut / "path" / "force.csv"), slurp(whole / "path" / "force.csv"));
-  EXPECT_EQ(slurp(cut / "path" / "stress_map.csv"), slurp(whole / "path" / "stress_map.csv"));
+  test::expect_resumed_bytes(args, bed.step, 7000, cut, whole, "path", {"force.csv", "stress_map.csv"});
   fs::remove_all(whole);
   fs::remove_all(cut);
 }

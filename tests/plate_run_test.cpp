@@ -15,6 +15,7 @@
 #include "contact/hertz_history.hpp"
 #include "io/bed_checkpoint.hpp"
 #include "io/csv_table.hpp"
+#include "resume_support.hpp"
 #include "run_executable.hpp"
 
 namespace intrude {
@@ -142,15 +143,7 @@ TEST(PlateRun, InterruptedRunResumesToTheSameBytes) {
   fs::remove_all(cut);
   const std::string args = std::string("run ") + INTRUDE_TEST_DATA_DIR + "/tiny_plate.toml --quiet --resume --out " + cut.string() +
                            " --set intruder.speeds=[1.0] " + sets;
-  // The bed first, so that the NaN falls in the plate's run, not in the pour.
-  test::Outcome o = test::run_intrude(args + "--prepare-only");
-  ASSERT_EQ(o.exit_code, 0) << o.err;
-  o = test::run_intrude(args + "--set run.inject_nan_at_step=" + std::to_string(bed.step + 2500));
-  ASSERT_EQ(o.exit_code, 1) << o.err;
-  ASSERT_TRUE(fs::exists(cut / "v1.000" / "run.checkpoint")) << o.err;
-  o = test::run_intrude(args);
-  ASSERT_EQ(o.exit_code, 0) << o.err;
-  EXPECT_EQ(slurp(cut / "v1.000" / "force.csv"), slurp(whole / "v1.000" / "force.csv"));
+  test::expect_resumed_bytes(args, bed.step, 2500, cut, whole, "v1.000");
   fs::remove_all(whole);
   fs::remove_all(cut);
 }
