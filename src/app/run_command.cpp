@@ -137,6 +137,12 @@ void run_study(const RunOptions& o) {
   options.report.end_line = [&] { line.done(); };
   options.report.warn = [](const std::string& text) { std::fprintf(stderr, "warning: %s\n", text.c_str()); };
   if (!run_study_stages(sc, fingerprints, options)) return;
+  // Array tasks that end together would otherwise write the same files at once.
+  const fs::path analysis = out / "analysis";
+  std::error_code ec;
+  fs::create_directories(analysis, ec);
+  if (ec) throw InputError("--out", analysis.string(), "cannot be created: " + ec.message());
+  const FolderLock one_analysis(analysis, FolderLock::Mode::exclusive_wait, "--out");
   analyze_study(out.string());
   if (sc.analysis.report) write_report(out.string(), o.quiet);
 }

@@ -40,6 +40,16 @@ std::string holders_of(ino_t inode) {
 FolderLock::FolderLock(const std::filesystem::path& folder, Mode mode, const std::string& key) {
   fd_ = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd_ < 0) throw InputError(key, folder.string(), std::string("cannot be opened to lock it: ") + std::strerror(errno));
+  if (mode == Mode::exclusive_wait) {
+    int rc = 0;
+    while ((rc = ::flock(fd_, LOCK_EX)) != 0 && errno == EINTR) {
+    }
+    if (rc == 0) return;
+    const int error = errno;
+    ::close(fd_);
+    fd_ = -1;
+    throw InputError(key, folder.string(), std::string("cannot be locked: ") + std::strerror(error));
+  }
   if (::flock(fd_, (mode == Mode::exclusive ? LOCK_EX : LOCK_SH) | LOCK_NB) != 0) {
     struct stat st {};
     const std::string who = ::fstat(fd_, &st) == 0 ? holders_of(st.st_ino) : "another process";
