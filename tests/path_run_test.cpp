@@ -4,6 +4,7 @@
 // table's; its orientation is the angle turned; a stopped run resumes to the same bytes; and
 // every malformed path is refused with exit 2 naming the key or the file and the row.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -27,9 +28,14 @@ namespace fs = std::filesystem;
 
 const std::string kScenario = std::string(INTRUDE_TEST_DATA_DIR) + "/tiny_path.toml";
 
+// Written whole under a name of this process, then renamed: the cases' files are written when
+// the test program starts, and ctest -j runs several of its processes at once, so a case must
+// never read another process's half-written file.
 std::string write_file(const std::string& name, const std::string& text) {
   const fs::path p = fs::temp_directory_path() / name;
-  std::ofstream(p) << text;
+  const fs::path partial = p.string() + "." + std::to_string(::getpid());
+  std::ofstream(partial) << text;
+  fs::rename(partial, p);
   return p.string();
 }
 
