@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "core/release_storage.hpp"
+
 namespace intrude {
 
 GrainId Particles::add(const GrainInit& g) {
@@ -37,10 +39,16 @@ void Particles::permute(std::span<const std::uint32_t> order, int threads) {
   for (auto* a : {&x, &y, &z, &radius, &mass, &inv_mass, &inv_inertia}) {
     apply_order(*a, order, scratch, threads);
   }
-  std::vector<GrainMotion> motion_scratch;
-  apply_order(motion, order, motion_scratch, threads);
-  std::vector<GrainLoad> load_scratch;
-  apply_order(load, order, load_scratch, threads);
+  release_storage(scratch);
+  // One record array's copy at a time (23.7 MB each at the roth2021 bed's 370,351 grains).
+  {
+    std::vector<GrainMotion> motion_scratch;
+    apply_order(motion, order, motion_scratch, threads);
+  }
+  {
+    std::vector<GrainLoad> load_scratch;
+    apply_order(load, order, load_scratch, threads);
+  }
   std::vector<GrainId> id_scratch;
   apply_order(id, order, id_scratch, threads);
   std::vector<std::uint8_t> material_scratch;
