@@ -20,6 +20,7 @@
 #include "geometry/triangle_mesh.hpp"
 #include "io/bed_checkpoint.hpp"
 #include "io/csv_table.hpp"
+#include "io/scenario.hpp"
 #include "resume_support.hpp"
 #include "run_executable.hpp"
 
@@ -127,6 +128,59 @@ TEST(MeshRun, BoxFeelsWhatThePlateFeels) {
   EXPECT_NEAR(fb / fa, 1.0, 0.05) << fa << " " << fb;
   fs::remove_all(plate);
   fs::remove_all(mesh);
+}
+
+// intruder.mesh_rotation_deg = [0, 30, 0] turns the box about y as attack_angle_deg = 30 tilts
+// the plate (its +x end down): the same geometry through two codes, so the runs agree as the
+// flat ones above do. A turn of 90 about z swaps the box's x and y extents.
+TEST(MeshRun, TurnedBoxFeelsWhatTheTiltedPlateFeels) {
+  write_ascii_stl(temp("box_turned.stl"), box({0.0035, 0.0025, 0.001}));
+  const fs::path plate = run("plate_tilted", "shape = \"plate\"\nlength = 0.007\nwidth = 0.005\nthickness = 0.002\nattack_angle_deg = 30.0\n");
+  const fs::path mesh = run("box_turned", "shape = \"mesh\"\nmesh_file = \"intrude_mesh_box_turned.stl\"\nmesh_rotation_deg = [0.0, 30.0, 0.0]\n");
+  const CsvTable a = CsvTable::read((plate / "v1.000" / "force.csv").string());
+  const CsvTable b = CsvTable::read((mesh / "v1.000" / "force.csv").string());
+  ASSERT_EQ(a.rows(), b.rows());
+  for (std::size_t i = 0; i < a.rows() && a.column("depth_m")[i] < 0.001; ++i) {
+    EXPECT_NEAR(b.column("force_z_N")[i], a.column("force_z_N")[i], 1e-4 * std::fabs(a.column("force_z_N")[i]) + 1e-9) << "row " << i;
+    EXPECT_NEAR(b.column("force_x_N")[i], a.column("force_x_N")[i], 1e-4 * std::fabs(a.column("force_z_N")[i]) + 1e-9) << "row " << i;
+  }
+  const double fa = mean_force_z(plate, 0.001, 0.004), fb = mean_force_z(mesh, 0.001, 0.004);
+  EXPECT_NEAR(fb / fa, 1.0, 0.05) << fa << " " << fb;
+  fs::remove_all(plate);
+  fs::remove_all(mesh);
+}
+
+TEST(MeshRun, TurnAboutZSwapsTheBoxsExtents) {
+  write_ascii_stl(temp("box_z90.stl"), box({0.0035, 0.0025, 0.001}));
+  auto extents = [](const std::string& path) {
+    const Scenario sc = parse_scenario(toml::parse_file(path));
+    Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (const Vec3& v : sc.intruder.mesh->vertices()) {
+      lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
+      hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
+    }
+    return hi - lo;
+  };
+  // parse_scenario reads the file as named (the run command names it relative to the scenario).
+  const std::string mesh = "shape = \"mesh\"\nmesh_file = \"" + temp("box_z90.stl").string() + "\"\n";
+  const Vec3 flat = extents(scenario("box_z0", mesh));
+  const Vec3 turned = extents(scenario("box_z90", mesh + "mesh_rotation_deg = [0.0, 0.0, 90.0]\n"));
+  EXPECT_NEAR(flat.x, 0.007, 1e-15);
+  EXPECT_NEAR(flat.y, 0.005, 1e-15);
+  EXPECT_NEAR(turned.x, 0.005, 1e-15);
+  EXPECT_NEAR(turned.y, 0.007, 1e-15);
+  EXPECT_NEAR(turned.z, 0.002, 1e-15);
+  const test::Outcome o = test::run_intrude("run " + scenario("box_z200", mesh + "mesh_rotation_deg = [0.0, 0.0, 200.0]\n") +
+                                            " --quiet --out " + temp("box_z200").string());
+  EXPECT_EQ(o.exit_code, 2) << o.err;
+  EXPECT_NE(o.err.find("intruder.mesh_rotation_deg"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(temp("box_z200") / "summary.json"));
+  const test::Outcome rod = test::run_intrude("run " + scenario("rod_turned", "mesh_rotation_deg = [0.0, 0.0, 10.0]\n") +
+                                              " --quiet --out " + temp("rod_turned").string());
+  EXPECT_EQ(rod.exit_code, 2) << rod.err;
+  EXPECT_NE(rod.err.find("is for intruder.shape = \"mesh\" only"), std::string::npos) << rod.err;
+  fs::remove_all(temp("box_z200"));
+  fs::remove_all(temp("rod_turned"));
 }
 
 // Polygon rods against the analytic rod (6 mm across, 3 grains) over the same 4 realizations,

@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "core/error.hpp"
+#include "geometry/angles.hpp"
 #include "io/path_table.hpp"
 #include "io/stl_reader.hpp"
 #include "io/toml_section.hpp"
@@ -299,8 +300,17 @@ void read_plate(TomlSection& s, IntruderSpec& in) {
   }
 }
 
-// A mesh intruder: its STL file, scaled (docs/motion.md); the diameter the force analysis
-// scales with defaults to the mesh's larger extent across x and y.
+// A vertex turned about the world's x, then y, then z axis by `deg` (right-handed, degrees;
+// exact at multiples of 90).
+Vec3 turned_xyz(Vec3 v, const Vec3& deg) {
+  const CosSin a = cos_sin_deg(deg.x), b = cos_sin_deg(deg.y), c = cos_sin_deg(deg.z);
+  v = {v.x, a.cos * v.y - a.sin * v.z, a.sin * v.y + a.cos * v.z};
+  v = {b.cos * v.x + b.sin * v.z, v.y, -b.sin * v.x + b.cos * v.z};
+  return {c.cos * v.x - c.sin * v.y, c.sin * v.x + c.cos * v.y, v.z};
+}
+
+// A mesh intruder: its STL file, scaled, then turned (docs/meshes.md); the diameter the force
+// analysis scales with defaults to the mesh's larger extent across x and y.
 void read_mesh(TomlSection& s, IntruderSpec& in) {
   for (const char* key : {"length", "width", "thickness", "attack_angle_deg", "direction_deg"}) {
     if (s.has(key)) throw InputError(s.path_of(key), "(set)", "is not read for a mesh (the file gives its shape and orientation)");
@@ -308,7 +318,18 @@ void read_mesh(TomlSection& s, IntruderSpec& in) {
   if (!s.has("mesh_file")) throw InputError(s.path_of("mesh_file"), "(missing)", "a mesh intruder needs intruder.mesh_file (an STL file)");
   const std::string file = s.string_or("mesh_file", "");
   const double scale = require_positive(s.path_of("mesh_scale"), s.number_or("mesh_scale", 1.0), "m per file unit");
-  in.mesh = std::make_shared<const TriangleMesh>(read_stl(file, scale).facets);
+  const Vec3 turn = s.vec3_or("mesh_rotation_deg", {});
+  for (const double deg : {turn.x, turn.y, turn.z}) {
+    require_in_range(s.path_of("mesh_rotation_deg"), deg, -180.0, 180.0,
+                     "degrees: the mesh turned about x, then y, then z (each in [-180, 180])");
+  }
+  StlMesh stl = read_stl(file, scale);
+  if (!(turn == Vec3{})) {
+    for (auto& facet : stl.facets) {
+      for (Vec3& v : facet) v = turned_xyz(v, turn);
+    }
+  }
+  in.mesh = std::make_shared<const TriangleMesh>(stl.facets);
   double lo_x = INFINITY, hi_x = -INFINITY, lo_y = INFINITY, hi_y = -INFINITY;
   for (const Vec3& v : in.mesh->vertices()) {
     lo_x = std::min(lo_x, v.x), hi_x = std::max(hi_x, v.x), lo_y = std::min(lo_y, v.y), hi_y = std::max(hi_y, v.y);
@@ -326,7 +347,7 @@ IntruderSpec read_intruder(TomlSection s) {
   else if (shape == "mesh") in.shape = IntruderShape::mesh;
   else throw InputError(s.path_of("shape"), '"' + shape + '"', "must be \"rod\", \"sphere\", \"cone\", \"plate\" or \"mesh\"");
   if (in.shape != IntruderShape::mesh) {
-    for (const char* key : {"mesh_file", "mesh_scale"}) {
+    for (const char* key : {"mesh_file", "mesh_scale", "mesh_rotation_deg"}) {
       if (s.has(key)) throw InputError(s.path_of(key), "(set)", "is for intruder.shape = \"mesh\" only");
     }
   }

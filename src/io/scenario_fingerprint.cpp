@@ -40,7 +40,7 @@ StudyFingerprints study_fingerprints(const toml::table& table, const Scenario& s
     for (const char* k : {"shape", "diameter", "half_angle_deg", "speeds", "max_depth", "max_depths", "start_gap", "realizations",
                           "realization_depth", "timesteps", "mode", "mass", "density", "forces", "guided", "max_time", "sample_interval",
                           "length", "width", "thickness", "attack_angle_deg", "direction_deg", "path", "trajectory_file",
-                          "velocity", "angular_velocity", "duration", "tilt_deg", "mesh_file", "mesh_scale"}) {
+                          "velocity", "angular_velocity", "duration", "tilt_deg", "mesh_file", "mesh_scale", "mesh_rotation_deg"}) {
       t->erase(k);
     }
   }
