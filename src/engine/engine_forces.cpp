@@ -4,6 +4,10 @@
 
 #include <omp.h>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -243,7 +247,14 @@ void Engine<Law>::reset_forces(std::size_t begin, std::size_t end) {
   const Vec3 g = settings_.gravity;
   GrainLoad* __restrict load = p.load.data();
   const double* __restrict mass = p.mass.data();
-  for (std::size_t i = begin; i < end; ++i) load[i] = {mass[i] * g.x, mass[i] * g.y, mass[i] * g.z, 0.0, 0.0, 0.0, 0.0, 0.0};
+  std::size_t i = begin;
+#if defined(__AVX512F__)
+  // One whole-record store a grain (the compiler's own vectorisation of the loop below scattered
+  // it into pieces): m (g, 0, 0, 0, 0, 0) is m g and +0 lane by lane, as below.
+  const __m512d weight_per_kg = _mm512_setr_pd(g.x, g.y, g.z, 0.0, 0.0, 0.0, 0.0, 0.0);
+  for (; i < end; ++i) _mm512_store_pd(&load[i].fx, _mm512_mul_pd(_mm512_set1_pd(mass[i]), weight_per_kg));
+#endif
+  for (; i < end; ++i) load[i] = {mass[i] * g.x, mass[i] * g.y, mass[i] * g.z, 0.0, 0.0, 0.0, 0.0, 0.0};
 }
 
 template <class Law>
