@@ -8,7 +8,9 @@
 // that line its bytes are the earlier pin's), and force.csv's for issue 29 (the reference
 // point's position, x_m, y_m, z_m, as the last columns, and then its velocity, angular velocity
 // and orientation, ten more): without those thirteen columns its bytes are the earlier pin's
-// (force_1_before, force_2_before), so no trajectory moved.
+// (force_1_before, force_2_before), so no trajectory moved. Re-pinned on 2026-12-22 for the
+// torque columns' names (torque_x_Nm, as CONTRACTS.md has them): the header alone changed, and
+// the earlier names put back give the earlier hashes.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -42,8 +44,13 @@ std::string hash_of(const fs::path& p) {
 std::string hash_without_position(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::string line, kept;
+  bool header = true;
   while (std::getline(in, line)) {
     for (int k = 0; k < 13; ++k) line.erase(line.rfind(','));
+    // The torque columns' names as they were when the old hashes were taken (torque_x_N_m,
+    // renamed torque_x_Nm on 2026-12-22 as CONTRACTS.md names them).
+    for (std::size_t at; header && (at = line.find("_Nm")) != std::string::npos;) line.replace(at, 3, "_N_m");
+    header = false;
     kept += line + "\n";
   }
   return kept.empty() ? "(missing)" : std::to_string(intrude::fnv1a(kept.data(), kept.size()));
@@ -75,11 +82,11 @@ TEST_P(OutputPin, SmallStudyWritesThePinnedBytes) {
 
 INSTANTIATE_TEST_SUITE_P(
     Laws, OutputPin,
-    ::testing::Values(Pinned{"hertz_history", "", "9420441090885472615", "15099746841466381540", "15037409670358651383",
+    ::testing::Values(Pinned{"hertz_history", "", "1210321017372029830", "8339963666291950731", "15037409670358651383",
                              "12815597632909299647", "7053633756634606014", "5117854103443534144"},
                       Pinned{"hertz_mindlin",
                              "--set 'contact.law=\"hertz-mindlin\"' --set contact.young_modulus=1.4e9 --set contact.poisson_ratio=0.2",
-                             "5059714652705913058", "11279245430437299357", "14913447039225206052", "9361170244775483015",
+                             "5269325876480142083", "17612068116913008938", "14913447039225206052", "9361170244775483015",
                              "10941416079701461999", "8694218733474912693"}),
     [](const ::testing::TestParamInfo<Pinned>& param) { return std::string(param.param.name); });
 

@@ -184,7 +184,7 @@ TEST(PathRun, SpinningRodFeelsATorqueAgainstItsSpin) {
   for (std::size_t i = 0; i < t.rows(); ++i) {
     EXPECT_EQ(t.column("omega_z_rad_s")[i], 50.0);
     EXPECT_EQ(t.column("q_w")[i], 1.0);
-    if (t.column("depth_m")[i] > 0.002) torque_in_bed += t.column("torque_z_N_m")[i];
+    if (t.column("depth_m")[i] > 0.002) torque_in_bed += t.column("torque_z_Nm")[i];
   }
   EXPECT_LT(torque_in_bed, 0.0);
   const nlohmann::json run = read_json(out / "v1.000" / "run.json");

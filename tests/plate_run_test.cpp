@@ -46,7 +46,7 @@ fs::path run_tiny(const std::string& name, const std::string& file, const std::s
 }
 
 const char* kColumns =
-    "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,contacts,speed_m_s,x_m,y_m,z_m,"
+    "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_Nm,torque_y_Nm,torque_z_Nm,contacts,speed_m_s,x_m,y_m,z_m,"
     "v_x_m_s,v_y_m_s,v_z_m_s,omega_x_rad_s,omega_y_rad_s,omega_z_rad_s,q_w,q_x,q_y,q_z";
 
 // Tilted by 30 degrees, driven at 1 m/s along -70 degrees: between any two rows the centre

@@ -37,7 +37,7 @@ TEST(RunEndToEnd, WritesTheContractFilesIdenticallyForAnyJobCount) {
     const fs::path csv = a / r["force_csv"].get<std::string>();
     const std::string text = slurp(csv);
     EXPECT_EQ(text.substr(0, text.find('\n')),
-              "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,contacts,speed_m_s,x_m,y_m,"
+              "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_Nm,torque_y_Nm,torque_z_Nm,contacts,speed_m_s,x_m,y_m,"
               "z_m,v_x_m_s,v_y_m_s,v_z_m_s,omega_x_rad_s,omega_y_rad_s,omega_z_rad_s,q_w,q_x,q_y,q_z");
     const auto run_json = nlohmann::json::parse(slurp(a / r["run_json"].get<std::string>()));
     for (const char* key : {"v0_m_s", "diameter_m", "gravity_m_s2", "friction", "grain_density_kg_m3",

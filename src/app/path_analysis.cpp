@@ -31,7 +31,10 @@ struct RowMean {
 
 RowMean row_mean(const CsvTable& t, double start_time_s, double from, double to) {
   const char* force_cols[] = {"force_x_N", "force_y_N", "force_z_N"};
-  const char* torque_cols[] = {"torque_x_N_m", "torque_y_N_m", "torque_z_N_m"};
+  // Folders written before 2026-12-22 name the torque columns torque_x_N_m.
+  const bool old_names = !t.has("torque_x_Nm") && t.has("torque_x_N_m");
+  const char* torque_cols[] = {old_names ? "torque_x_N_m" : "torque_x_Nm", old_names ? "torque_y_N_m" : "torque_y_Nm",
+                               old_names ? "torque_z_N_m" : "torque_z_Nm"};
   const auto& time = t.column("time_s");
   const auto& depth = t.column("depth_m");
   const auto& z = t.column("z_m");
@@ -74,7 +77,7 @@ json mean_json(const RowMean& m, double surface_z) {
 void analyze_path_study(const fs::path& dir, const json& summary, const StudyTasks& tasks) {
   json runs_out = json::array();
   std::string csv = "dir,segment,from_s,to_s,v_x_m_s,v_y_m_s,v_z_m_s,steady,rows,mean_depth_m,mean_centre_depth_m,force_x_N,force_y_N,"
-                    "force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m\n";
+                    "force_z_N,torque_x_Nm,torque_y_Nm,torque_z_Nm\n";
   const json& runs = summary["runs"];
   const double surface_z = number_at(summary, "surface_z_m", dir / "summary.json");
   for (std::size_t r = 0; r < tasks.tasks.size(); ++r) {

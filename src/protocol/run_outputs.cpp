@@ -10,7 +10,7 @@ namespace intrude {
 
 std::string force_csv(const std::vector<ForceSample>& samples) {
   std::string out =
-      "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,contacts,speed_m_s,x_m,y_m,"
+      "time_s,depth_m,tip_z_m,force_x_N,force_y_N,force_z_N,torque_x_Nm,torque_y_Nm,torque_z_Nm,contacts,speed_m_s,x_m,y_m,"
       "z_m,v_x_m_s,v_y_m_s,v_z_m_s,omega_x_rad_s,omega_y_rad_s,omega_z_rad_s,q_w,q_x,q_y,q_z\n";
   for (const auto& s : samples) {
     const Quaternion q = orientation_quaternion(s.own_x, s.own_z);

@@ -126,7 +126,7 @@ void StressMapProbe::restore(const std::vector<double>& state, const std::string
 std::string stress_map_csv(const StressMapProbe& probe, double surface_z_m) {
   std::string out =
       "segment,from_s,to_s,face,patch,centre_x_m,centre_y_m,centre_z_m,centre_depth_m,normal_x,normal_y,normal_z,area_m2,v_x_m_s,"
-      "v_y_m_s,v_z_m_s,sigma_n_Pa,tau_x_Pa,tau_y_Pa,tau_z_Pa,force_x_N,force_y_N,force_z_N,torque_x_N_m,torque_y_N_m,torque_z_N_m,"
+      "v_y_m_s,v_z_m_s,sigma_n_Pa,tau_x_Pa,tau_y_Pa,tau_z_Pa,force_x_N,force_y_N,force_z_N,torque_x_Nm,torque_y_Nm,torque_z_Nm,"
       "contacts\n";
   for (std::size_t w = 0; w < probe.done().size(); ++w) {
     const StressWindow& win = probe.done()[w];
