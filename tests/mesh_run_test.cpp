@@ -113,43 +113,36 @@ std::string slurp(const fs::path& p) {
 
 // The mesh box is the plate's geometry to 1e-15 (tests/stl_test.cpp), so the runs agree to
 // rounding at first and part only as the bed's chaos amplifies the last bits: the first
-// millimetre's rows within 1e-4, the mean over 1 to 4 mm within 5 %.
-TEST(MeshRun, BoxFeelsWhatThePlateFeels) {
-  write_ascii_stl(temp("box.stl"), box({0.0035, 0.0025, 0.001}));
-  const fs::path plate = run("plate", "shape = \"plate\"\nlength = 0.007\nwidth = 0.005\nthickness = 0.002\n");
-  const fs::path mesh = run("box", "shape = \"mesh\"\nmesh_file = \"intrude_mesh_box.stl\"\n");
+// millimetre's rows within 1e-4, the mean over 1 to 4 mm within 5 %. `plate_keys` and
+// `mesh_keys` add to the plate's and the box mesh's [intruder] tables.
+void expect_box_feels_what_the_plate_feels(const std::string& name, const std::string& plate_keys, const std::string& mesh_keys) {
+  const std::string stl = "box_" + name + ".stl";
+  write_ascii_stl(temp(stl), box({0.0035, 0.0025, 0.001}));
+  const fs::path plate = run("plate_" + name, "shape = \"plate\"\nlength = 0.007\nwidth = 0.005\nthickness = 0.002\n" + plate_keys);
+  const fs::path mesh = run("mesh_" + name, "shape = \"mesh\"\nmesh_file = \"intrude_mesh_" + stl + "\"\n" + mesh_keys);
   const CsvTable a = CsvTable::read((plate / "v1.000" / "force.csv").string());
   const CsvTable b = CsvTable::read((mesh / "v1.000" / "force.csv").string());
   ASSERT_EQ(a.rows(), b.rows());
   for (std::size_t i = 0; i < a.rows() && a.column("depth_m")[i] < 0.001; ++i) {
-    EXPECT_NEAR(b.column("force_z_N")[i], a.column("force_z_N")[i], 1e-4 * std::fabs(a.column("force_z_N")[i]) + 1e-9) << "row " << i;
+    const double tolerance = 1e-4 * std::fabs(a.column("force_z_N")[i]) + 1e-9;
+    EXPECT_NEAR(b.column("force_z_N")[i], a.column("force_z_N")[i], tolerance) << "row " << i;
+    EXPECT_NEAR(b.column("force_x_N")[i], a.column("force_x_N")[i], tolerance) << "row " << i;
   }
   const double fa = mean_force_z(plate, 0.001, 0.004), fb = mean_force_z(mesh, 0.001, 0.004);
   EXPECT_NEAR(fb / fa, 1.0, 0.05) << fa << " " << fb;
   fs::remove_all(plate);
   fs::remove_all(mesh);
 }
+
+TEST(MeshRun, BoxFeelsWhatThePlateFeels) { expect_box_feels_what_the_plate_feels("flat", "", ""); }
 
 // intruder.mesh_rotation_deg = [0, 30, 0] turns the box about y as attack_angle_deg = 30 tilts
-// the plate (its +x end down): the same geometry through two codes, so the runs agree as the
-// flat ones above do. A turn of 90 about z swaps the box's x and y extents.
+// the plate (its +x end down): the same geometry through two codes.
 TEST(MeshRun, TurnedBoxFeelsWhatTheTiltedPlateFeels) {
-  write_ascii_stl(temp("box_turned.stl"), box({0.0035, 0.0025, 0.001}));
-  const fs::path plate = run("plate_tilted", "shape = \"plate\"\nlength = 0.007\nwidth = 0.005\nthickness = 0.002\nattack_angle_deg = 30.0\n");
-  const fs::path mesh = run("box_turned", "shape = \"mesh\"\nmesh_file = \"intrude_mesh_box_turned.stl\"\nmesh_rotation_deg = [0.0, 30.0, 0.0]\n");
-  const CsvTable a = CsvTable::read((plate / "v1.000" / "force.csv").string());
-  const CsvTable b = CsvTable::read((mesh / "v1.000" / "force.csv").string());
-  ASSERT_EQ(a.rows(), b.rows());
-  for (std::size_t i = 0; i < a.rows() && a.column("depth_m")[i] < 0.001; ++i) {
-    EXPECT_NEAR(b.column("force_z_N")[i], a.column("force_z_N")[i], 1e-4 * std::fabs(a.column("force_z_N")[i]) + 1e-9) << "row " << i;
-    EXPECT_NEAR(b.column("force_x_N")[i], a.column("force_x_N")[i], 1e-4 * std::fabs(a.column("force_z_N")[i]) + 1e-9) << "row " << i;
-  }
-  const double fa = mean_force_z(plate, 0.001, 0.004), fb = mean_force_z(mesh, 0.001, 0.004);
-  EXPECT_NEAR(fb / fa, 1.0, 0.05) << fa << " " << fb;
-  fs::remove_all(plate);
-  fs::remove_all(mesh);
+  expect_box_feels_what_the_plate_feels("tilted", "attack_angle_deg = 30.0\n", "mesh_rotation_deg = [0.0, 30.0, 0.0]\n");
 }
 
+// A turn of 90 about z swaps the box's x and y extents.
 TEST(MeshRun, TurnAboutZSwapsTheBoxsExtents) {
   write_ascii_stl(temp("box_z90.stl"), box({0.0035, 0.0025, 0.001}));
   auto extents = [](const std::string& path) {
