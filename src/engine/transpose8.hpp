@@ -2,7 +2,8 @@
 // An 8 x 8 transpose of doubles in AVX-512 registers: eight 64-byte records (one a register)
 // into their eight fields (one a register), or back. The force loop's passes use it where they
 // move between a grain's record and a batch's columns: the contact law's motion records
-// (batch_motion.hpp), the loads' sums (sum_loads.hpp) and the kick (engine_integrator.cpp).
+// (batch_motion.hpp), the loads' sums (sum_loads.hpp) and the drift's velocity columns
+// (engine_integrator.cpp).
 // Shuffles only, so the values are moved, never rounded.
 #if defined(__AVX512F__)
 #include <immintrin.h>
