@@ -12,6 +12,7 @@
 
 #include "io/csv_table.hpp"
 #include "run_executable.hpp"
+#include "stl_shapes.hpp"
 #include "synthetic_study.hpp"
 
 namespace intrude {
@@ -130,6 +131,63 @@ TEST(RftPredict, FlatPlateOfTheGenericMap) {
   const Outcome bare = intrude("predict " + (dir / "rft_model.json").string());
   EXPECT_EQ(bare.exit_code, 2);
   EXPECT_NE(bare.err.find("--scenario"), std::string::npos) << bare.err;
+  fs::remove_all(dir);
+}
+
+// The same map over other shapes' leading surfaces (analysis/rft_surface.hpp), by hand: a
+// 12-facet box of the plate's size feels zeta A depth on its flat bottom, with Li's C-11 =
+// 0.007 zeta along -x, and nothing on its sides (they move along themselves): the plate's
+// force half a thickness deeper, since the plate's strips lie in its mid-plane. A rod of
+// diameter D pushed down feels zeta (pi D^2/4) depth on its bottom and nothing on its side.
+TEST(RftPredict, AMeshBoxIsThePlateAndARodItsBottom) {
+  const fs::path dir = fs::temp_directory_path() / "intrude_rft_predict_shapes";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const char* names[] = {"A00", "A10", "B11", "B01", "B-11", "C11", "C01", "C-11", "D10"};
+  const double generic[] = {0.206, 0.169, 0.212, 0.358, 0.055, -0.124, 0.253, 0.007, 0.088};
+  std::string model = "{\"kind\": \"rft\", \"coefficients_n_m3\": {";
+  for (int i = 0; i < 9; ++i) model += std::string(i ? ", " : "") + "\"" + names[i] + "\": " + std::to_string(1e5 * generic[i]);
+  model += "}}\n";
+  std::ofstream(dir / "rft_model.json") << model;
+  test::write_ascii_stl(dir / "box.stl", test::box({0.0035, 0.0035, 0.001}));
+  const std::string bed = "seed = 5\n[container]\nlength_x = 0.02\nlength_y = 0.02\nheight = 0.05\n[preparation]\nbed_height = 0.012\n";
+  std::ofstream(dir / "plate.toml") << bed << "[intruder]\nshape = \"plate\"\nlength = 0.007\nwidth = 0.007\nthickness = 0.002\n"
+                                    << "speeds = [1.0]\nmax_depth = 0.004\n";
+  std::ofstream(dir / "mesh.toml") << bed << "[intruder]\nshape = \"mesh\"\nmesh_file = \"box.stl\"\nspeeds = [1.0]\nmax_depth = 0.004\n";
+  std::ofstream(dir / "rod.toml") << bed << "[intruder]\nshape = \"rod\"\ndiameter = 0.006\nspeeds = [0.5]\nmax_depth = 0.004\n";
+  auto predict = [&](const std::string& name) {
+    const Outcome o = intrude("predict " + (dir / "rft_model.json").string() + " --scenario " + (dir / (name + ".toml")).string() +
+                              " --out " + (dir / (name + ".csv")).string());
+    EXPECT_EQ(o.exit_code, 0) << name << ": " << o.err;
+    return CsvTable::read((dir / (name + ".csv")).string());
+  };
+  const CsvTable plate = predict("plate"), mesh = predict("mesh"), rod = predict("rod");
+  ASSERT_EQ(mesh.rows(), plate.rows());
+  ASSERT_GT(mesh.rows(), 30u);
+  const double scale = 1e5 * 0.007 * 0.007 * 0.005;  // the largest force; the CSV has 9 digits
+  const std::size_t half_thickness_rows = 10;  // 1 mm of depth at run.sample_depth = 0.1 mm
+  for (std::size_t i = 0; i < mesh.rows(); ++i) {
+    const double depth = mesh.column("depth_m")[i];
+    EXPECT_EQ(depth, plate.column("depth_m")[i]) << "row " << i;
+    const double expected = depth > 0.0 ? 1e5 * 0.007 * 0.007 * depth : 0.0;
+    EXPECT_NEAR(mesh.column("force_z_N")[i], expected, 1e-8 * scale) << "row " << i;
+    EXPECT_NEAR(mesh.column("force_x_N")[i], -0.007 * expected, 1e-8 * scale) << "row " << i;
+    EXPECT_NEAR(mesh.column("force_y_N")[i], 0.0, 1e-8 * scale) << "row " << i;
+    if (i + half_thickness_rows < plate.rows()) {
+      EXPECT_NEAR(mesh.column("force_z_N")[i], plate.column("force_z_N")[i + half_thickness_rows], 1e-8 * scale) << "row " << i;
+    }
+  }
+  ASSERT_GT(rod.rows(), 30u);
+  const double disk = M_PI * 0.003 * 0.003;
+  int buried = 0;
+  for (std::size_t i = 0; i < rod.rows(); ++i) {
+    const double depth = rod.column("depth_m")[i];
+    const double expected = depth > 0.0 ? 1e5 * disk * depth : 0.0;
+    EXPECT_NEAR(rod.column("force_z_N")[i], expected, 1e-8 * 1e5 * disk * 0.005) << "row " << i;
+    EXPECT_NEAR(rod.column("force_x_N")[i], -0.007 * expected, 1e-8 * 1e5 * disk * 0.005) << "row " << i;
+    buried += depth > 0.0;
+  }
+  EXPECT_GT(buried, 30);
   fs::remove_all(dir);
 }
 

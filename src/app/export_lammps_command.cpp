@@ -127,6 +127,7 @@ std::string free_flight_script(const Scenario& sc, double surface_z, double v0) 
 void export_lammps(const ExportLammpsOptions& o) {
   toml::table table = parse_toml_file(o.scenario_path);
   for (const auto& assignment : o.overrides) apply_override(table, assignment);
+  resolve_scenario_files(table, o.scenario_path);
   const Scenario sc = load_scenario(table);
   if (sc.contact.law != ContactLawKind::hertz_history) {
     throw InputError("contact.law", "hertz-mindlin", "export-lammps writes gran/hertz/history; only \"hertz-history\" maps onto it");

@@ -53,15 +53,7 @@ class ProgressLine {
 Scenario scenario_of(const RunOptions& o, toml::table& table) {
   table = parse_toml_file(o.scenario_path);
   for (const auto& assignment : o.overrides) apply_override(table, assignment);
-  // A trajectory or mesh file is read relative to the scenario's folder (CONTRACTS.md).
-  if (auto* intruder = table["intruder"].as_table()) {
-    for (const char* key : {"trajectory_file", "mesh_file"}) {
-      if (auto* file = intruder->get_as<std::string>(key)) {
-        const fs::path given(file->get());
-        if (given.is_relative()) *file = (fs::path(o.scenario_path).parent_path() / given).lexically_normal().string();
-      }
-    }
-  }
+  resolve_scenario_files(table, o.scenario_path);
   Scenario sc = load_scenario(table);
   if (o.threads) {
     if (*o.threads < 0) throw InputError("--threads", std::to_string(*o.threads), "must be >= 0 (0 = all cores)");

@@ -244,4 +244,15 @@ toml::table parse_toml_file(const std::string& path) {
   }
 }
 
+void resolve_scenario_files(toml::table& scenario, const std::string& scenario_path) {
+  auto* intruder = scenario["intruder"].as_table();
+  if (!intruder) return;
+  for (const char* key : {"trajectory_file", "mesh_file"}) {
+    if (auto* file = intruder->get_as<std::string>(key)) {
+      const std::filesystem::path given(file->get());
+      if (given.is_relative()) *file = (std::filesystem::path(scenario_path).parent_path() / given).lexically_normal().string();
+    }
+  }
+}
+
 }  // namespace intrude

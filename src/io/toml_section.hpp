@@ -58,4 +58,9 @@ std::optional<std::string> nearest_key(std::string_view word, const std::vector<
 // Parses a TOML file; a syntax error becomes an InputError naming the file and line.
 toml::table parse_toml_file(const std::string& path);
 
+// A scenario's own files (intruder.trajectory_file, intruder.mesh_file), where relative, made
+// relative to the scenario file's folder (CONTRACTS.md), as every command that reads a scenario
+// must see them.
+void resolve_scenario_files(toml::table& scenario, const std::string& scenario_path);
+
 }  // namespace intrude

@@ -1,0 +1,34 @@
+#pragma once
+// Resistive-force theory on any surface: the map of analysis/rft_fit.hpp applied patch by patch
+// to a body's surface (a mesh's facets, the analytic shapes' patches of
+// geometry/solid_patches.hpp), as Li, Zhang & Goldman sum it over a leg (docs/rft.md,
+// "Any shape"). Only a leading patch (its outward normal along its velocity, n . u > 0) feels
+// the grains. Its plane of motion is the vertical plane through its velocity's horizontal part
+// (through its normal's for a vertical velocity; the x-z plane for a horizontal patch moving
+// vertically). In that plane it is the leading face of a plate at Li's angles (beta, gamma),
+// and it feels that plate's stress, over its area projected on the plane: A |n_p|, with n_p its
+// normal's part in the plane (a side patch of a rod dragged sideways counts with its frontal
+// width).
+#include <span>
+
+#include "analysis/rft_fit.hpp"
+#include "core/vec3.hpp"
+#include "geometry/surface_patches.hpp"
+
+namespace intrude {
+
+// The map's force on one patch of outward unit normal n and area A at depth (> 0 below the
+// surface; 0 above it), moving with velocity u.
+Vec3 rft_patch_force(const RftCoefficients& c, const Vec3& normal, double area_m2, double depth_m, const Vec3& velocity);
+
+struct RftLoad {
+  Vec3 force_N, torque_N_m;  // the torque about the reference point
+};
+
+// The sum over the patches (own frame, not turned: the body's axes are the world's), the
+// reference point at `origin` (the free surface at z = 0), moving with velocity v and angular
+// velocity w (a patch at r from the reference point moves with v + w x r).
+RftLoad rft_surface_load(const RftCoefficients& c, std::span<const SurfacePatch> patches, const Vec3& origin, const Vec3& velocity,
+                         const Vec3& angular_velocity);
+
+}  // namespace intrude
