@@ -71,5 +71,25 @@ campaign tiny --budget-min 60 > "$TMP/log2" 2>&1; rc=$?
 grep -q "checksum" "$TMP/log2" || fail "another bed: $(tail -1 "$TMP/log2")"
 [ -e "$R/v1.000_r1" ] && fail "a task ran on another bed"
 
+# "bed_from": a plate campaign on the tiny campaign's bed copies it in rather than raining its
+# own, and its task records that bed's checksum.
+P="$TMP/docs/results/tiny-plate"
+mkdir -p "$P"
+cat > "$P/campaign.json" <<JSON
+{"name": "tiny-plate", "scenario": "tests/data/tiny_plate.toml", "commit": "$COMMIT", "same_bytes_as": [],
+ "sets": ["run.snapshot_depths=[0.002]"], "bed_from": "tiny"}
+JSON
+campaign tiny-plate --budget-min 60 --threads 2 > "$TMP/log3" 2>&1 || { fail "the bed_from campaign exited $?"; cat "$TMP/log3" >&2; }
+grep -q "raining" "$TMP/log3" && fail "the bed_from campaign rained its own bed"
+grep -q "copied into" "$TMP/log3" || fail "the bed_from campaign did not copy the bed: $(tail -2 "$TMP/log3")"
+[ -s "$P/v1.000/force.csv" ] || fail "the bed_from campaign's task has no force.csv"
+python3 - "$P" "$TMP/runs/campaign/tiny" <<'PY' || fail "the bed_from campaign's task is not on the shared bed"
+import json, sys
+t = json.load(open(sys.argv[1] + "/v1.000/task.json"))
+shared = json.load(open(sys.argv[2] + "/bed.json"))
+assert t["bed_checksum"] == json.load(open(sys.argv[1] + "/campaign.json"))["bed"]["bed_checksum"], t
+assert json.load(open(sys.argv[1] + "/bed.json"))["n_grains"] == shared["n_grains"]
+PY
+
 [ $FAILS -eq 0 ] && echo "test_campaign: all checks passed"
 exit $FAILS
