@@ -90,6 +90,8 @@ shared = json.load(open(sys.argv[2] + "/bed.json"))
 assert t["bed_checksum"] == json.load(open(sys.argv[1] + "/campaign.json"))["bed"]["bed_checksum"], t
 assert json.load(open(sys.argv[1] + "/bed.json"))["n_grains"] == shared["n_grains"]
 PY
+campaign tiny-plate tiny --plan > "$TMP/plan2" 2>&1 || fail "--plan of two campaigns exited $?"
+grep -q "tiny-plate: 1 of 1 tasks done" "$TMP/plan2" && grep -q "tiny: " "$TMP/plan2" || fail "--plan of two campaigns: $(cat "$TMP/plan2")"
 
 [ $FAILS -eq 0 ] && echo "test_campaign: all checks passed"
 exit $FAILS
