@@ -162,6 +162,17 @@ TEST(RftPredict, AMeshBoxIsThePlateAndARodItsBottom) {
     return CsvTable::read((dir / (name + ".csv")).string());
   };
   const CsvTable plate = predict("plate"), mesh = predict("mesh"), rod = predict("rod");
+  // --set as intrude run takes it: the rod's diameter doubled is four times the force.
+  const Outcome wide = intrude("predict " + (dir / "rft_model.json").string() + " --scenario " + (dir / "rod.toml").string() +
+                               " --set intruder.diameter=0.012 --out " + (dir / "wide.csv").string());
+  ASSERT_EQ(wide.exit_code, 0) << wide.err;
+  const CsvTable wide_rod = CsvTable::read((dir / "wide.csv").string());
+  ASSERT_EQ(wide_rod.rows(), rod.rows());
+  EXPECT_NEAR(wide_rod.column("force_z_N").back(), 4.0 * rod.column("force_z_N").back(), 1e-8 * wide_rod.column("force_z_N").back());
+  const Outcome typo = intrude("predict " + (dir / "rft_model.json").string() + " --scenario " + (dir / "rod.toml").string() +
+                               " --set intruder.diamter=0.012");
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_NE(typo.err.find("intruder.diamter"), std::string::npos) << typo.err;
   ASSERT_EQ(mesh.rows(), plate.rows());
   ASSERT_GT(mesh.rows(), 30u);
   const double scale = 1e5 * 0.007 * 0.007 * 0.005;  // the largest force; the CSV has 9 digits

@@ -94,8 +94,9 @@ void predict_curve(const PredictOptions& o) {
   }
   if (rft && !o.scenario_path) throw InputError("--scenario", "(missing)", "an RFT model predicts a scenario's plate and motion: give --scenario");
   if (!rft && o.scenario_path) throw InputError("--scenario", *o.scenario_path, "is for an RFT model (intrude fit --rft); this model takes --speed");
+  if (!o.overrides.empty() && !o.scenario_path) throw InputError("--set", o.overrides.front(), "overrides a key of --scenario: give --scenario");
   if (!rft && !(o.speed_m_s > 0.0)) throw InputError("--speed", fmt::format("{:g}", o.speed_m_s), "must be > 0 m/s (required for this model)");
-  const std::string csv = rft ? rft_prediction_csv(o.model_path, *o.scenario_path) : prediction_csv(o, true);
+  const std::string csv = rft ? rft_prediction_csv(o.model_path, *o.scenario_path, o.overrides) : prediction_csv(o, true);
   if (o.out_path) {
     write_file_atomically(*o.out_path, csv);
   } else {

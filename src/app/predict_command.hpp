@@ -4,6 +4,7 @@
 // (docs/predictor.md). Warns on stderr outside the range the model was fitted to.
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace intrude {
 
@@ -17,6 +18,7 @@ struct PredictOptions {
   std::optional<std::string> out_path;  // default stdout
   // With an RFT model (intrude fit --rft): the scenario whose plate and motion to predict.
   std::optional<std::string> scenario_path;
+  std::vector<std::string> overrides;  // --set KEY=VALUE on that scenario, as intrude run takes them
 };
 
 void predict_curve(const PredictOptions& options);

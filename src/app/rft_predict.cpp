@@ -14,6 +14,7 @@
 #include "geometry/body_path.hpp"
 #include "geometry/mesh_patches.hpp"
 #include "geometry/solid_patches.hpp"
+#include "io/scenario.hpp"
 #include "io/toml_section.hpp"
 #include "protocol/scenario_physics.hpp"
 
@@ -111,9 +112,10 @@ std::string surface_prediction_csv(const RftCoefficients& c, const Scenario& sc,
 
 }  // namespace
 
-std::string rft_prediction_csv(const std::string& model_path, const std::string& scenario_path) {
+std::string rft_prediction_csv(const std::string& model_path, const std::string& scenario_path, const std::vector<std::string>& overrides) {
   const RftCoefficients c = read_rft_model(model_path);
   toml::table table = parse_toml_file(scenario_path);
+  for (const std::string& assignment : overrides) apply_override(table, assignment);
   resolve_scenario_files(table, scenario_path);
   const Scenario sc = load_scenario(table);
   const IntruderSpec& in = sc.intruder;

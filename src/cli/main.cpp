@@ -137,7 +137,10 @@ void add_model_commands(CLI::App& app, CommandLine& c) {
   c.predict = app.add_subcommand("predict", "The model's force curve F(z) as CSV (depth_m,time_s,force_z_N), without the engine");
   c.predict->add_option("MODEL", p.model_path, "model file written by intrude fit")->required();
   c.predict->add_option("--speed", p.speed_m_s, "intrusion speed, m/s (required but for an RFT model)");
-  c.predict->add_option("--scenario", p.scenario_path, "an RFT model: the scenario whose plate and motion to predict (docs/rft.md)");
+  c.predict->add_option("--scenario", p.scenario_path, "an RFT model: the scenario whose intruder and motion to predict (docs/rft.md)");
+  c.predict->add_option("--set", p.overrides, "with --scenario: override a scenario key, as intrude run does")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   c.predict->add_option("--diameter", p.diameter_m, "rod or sphere diameter, m (default: the fitted one)");
   c.predict->add_option("--gravity", p.gravity_m_s2, "gravity, m/s^2 (default: the fitted one)");
   c.predict->add_option("--shape", p.shape, "rod, sphere or cone (default rod)");
