@@ -65,6 +65,9 @@ struct HertzHistoryLaw {
     const double spring_n = spring_x * nx + spring_y * ny + spring_z * nz;
     spring_x -= nx * spring_n; spring_y -= ny * spring_n; spring_z -= nz * spring_n;
 
+    // Outside the slide branch, so that the compiler takes it out of the batch loop (a divide
+    // under a mask is done per lane); the same bits as dividing where it is used.
+    const double inv_kt = 1.0 / kt;
     const double damping_coefficient = m_eff * gamma_t;
     const double damping_x = slip_x * damping_coefficient, damping_y = slip_y * damping_coefficient,
                  damping_z = slip_z * damping_coefficient;
@@ -77,7 +80,6 @@ struct HertzHistoryLaw {
       if (spring_length != 0.0 && kt > 0.0) {
         // Rescale the spring so that it holds exactly the capped force.
         const double ratio = coulomb_limit / tangential_mag;
-        const double inv_kt = 1.0 / kt;
         spring_x = (spring_x + damping_x * inv_kt) * ratio - damping_x * inv_kt;
         spring_y = (spring_y + damping_y * inv_kt) * ratio - damping_y * inv_kt;
         spring_z = (spring_z + damping_z * inv_kt) * ratio - damping_z * inv_kt;
