@@ -197,6 +197,6 @@ INSTANTIATE_TEST_SUITE_P(
                       BadKey{"rows_longer_than_the_run",
                              {"intruder.mode=\"free-flight\"", "intruder.mass=0.1", "intruder.max_time=0.01", "intruder.sample_interval=0.1"},
                              "intruder.sample_interval"}),
-    [](const auto& info) { return std::string(info.param.name); });
+    [](const auto& param_info) { return std::string(param_info.param.name); });
 
 }  // namespace

@@ -153,6 +153,31 @@ TEST(PathRun, StressMapIsTheSameForAnyThreadCount) {
   fs::remove_all(two);
 }
 
+// A rod and a sphere on a path write their stress maps too (geometry/solid_patches.hpp): pushed
+// down, the grains push their patches up; dragged along +x, they hold them back.
+TEST(PathRun, RodAndSphereWriteAStressMap) {
+  for (const std::string shape : {"rod", "sphere"}) {
+    const fs::path out = fs::temp_directory_path() / ("intrude_path_run_stress_" + shape);
+    fs::remove_all(out);
+    const std::string intruder = "shape = \"" + shape + "\"\ndiameter = 0.006\nmode = \"path\"\n"
+                                 "path = [[0.0, 0.0, 0.0, -0.5], [0.006, 0.0, 0.0, -0.5], [0.0062, 0.3, 0.0, 0.0], [0.012, 0.3, 0.0, 0.0]]\n";
+    const test::Outcome o = test::run_intrude("run " + scenario_with("stress_" + shape, intruder) + " --quiet --out " + out.string());
+    ASSERT_EQ(o.exit_code, 0) << shape << ": " << o.err;
+    ASSERT_TRUE(fs::exists(out / "path" / "stress_map.csv")) << shape;
+    EXPECT_TRUE(fs::exists(out / "path" / "stress_w2.vtu")) << shape;
+    const CsvTable t = CsvTable::read((out / "path" / "stress_map.csv").string());
+    std::vector<double> fx(3, 0.0), fz(3, 0.0);
+    for (std::size_t i = 0; i < t.rows(); ++i) {
+      const auto segment = static_cast<std::size_t>(t.column("segment")[i]);
+      fx[segment] += t.column("force_x_N")[i];
+      fz[segment] += t.column("force_z_N")[i];
+    }
+    EXPECT_GT(fz[0], 0.0) << shape;  // pushed down
+    EXPECT_LT(fx[2], 0.0) << shape;  // dragged along +x
+    fs::remove_all(out);
+  }
+}
+
 TEST(PathRun, ConstantVelocityKeysAreATwoRowPath) {
   auto run = [](const std::string& name, const std::string& motion) {
     const fs::path out = fs::temp_directory_path() / ("intrude_path_run_" + name);

@@ -127,11 +127,6 @@ TEST(PlateRun, RodReferencePointIsItsBottomCentre) {
   fs::remove_all(out);
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 // A tilted, oblique plate's run stopped by a NaN after its checkpoints (version 3: the plate's
 // axes and size, the rows' positions), then resumed: the bytes of the uninterrupted run.
 TEST(PlateRun, InterruptedRunResumesToTheSameBytes) {

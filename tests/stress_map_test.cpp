@@ -9,6 +9,7 @@
 
 #include "engine/engine.hpp"
 #include "geometry/plate_patches.hpp"
+#include "geometry/solid_patches.hpp"
 #include "protocol/stress_map.hpp"
 
 namespace intrude {
@@ -111,6 +112,72 @@ TEST(StressMap, PatchesSumToTheLoadOnThePlate) {
     loaded_faces += f > 0.0;
   }
   EXPECT_EQ(loaded_faces, 4);
+}
+
+// A rod's and a sphere's stress patches (geometry/solid_patches.hpp): a contact belongs to the
+// face its normal points out of most and to the cell under it, and, as for the plate, the
+// patches' means sum to the load on the body over the same steps.
+TEST(SolidStressPatches, AContactBelongsToTheCellUnderIt) {
+  const SurfacePatches rod = rod_stress_patches(0.01, 0.03, 0.004);  // 3 rings (2.5 rounded), 16 sectors, 8 bands
+  // On the bottom at radius 7 mm, azimuth 45 degrees: the outer ring (6.67 to 10 mm), sector 2.
+  const SurfacePatch& b = rod.patches[rod.patch_of({0.007 * M_SQRT1_2, 0.007 * M_SQRT1_2, 0.0}, {0.0, 0.0, -1.0})];
+  EXPECT_EQ(b.face, 0);
+  EXPECT_NEAR(std::atan2(b.centre.y, b.centre.x), 2.5 * 2.0 * M_PI / 16.0, 1e-12);
+  EXPECT_GT(std::hypot(b.centre.x, b.centre.y), 0.005);
+  // On the side 11 mm up, azimuth -90: the band from 7.5 to 11.25 mm, the sector at 270.
+  const SurfacePatch& side = rod.patches[rod.patch_of({0.0, -0.01, 0.011}, {0.0, -1.0, 0.0})];
+  EXPECT_EQ(side.face, 1);
+  EXPECT_NEAR(side.centre.z, 0.009375, 1e-15);
+  EXPECT_NEAR(std::atan2(side.centre.y, side.centre.x), -M_PI / 2.0 + M_PI / 16.0, 1e-12);
+  // The rim: a normal more down than sideways is the bottom's, the other way the side's; above
+  // the cut, the top band.
+  EXPECT_EQ(rod.patches[rod.patch_of({0.01, 0.0, 0.0}, {0.6, 0.0, -0.8})].face, 0);
+  EXPECT_EQ(rod.patches[rod.patch_of({0.01, 0.0, 0.0}, {0.8, 0.0, -0.6})].face, 1);
+  EXPECT_NEAR(rod.patches[rod.patch_of({0.01, 0.0, 0.5}, {1.0, 0.0, 0.0})].centre.z, 0.03 - 0.001875, 1e-15);
+  const SurfacePatches sphere = sphere_stress_patches(0.01, 0.004);  // 8 zones, 16 sectors
+  const Vec3 n{std::sin(0.3) * std::cos(1.0), std::sin(0.3) * std::sin(1.0), -std::cos(0.3)};  // 0.3 rad from the bottom pole
+  const SurfacePatch& z = sphere.patches[sphere.patch_of(n * 0.01, n)];
+  EXPECT_NEAR(z.centre.z, -0.01 * 0.5 * (1.0 + std::cos(M_PI / 8.0)), 1e-15);  // the first zone, its mean height
+  EXPECT_NEAR(std::atan2(z.centre.y, z.centre.x), 2.5 * 2.0 * M_PI / 16.0, 1e-12);  // 1 rad lies in sector 2
+}
+
+TEST(StressMap, RodAndSpherePatchesSumToTheirLoad) {
+  const double r = 5e-4;
+  for (const bool sphere : {false, true}) {
+    Body body = sphere ? Body::solid_sphere({0, 0, 0}, 0.006) : Body::rod({0, 0, 0}, {0.0, 0.0, 1.0}, 0.006);
+    Particles p;
+    // Grains pressed onto the body: under it, at its side, and (the rod) at its rim, from below
+    // more than from the side (its bottom's, however it bounces).
+    const std::vector<Vec3> places =
+        sphere ? std::vector<Vec3>{{0.0, 0.0, -(0.006 + 0.9 * r)}, {0.006 + 0.9 * r, 0.0, 0.0}, Vec3{0.0, -0.8, -0.6} * (0.006 + 0.9 * r)}
+               : std::vector<Vec3>{{0.002, 0.001, -0.9 * r}, {0.0, 0.006 + 0.9 * r, 0.004}, {0.006 + 0.4 * r, 0.0, -0.75 * r}};
+    for (const Vec3& c : places) p.add({c, {}, {0.0, 0.0, 30.0}, r, 3000.0, 0});
+    EngineSettings s;
+    s.gravity = {};
+    s.timestep_s = 1e-7;
+    Engine<HertzHistoryLaw> engine(std::move(p), Domain{{-0.02, -0.02, -0.02}, {0.02, 0.02, 0.02}}, {body},
+                                   LawTable<HertzHistoryLaw>::uniform({1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false}, 1), s);
+    engine.record_contacts_of(0);
+    engine.compute_forces();
+    StressMapProbe stress(0, sphere ? sphere_stress_patches(0.006, 0.002) : rod_stress_patches(0.006, 0.01, 0.002), {{0.0, 200e-7}}, 1e-7);
+    LoadSum total;
+    const ProbeSchedule schedule[] = {{&stress, 1}, {&total, 1}};
+    engine.run(200, schedule);
+    ASSERT_EQ(stress.done().size(), 1u);
+    const StressWindow& w = stress.done()[0];
+    Vec3 force, torque;
+    int loaded = 0;
+    for (std::size_t k = 0; k < w.force_N.size(); ++k) {
+      force += w.force_N[k];
+      torque += w.torque_N_m[k];
+      loaded += norm(w.force_N[k]) > 0.0;
+    }
+    const Vec3 mean_force = total.force * (1.0 / total.steps), mean_torque = total.torque * (1.0 / total.steps);
+    ASSERT_GT(norm(mean_force), 1e-3) << (sphere ? "sphere" : "rod");
+    EXPECT_NEAR(norm(force - mean_force), 0.0, 1e-12 * norm(mean_force)) << (sphere ? "sphere" : "rod");
+    EXPECT_NEAR(norm(torque - mean_torque), 0.0, 1e-12 * (norm(mean_torque) + 1e-3 * norm(mean_force))) << (sphere ? "sphere" : "rod");
+    EXPECT_EQ(loaded, 3) << (sphere ? "sphere" : "rod");  // one patch per grain
+  }
 }
 
 }  // namespace

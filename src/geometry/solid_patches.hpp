@@ -6,6 +6,7 @@
 // its centre's height the exact area-weighted mean height of the patch, so that a patch wholly
 // below the surface carries the exact integral of the depth over it (a resistive law is linear in
 // depth); its normal is the one at the patch's middle.
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -79,6 +80,57 @@ inline std::vector<SurfacePatch> cone_patches(double half_angle_rad, double heig
                                    {std::cos(half_angle_rad), 0.0, -std::sin(half_angle_rad)}, sectors);
   }
   return out;
+}
+
+// The same cuts as a stress map's patches (protocol/stress_map.hpp), each about `patch_m` on a
+// side, and which patch a contact belongs to (own frame: the point on the surface and the normal
+// towards the grain). A rod's contact belongs to the bottom if its normal points down more than
+// sideways (a rim contact to one face, not two), and to the side otherwise; the side's top band
+// takes every contact above it (the rod is endless; `height_m` is cut past the deepest it goes).
+// A sphere's contact belongs to the zone and sector of its normal.
+namespace solid_patches_detail {
+
+inline int count_for(double length_m, double patch_m, int at_least) {
+  return std::max(at_least, static_cast<int>(std::lround(length_m / patch_m)));
+}
+
+inline int sector_of(double x, double y, int sectors) {
+  const double phi = std::atan2(y, x);
+  const int k = static_cast<int>(std::floor((phi < 0.0 ? phi + 2.0 * M_PI : phi) / (2.0 * M_PI) * sectors));
+  return std::clamp(k, 0, sectors - 1);
+}
+
+}  // namespace solid_patches_detail
+
+inline SurfacePatches rod_stress_patches(double radius_m, double height_m, double patch_m) {
+  using namespace solid_patches_detail;
+  const int rings = count_for(radius_m, patch_m, 1), sectors = count_for(2.0 * M_PI * radius_m, patch_m, 4),
+            bands = count_for(height_m, patch_m, 1);
+  SurfacePatches set;
+  set.patches = rod_patches(radius_m, height_m, rings, bands, sectors);
+  set.patch_of = [=](const Vec3& point, const Vec3& normal) -> std::size_t {
+    const int sector = sector_of(point.x, point.y, sectors);
+    if (-normal.z > std::hypot(normal.x, normal.y)) {
+      const int ring = std::clamp(static_cast<int>(std::hypot(point.x, point.y) / radius_m * rings), 0, rings - 1);
+      return static_cast<std::size_t>(ring * sectors + sector);
+    }
+    const int band = std::clamp(static_cast<int>(std::floor(point.z / height_m * bands)), 0, bands - 1);
+    return static_cast<std::size_t>((rings + band) * sectors + sector);
+  };
+  return set;
+}
+
+inline SurfacePatches sphere_stress_patches(double radius_m, double patch_m) {
+  using namespace solid_patches_detail;
+  const int bands = count_for(M_PI * radius_m, patch_m, 2), sectors = count_for(2.0 * M_PI * radius_m, patch_m, 4);
+  SurfacePatches set;
+  set.patches = sphere_patches(radius_m, bands, sectors);
+  set.patch_of = [=](const Vec3&, const Vec3& normal) -> std::size_t {
+    const double polar = std::acos(std::clamp(-normal.z / norm(normal), -1.0, 1.0));  // 0 at the bottom pole
+    const int band = std::clamp(static_cast<int>(polar / M_PI * bands), 0, bands - 1);
+    return static_cast<std::size_t>(band * sectors + sector_of(normal.x, normal.y, sectors));
+  };
+  return set;
 }
 
 }  // namespace intrude

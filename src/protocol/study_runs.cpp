@@ -10,8 +10,10 @@
 
 #include "core/build_info.hpp"
 #include "core/error.hpp"
+#include "geometry/body_path.hpp"
 #include "geometry/mesh_patches.hpp"
 #include "geometry/plate_patches.hpp"
+#include "geometry/solid_patches.hpp"
 #include "io/atomic_file.hpp"
 #include "io/vtu_writer.hpp"
 #include "protocol/analysis_setup.hpp"
@@ -45,6 +47,23 @@ const char* mode_name(IntruderMode m) {
     case IntruderMode::path: return "path";
   }
   return "constant-speed";
+}
+
+// The stress map's patches of a plate's faces, a mesh's facets, or a rod's or sphere's surface
+// cut about patch_m on a side. The rod's side goes up past the deepest its path takes the tip,
+// by a diameter (start_gap above the surface at the start).
+SurfacePatches stress_patches(const IntruderSpec& in, double patch_m) {
+  switch (in.shape) {
+    case IntruderShape::mesh: return mesh_patches(in.mesh);
+    case IntruderShape::rod: {
+      const double deepest = in.start_gap_m - BodyPath(in.path).extent().low.z;
+      return rod_stress_patches(0.5 * in.diameter_m, deepest + in.diameter_m, patch_m);
+    }
+    case IntruderShape::sphere: return sphere_stress_patches(0.5 * in.diameter_m, patch_m);
+    case IntruderShape::plate:
+    case IntruderShape::cone: break;
+  }
+  return PlatePatches({0.5 * in.length_m, 0.5 * in.width_m, 0.5 * in.thickness_m}, patch_m).as_set();
 }
 
 }  // namespace
@@ -93,10 +112,10 @@ void Study<Law>::run_speed(std::size_t k) {
     engine.emplace(restored_engine(std::move(bed.particles), bodies_, bed.contacts, bed.step, plan.timestep_s));
   }
   engine->set_threads(threads_per_job_);
-  // A plate or a mesh on a path gets a stress map of its faces (facets) over the steady half of
-  // each segment.
+  // A plate, a mesh, a rod or a sphere on a path gets a stress map of its surface over the
+  // steady half of each segment.
   std::optional<StressMapProbe> stress;
-  if (sc_.intruder.prescribed_path() && (sc_.intruder.shape == IntruderShape::plate || sc_.intruder.shape == IntruderShape::mesh)) {
+  if (sc_.intruder.prescribed_path() && sc_.intruder.shape != IntruderShape::cone) {
     const double start_s = static_cast<double>(resume_state ? resume_state->start_step : engine->step_count()) * plan.timestep_s;
     std::vector<std::pair<double, double>> windows;
     const auto& knots = sc_.intruder.path;
@@ -104,9 +123,7 @@ void Study<Law>::run_speed(std::size_t k) {
       windows.emplace_back(start_s + 0.5 * (knots[s].time_s + knots[s + 1].time_s), start_s + knots[s + 1].time_s);
     }
     const double patch_m = sc_.analysis.stress_patch_m.value_or(2.0 * sc_.grains.diameter_m);
-    const Vec3 half{0.5 * sc_.intruder.length_m, 0.5 * sc_.intruder.width_m, 0.5 * sc_.intruder.thickness_m};
-    stress.emplace(intruder_index_, sc_.intruder.mesh ? mesh_patches(sc_.intruder.mesh) : PlatePatches(half, patch_m).as_set(),
-                   std::move(windows), plan.timestep_s);
+    stress.emplace(intruder_index_, stress_patches(sc_.intruder, patch_m), std::move(windows), plan.timestep_s);
     if (!stress_state.empty()) stress->restore(stress_state, run_checkpoint.string());
     engine->record_contacts_of(static_cast<int>(intruder_index_));
   } else if (!stress_state.empty()) {
