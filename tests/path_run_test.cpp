@@ -383,6 +383,29 @@ TEST(RftFitCommand, FitsPathStudiesOfPlates) {
   EXPECT_GT(drag["alpha_x_n_m3"].get<double>(), 0.0);
   EXPECT_FALSE(model["warnings"].empty());
   EXPECT_EQ(model["against_li_generic"].size(), 7u);
+  EXPECT_FALSE(model.contains("zeta_from_rod"));
+  // --rod-study: zeta = 4 alpha mu rho_g g / pi from a rod study's alpha (by hand: alpha = 35,
+  // mu = 0.3, rho_g = 3000, g = 9.81: 393,450 N/m^3), beside the plates' own zeta.
+  const fs::path rod = fs::temp_directory_path() / "intrude_rft_fit_rod_alpha";
+  fs::create_directories(rod / "analysis");
+  std::ofstream(rod / "analysis" / "summary.json")
+      << R"({"alpha": {"value": 35.0, "uncertainty": 2.0}, "inputs": {"friction": 0.3, "grain_density_kg_m3": 3000.0, "gravity_m_s2": 9.81}})";
+  o = test::run_intrude("fit --rft " + out.string() + " --rod-study " + rod.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const nlohmann::json with_rod = read_json(out / "rft_model.json");
+  EXPECT_NEAR(with_rod["zeta_from_rod"]["zeta_n_m3"].get<double>(), 393450.118, 1e-3);
+  EXPECT_NEAR(with_rod["zeta_from_rod"]["zeta_uncertainty_n_m3"].get<double>(), 393450.118 * 2.0 / 35.0, 1e-3);
+  EXPECT_DOUBLE_EQ(with_rod["zeta_from_rod"]["plates_over_rod"].get<double>(),
+                   with_rod["zeta_n_m3"].get<double>() / with_rod["zeta_from_rod"]["zeta_n_m3"].get<double>());
+  // A rod study whose alpha is pending, and --rod-study without --rft: exit 2 naming it.
+  std::ofstream(rod / "analysis" / "summary.json") << R"({"alpha": {"pending": true}, "inputs": {}})";
+  o = test::run_intrude("fit --rft " + out.string() + " --rod-study " + rod.string());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("--rod-study"), std::string::npos) << o.err;
+  o = test::run_intrude("fit " + out.string() + " --rod-study " + rod.string());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("--rod-study"), std::string::npos) << o.err;
+  fs::remove_all(rod);
   fs::remove_all(out);
 }
 

@@ -144,9 +144,31 @@ json drft_fits(const std::vector<Sample>& samples) {
   return out;
 }
 
+// zeta from a rod study's alpha (docs/rft.md): the study's analysis/summary.json, its alpha and
+// the inputs it was made with.
+json zeta_from_rod(const std::string& dir, double plate_zeta_n_m3) {
+  const fs::path path = fs::path(dir) / "analysis" / "summary.json";
+  if (!fs::exists(path)) throw InputError("--rod-study", dir, "must be a rod study analysed by intrude analyze (no analysis/summary.json)");
+  const json s = read_json(path);
+  if (!s.contains("alpha") || !s["alpha"].is_object() || !s["alpha"].contains("value") || !s["alpha"]["value"].is_number()) {
+    throw InputError("--rod-study", dir, "has no alpha yet (pending or not a constant-speed rod study)");
+  }
+  const json& in = s.at("inputs");
+  const double alpha = json_number(s["alpha"], "value", path), alpha_sigma = json_number(s["alpha"], "uncertainty", path);
+  const double scale = 4.0 * json_number(in, "friction", path) * json_number(in, "grain_density_kg_m3", path) *
+                       json_number(in, "gravity_m_s2", path) / M_PI;
+  return {{"study", dir},
+          {"alpha", alpha},
+          {"alpha_uncertainty", alpha_sigma},
+          {"zeta_n_m3", scale * alpha},
+          {"zeta_uncertainty_n_m3", scale * alpha_sigma},
+          {"plates_over_rod", plate_zeta_n_m3 / (scale * alpha)}};
+}
+
 }  // namespace
 
-void fit_rft_model(const std::vector<std::string>& study_dirs, const std::optional<std::string>& out_path) {
+void fit_rft_model(const std::vector<std::string>& study_dirs, const std::optional<std::string>& out_path,
+                   const std::optional<std::string>& rod_study) {
   std::vector<std::string> warnings;
   std::vector<Sample> samples;
   for (const std::string& d : study_dirs) {
@@ -186,7 +208,7 @@ void fit_rft_model(const std::vector<std::string>& study_dirs, const std::option
                           {"li_alpha_z_over_zeta", li.z},
                           {"li_alpha_x_over_zeta", li.x}});
   }
-  const json model = {{"kind", "rft"},
+  json model = {{"kind", "rft"},
                       {"form", "Li, Zhang & Goldman, Science 339, 1408 (2013): leading Fourier terms; docs/rft.md"},
                       {"coefficients_n_m3", coefficients},
                       {"coefficients_over_zeta", over_zeta},
@@ -199,6 +221,7 @@ void fit_rft_model(const std::vector<std::string>& study_dirs, const std::option
                       {"drft", drft_fits(samples)},
                       {"warnings", warnings},
                       {"studies", study_dirs}};
+  if (rod_study) model["zeta_from_rod"] = zeta_from_rod(*rod_study, fit.zeta_n_m3);
   const fs::path out = out_path ? fs::path(*out_path) : fs::path(study_dirs.front()) / "rft_model.json";
   write_file_atomically(out.string(), model.dump(2) + "\n");
   for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";

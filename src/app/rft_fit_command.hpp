@@ -10,6 +10,10 @@
 
 namespace intrude {
 
-void fit_rft_model(const std::vector<std::string>& study_dirs, const std::optional<std::string>& out_path);
+// rod_study: an analysed constant-speed rod study; its alpha gives zeta = 4 alpha mu rho_g g / pi
+// (the rod's bottom a flat plate pushed down: F = zeta (pi D^2/4) z = alpha mu rho_g g D^2 z),
+// written beside the plates' zeta.
+void fit_rft_model(const std::vector<std::string>& study_dirs, const std::optional<std::string>& out_path,
+                   const std::optional<std::string>& rod_study = std::nullopt);
 
 }  // namespace intrude
