@@ -99,12 +99,9 @@ TEST(ModelCli, BadInputExitsTwoNamingTheKey) {
 namespace intrude {
 namespace {
 
-// intrude predict with an RFT model (intrude fit --rft's kind) and a plate scenario: Li's
-// generic map scaled by zeta = 1e5 N/m^3, tiny_plate.toml's 7 x 7 x 2 mm flat plate pushed down
-// at 1 m/s. Its bottom is flat, so every strip is at its centre's depth: F_z = zeta A |z_c|
-// once the centre is below the surface, and 0 before (by hand, row by row).
-TEST(RftPredict, FlatPlateOfTheGenericMap) {
-  const fs::path dir = fs::temp_directory_path() / "intrude_rft_predict";
+// A fresh folder holding dir/rft_model.json: Li's generic map (their coefficients over zeta, typed
+// here from the paper, not read from the code) scaled by zeta = 1e5 N/m^3.
+void write_generic_rft_model(const fs::path& dir) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const char* names[] = {"A00", "A10", "B11", "B01", "B-11", "C11", "C01", "C-11", "D10"};
@@ -113,6 +110,15 @@ TEST(RftPredict, FlatPlateOfTheGenericMap) {
   for (int i = 0; i < 9; ++i) model += std::string(i ? ", " : "") + "\"" + names[i] + "\": " + std::to_string(1e5 * generic[i]);
   model += "}}\n";
   std::ofstream(dir / "rft_model.json") << model;
+}
+
+// intrude predict with an RFT model (intrude fit --rft's kind) and a plate scenario: Li's
+// generic map scaled by zeta = 1e5 N/m^3, tiny_plate.toml's 7 x 7 x 2 mm flat plate pushed down
+// at 1 m/s. Its bottom is flat, so every strip is at its centre's depth: F_z = zeta A |z_c|
+// once the centre is below the surface, and 0 before (by hand, row by row).
+TEST(RftPredict, FlatPlateOfTheGenericMap) {
+  const fs::path dir = fs::temp_directory_path() / "intrude_rft_predict";
+  write_generic_rft_model(dir);
   const Outcome o = intrude("predict " + (dir / "rft_model.json").string() + " --scenario " + INTRUDE_TEST_DATA_DIR +
                             "/tiny_plate.toml --out " + (dir / "p.csv").string());
   ASSERT_EQ(o.exit_code, 0) << o.err;
@@ -141,14 +147,7 @@ TEST(RftPredict, FlatPlateOfTheGenericMap) {
 // diameter D pushed down feels zeta (pi D^2/4) depth on its bottom and nothing on its side.
 TEST(RftPredict, AMeshBoxIsThePlateAndARodItsBottom) {
   const fs::path dir = fs::temp_directory_path() / "intrude_rft_predict_shapes";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const char* names[] = {"A00", "A10", "B11", "B01", "B-11", "C11", "C01", "C-11", "D10"};
-  const double generic[] = {0.206, 0.169, 0.212, 0.358, 0.055, -0.124, 0.253, 0.007, 0.088};
-  std::string model = "{\"kind\": \"rft\", \"coefficients_n_m3\": {";
-  for (int i = 0; i < 9; ++i) model += std::string(i ? ", " : "") + "\"" + names[i] + "\": " + std::to_string(1e5 * generic[i]);
-  model += "}}\n";
-  std::ofstream(dir / "rft_model.json") << model;
+  write_generic_rft_model(dir);
   test::write_ascii_stl(dir / "box.stl", test::box({0.0035, 0.0035, 0.001}));
   const std::string bed = "seed = 5\n[container]\nlength_x = 0.02\nlength_y = 0.02\nheight = 0.05\n[preparation]\nbed_height = 0.012\n";
   std::ofstream(dir / "plate.toml") << bed << "[intruder]\nshape = \"plate\"\nlength = 0.007\nwidth = 0.007\nthickness = 0.002\n"

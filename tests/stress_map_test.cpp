@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "engine/engine.hpp"
@@ -62,52 +63,65 @@ class LoadSum : public Probe {
   int steps = 0;
 };
 
-TEST(StressMap, PatchesSumToTheLoadOnThePlate) {
-  // A tilted plate at rest, grains pressed onto four of its faces and an edge, no gravity:
-  // they bounce off over the steps, so the load changes from step to step.
-  const double r = 5e-4;
-  Body plate = Body::plate({0, 0, 0}, {std::cos(0.3), 0.0, -std::sin(0.3)}, {std::sin(0.3), 0.0, std::cos(0.3)}, {0.01, 0.006, 0.002});
-  const Vec3 x = plate.side_axis, y = plate.own_y(), z = plate.axis;
+// Grains of radius r at `places`, spinning, pressed onto `body` at rest without gravity, for
+// 200 steps of 0.1 us: they bounce off over the steps, so the load changes from step to step.
+// The stress map's one window over those steps, and the engine's mean load on the body.
+struct PressedGrains {
+  StressWindow window;
+  Vec3 mean_force, mean_torque;
+};
+
+PressedGrains press_grains(const Body& body, const std::vector<Vec3>& places, double r, SurfacePatches patches) {
   Particles p;
-  const Vec3 places[] = {z * (0.001 + 0.9 * r) + x * 0.003, z * -(0.001 + 0.9 * r) - y * 0.002, x * (0.005 + 0.9 * r),
-                         y * -(0.003 + 0.9 * r) + x * 0.001, (x * 1.0 + z * 1.0) * (1.0 / std::sqrt(2.0)) * (0.9 * r) + x * 0.005 + z * 0.001};
   for (const Vec3& c : places) p.add({c, {}, {0.0, 0.0, 30.0}, r, 3000.0, 0});
   EngineSettings s;
   s.gravity = {};
   s.timestep_s = 1e-7;
-  Engine<HertzHistoryLaw> engine(std::move(p), Domain{{-0.02, -0.02, -0.02}, {0.02, 0.02, 0.02}}, {plate},
+  Engine<HertzHistoryLaw> engine(std::move(p), Domain{{-0.02, -0.02, -0.02}, {0.02, 0.02, 0.02}}, {body},
                                  LawTable<HertzHistoryLaw>::uniform({1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false}, 1), s);
   engine.record_contacts_of(0);
   engine.compute_forces();
-  StressMapProbe stress(0, PlatePatches(plate.half_size, 0.002).as_set(), {{0.0, 200e-7}}, 1e-7);
+  StressMapProbe stress(0, std::move(patches), {{0.0, 200e-7}}, 1e-7);
   LoadSum total;
   const ProbeSchedule schedule[] = {{&stress, 1}, {&total, 1}};
   engine.run(200, schedule);
-  ASSERT_EQ(stress.done().size(), 1u);
-  const StressWindow& w = stress.done()[0];
-  EXPECT_EQ(w.steps, 200u);
+  EXPECT_EQ(stress.done().size(), 1u);
+  return {stress.done().at(0), total.force * (1.0 / total.steps), total.torque * (1.0 / total.steps)};
+}
+
+// The patches' means sum to the engine's load over the same steps, to rounding.
+void expect_sums_to_the_load(const PressedGrains& g, const std::string& what) {
   Vec3 force, torque;
   double contacts = 0.0;
-  for (std::size_t k = 0; k < w.force_N.size(); ++k) {
-    force += w.force_N[k];
-    torque += w.torque_N_m[k];
-    contacts += w.contacts[k];
+  for (std::size_t k = 0; k < g.window.force_N.size(); ++k) {
+    force += g.window.force_N[k];
+    torque += g.window.torque_N_m[k];
+    contacts += g.window.contacts[k];
   }
-  const Vec3 mean_force = total.force * (1.0 / total.steps), mean_torque = total.torque * (1.0 / total.steps);
-  ASSERT_GT(norm(mean_force), 1e-3);
-  EXPECT_NEAR(force.x, mean_force.x, 1e-12 * norm(mean_force));
-  EXPECT_NEAR(force.y, mean_force.y, 1e-12 * norm(mean_force));
-  EXPECT_NEAR(force.z, mean_force.z, 1e-12 * norm(mean_force));
-  EXPECT_NEAR(torque.x, mean_torque.x, 1e-12 * norm(mean_torque));
-  EXPECT_NEAR(torque.y, mean_torque.y, 1e-12 * norm(mean_torque));
-  EXPECT_NEAR(torque.z, mean_torque.z, 1e-12 * norm(mean_torque));
-  EXPECT_GT(contacts, 0.0);
+  ASSERT_GT(norm(g.mean_force), 1e-3) << what;
+  EXPECT_EQ(g.window.steps, 200u) << what;
+  EXPECT_NEAR(norm(force - g.mean_force), 0.0, 1e-12 * norm(g.mean_force)) << what;
+  EXPECT_NEAR(norm(torque - g.mean_torque), 0.0, 1e-12 * norm(g.mean_torque)) << what;
+  EXPECT_GT(contacts, 0.0) << what;
+}
+
+TEST(StressMap, PatchesSumToTheLoadOnThePlate) {
+  // A tilted plate, grains pressed onto four of its faces and an edge.
+  const double r = 5e-4;
+  Body plate = Body::plate({0, 0, 0}, {std::cos(0.3), 0.0, -std::sin(0.3)}, {std::sin(0.3), 0.0, std::cos(0.3)}, {0.01, 0.006, 0.002});
+  const Vec3 x = plate.side_axis, y = plate.own_y(), z = plate.axis;
+  const std::vector<Vec3> places = {z * (0.001 + 0.9 * r) + x * 0.003, z * -(0.001 + 0.9 * r) - y * 0.002, x * (0.005 + 0.9 * r),
+                                    y * -(0.003 + 0.9 * r) + x * 0.001,
+                                    (x * 1.0 + z * 1.0) * (1.0 / std::sqrt(2.0)) * (0.9 * r) + x * 0.005 + z * 0.001};
+  const PlatePatches grid(plate.half_size, 0.002);
+  const PressedGrains g = press_grains(plate, places, r, grid.as_set());
+  expect_sums_to_the_load(g, "plate");
   // The patches that feel a force are those the grains touch (4 faces), not the others.
   int loaded_faces = 0;
   for (int face = 0; face < 6; ++face) {
     double f = 0.0;
-    for (std::size_t k = 0; k < w.force_N.size(); ++k) {
-      if (stress.patches().patches[k].face == face) f += norm(w.force_N[k]);
+    for (std::size_t k = 0; k < g.window.force_N.size(); ++k) {
+      if (grid.patches()[k].face == face) f += norm(g.window.force_N[k]);
     }
     loaded_faces += f > 0.0;
   }
@@ -144,39 +158,19 @@ TEST(SolidStressPatches, AContactBelongsToTheCellUnderIt) {
 TEST(StressMap, RodAndSpherePatchesSumToTheirLoad) {
   const double r = 5e-4;
   for (const bool sphere : {false, true}) {
-    Body body = sphere ? Body::solid_sphere({0, 0, 0}, 0.006) : Body::rod({0, 0, 0}, {0.0, 0.0, 1.0}, 0.006);
-    Particles p;
-    // Grains pressed onto the body: under it, at its side, and (the rod) at its rim, from below
-    // more than from the side (its bottom's, however it bounces).
+    const Body body = sphere ? Body::solid_sphere({0, 0, 0}, 0.006) : Body::rod({0, 0, 0}, {0.0, 0.0, 1.0}, 0.006);
+    // Grains under the body, at its side, and (the rod) at its rim, from below more than from
+    // the side (its bottom's, however it bounces).
     const std::vector<Vec3> places =
         sphere ? std::vector<Vec3>{{0.0, 0.0, -(0.006 + 0.9 * r)}, {0.006 + 0.9 * r, 0.0, 0.0}, Vec3{0.0, -0.8, -0.6} * (0.006 + 0.9 * r)}
                : std::vector<Vec3>{{0.002, 0.001, -0.9 * r}, {0.0, 0.006 + 0.9 * r, 0.004}, {0.006 + 0.4 * r, 0.0, -0.75 * r}};
-    for (const Vec3& c : places) p.add({c, {}, {0.0, 0.0, 30.0}, r, 3000.0, 0});
-    EngineSettings s;
-    s.gravity = {};
-    s.timestep_s = 1e-7;
-    Engine<HertzHistoryLaw> engine(std::move(p), Domain{{-0.02, -0.02, -0.02}, {0.02, 0.02, 0.02}}, {body},
-                                   LawTable<HertzHistoryLaw>::uniform({1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false}, 1), s);
-    engine.record_contacts_of(0);
-    engine.compute_forces();
-    StressMapProbe stress(0, sphere ? sphere_stress_patches(0.006, 0.002) : rod_stress_patches(0.006, 0.01, 0.002), {{0.0, 200e-7}}, 1e-7);
-    LoadSum total;
-    const ProbeSchedule schedule[] = {{&stress, 1}, {&total, 1}};
-    engine.run(200, schedule);
-    ASSERT_EQ(stress.done().size(), 1u);
-    const StressWindow& w = stress.done()[0];
-    Vec3 force, torque;
+    const std::string what = sphere ? "sphere" : "rod";
+    const PressedGrains g =
+        press_grains(body, places, r, sphere ? sphere_stress_patches(0.006, 0.002) : rod_stress_patches(0.006, 0.01, 0.002));
+    expect_sums_to_the_load(g, what);
     int loaded = 0;
-    for (std::size_t k = 0; k < w.force_N.size(); ++k) {
-      force += w.force_N[k];
-      torque += w.torque_N_m[k];
-      loaded += norm(w.force_N[k]) > 0.0;
-    }
-    const Vec3 mean_force = total.force * (1.0 / total.steps), mean_torque = total.torque * (1.0 / total.steps);
-    ASSERT_GT(norm(mean_force), 1e-3) << (sphere ? "sphere" : "rod");
-    EXPECT_NEAR(norm(force - mean_force), 0.0, 1e-12 * norm(mean_force)) << (sphere ? "sphere" : "rod");
-    EXPECT_NEAR(norm(torque - mean_torque), 0.0, 1e-12 * (norm(mean_torque) + 1e-3 * norm(mean_force))) << (sphere ? "sphere" : "rod");
-    EXPECT_EQ(loaded, 3) << (sphere ? "sphere" : "rod");  // one patch per grain
+    for (const Vec3& f : g.window.force_N) loaded += norm(f) > 0.0;
+    EXPECT_EQ(loaded, 3) << what;  // one patch per grain
   }
 }
 
