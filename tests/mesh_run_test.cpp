@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "contact/hertz_history.hpp"
+#include <nlohmann/json.hpp>
+
 #include "core/vec3.hpp"
 #include "engine/engine.hpp"
 #include "geometry/triangle_mesh.hpp"
@@ -212,6 +214,16 @@ TEST(MeshRun, StressMapPerFacetOnAPath) {
   ASSERT_EQ(o.exit_code, 0) << o.err;
   EXPECT_EQ(slurp(one / "path" / "stress_map.csv"), slurp(out / "path" / "stress_map.csv"));
   EXPECT_TRUE(fs::exists(out / "path" / "stress_w2.vtu"));
+  // Its stress map is the raw material of a local RFT fit (any shape); the plate-level fit
+  // refuses a mesh and names the way that takes it.
+  o = test::run_intrude("fit --rft --local " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const nlohmann::json model = nlohmann::json::parse(slurp(out / "rft_model.json"));
+  EXPECT_NE(model["source"].get<std::string>().find("local"), std::string::npos);
+  EXPECT_GT(model["sample_count"].get<int>(), 0);
+  o = test::run_intrude("fit --rft " + out.string());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("--local"), std::string::npos) << o.err;
   fs::remove_all(out);
   fs::remove_all(one);
 }

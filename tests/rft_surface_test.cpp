@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "analysis/rft_fit.hpp"
@@ -91,6 +92,30 @@ TEST(RftSurface, OnePatchIsThePlate) {
     EXPECT_EQ(norm(rft_patch_force(kLiGenericMap, -bottom, L * W, -centre_z, v)), 0.0);
     EXPECT_EQ(norm(rft_patch_force(kLiGenericMap, bottom, L * W, -0.001, v)), 0.0);
   }
+}
+
+// The inverse (a fit from a stress map): patches facing every way, moving every way, each
+// given the map's own force, give back samples from which the fit recovers the map. The
+// coefficients are made up, not Li's, so that no symmetry of Li's can hide an error.
+TEST(RftSurface, PatchSamplesOfAMapFitBackToIt) {
+  const RftCoefficients truth{1.1, 0.4, -0.3, 0.7, 0.2, -0.5, 0.6, 0.15, 0.25};
+  std::vector<RftSample> samples;
+  for (int i = 0; i < 24; ++i) {
+    const double polar = M_PI * (i + 0.5) / 24.0, azimuth = 0.9 * i;
+    const Vec3 n{std::sin(polar) * std::cos(azimuth), std::sin(polar) * std::sin(azimuth), -std::cos(polar)};
+    for (int j = 0; j < 12; ++j) {
+      const double g = -M_PI + 2.0 * M_PI * (j + 0.5) / 12.0;
+      const Vec3 u{0.1 * std::cos(g) * std::cos(0.3 * j), 0.1 * std::cos(g) * std::sin(0.3 * j), 0.1 * std::sin(g)};
+      const double area = 1e-5, depth = 0.02 + 0.001 * j;
+      const std::optional<RftSample> s = rft_patch_sample(n, area, depth, u, rft_patch_force(truth, n, area, depth, u));
+      EXPECT_EQ(s.has_value(), dot(n, u) > 0.0);
+      if (s) samples.push_back(*s);
+    }
+  }
+  ASSERT_GT(samples.size(), 100u);
+  const RftFit fit = fit_rft(samples, "test");
+  for (std::size_t k = 0; k < 9; ++k) EXPECT_NEAR(fit.coefficients[k], truth[k], 1e-9) << kRftCoefficientNames[k];
+  EXPECT_LT(fit.rms_residual_n_m3, 1e-9);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 // and it feels that plate's stress, over its area projected on the plane: A |n_p|, with n_p its
 // normal's part in the plane (a side patch of a rod dragged sideways counts with its frontal
 // width).
+#include <optional>
 #include <span>
 
 #include "analysis/rft_fit.hpp"
@@ -17,9 +18,23 @@
 
 namespace intrude {
 
+// A leading patch's plane of motion and angles: e its horizontal direction, Li's beta and gamma,
+// and |n_p|, the part of the normal in the plane (its area counts that much). None for a patch
+// that does not lead (n . u <= 0) or whose normal lies across the plane.
+struct RftPatchFrame {
+  Vec3 e;
+  double beta_rad, gamma_rad, in_plane;
+};
+std::optional<RftPatchFrame> rft_patch_frame(const Vec3& normal, const Vec3& velocity);
+
 // The map's force on one patch of outward unit normal n and area A at depth (> 0 below the
 // surface; 0 above it), moving with velocity u.
 Vec3 rft_patch_force(const RftCoefficients& c, const Vec3& normal, double area_m2, double depth_m, const Vec3& velocity);
+
+// The inverse, for a fit from a stress map (intrude fit --rft --local): the grains' mean force
+// on a patch as the sample of the map it measures, in Li's angles, over the projected area A |n_p|
+// (sigma_x along Li's x = -e, sigma_z up). None where the patch does not lead or is not buried.
+std::optional<RftSample> rft_patch_sample(const Vec3& normal, double area_m2, double depth_m, const Vec3& velocity, const Vec3& force_N);
 
 struct RftLoad {
   Vec3 force_N, torque_N_m;  // the torque about the reference point

@@ -94,8 +94,9 @@ ModelFitStudy read_study(const fs::path& dir, ModelSource& source) {
 void fit_model(const FitOptions& o) {
   if (o.study_dirs.empty()) throw InputError("STUDY_DIR", "(none)", "give at least one study folder");
   if (o.rod_study && !o.rft) throw InputError("--rod-study", *o.rod_study, "goes with --rft (the plates' zeta against the rod's alpha)");
+  if (o.local && !o.rft) throw InputError("--local", "(set)", "goes with --rft (a map from the runs' stress maps)");
   if (o.rft) {
-    fit_rft_model(o.study_dirs, o.out_path, o.rod_study);
+    fit_rft_model(o.study_dirs, o.out_path, o.rod_study, o.local);
     return;
   }
   std::vector<ModelFitStudy> studies;

@@ -13,6 +13,7 @@ struct FitOptions {
   bool rft = false;  // Li et al.'s resistive-force map from path studies of plates (app/rft_fit_command.hpp)
   // With rft: an analysed rod study whose alpha gives zeta = 4 alpha mu rho_g g / pi to compare.
   std::optional<std::string> rod_study;
+  bool local = false;  // with rft: the runs' stress maps, patch by patch, instead of the plates' means
 };
 
 void fit_model(const FitOptions& options);

@@ -9,9 +9,11 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/rft_fit.hpp"
+#include "analysis/rft_surface.hpp"
 #include "app/analysis_outputs.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/csv_table.hpp"
 
 namespace intrude {
 
@@ -45,7 +47,10 @@ double deg(double rad) { return rad * 180.0 / M_PI; }
 
 // Our plate in the x-z plane against Li's frame (docs/rft.md): Li's x points against our x, so
 // gamma_Li = atan2(-v_z, v_x), beta_Li = -attack_angle, sigma_x_Li = -F_x / A, sigma_z = F_z / A.
-std::vector<Sample> study_samples(const fs::path& dir, std::vector<std::string>& warnings) {
+// Each finished run of an analysed path study: its run.json, where that is, its analysis (the
+// path's segments) and the bed's phi0. A run not done is named in the warnings and left out.
+template <class PerRun>
+void for_each_done_run(const fs::path& dir, std::vector<std::string>& warnings, PerRun&& per_run) {
   if (!fs::is_directory(dir)) throw InputError("STUDY_DIR", dir.string(), "must be a path study folder (missing)");
   const fs::path summary_path = dir / "summary.json", analysis_path = dir / "analysis" / "summary.json";
   const json summary = read_json(summary_path);
@@ -53,7 +58,6 @@ std::vector<Sample> study_samples(const fs::path& dir, std::vector<std::string>&
   if (!fs::exists(analysis_path)) throw InputError("STUDY_DIR", dir.string(), "must be analysed by intrude analyze (no analysis/summary.json)");
   const json analysis = read_json(analysis_path);
   const double phi0 = json_number(summary, "phi0", summary_path);
-  std::vector<Sample> out;
   const json& runs = summary["runs"];
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const json& ar = analysis["runs"][r];
@@ -62,8 +66,23 @@ std::vector<Sample> study_samples(const fs::path& dir, std::vector<std::string>&
       continue;
     }
     const fs::path run_path = dir / runs[r]["run_json"].get<std::string>();
-    const json run = read_json(run_path);
-    if (run.value("shape", "") != "plate") throw InputError(run_path.string(), "shape " + run.value("shape", "?"), "--rft fits plates only");
+    per_run(read_json(run_path), run_path, ar, phi0);
+  }
+}
+
+// Whether the path turns anywhere in segment k (knots k and k + 1 hold an angular velocity).
+bool turns_in(const json& knots, std::size_t k) {
+  bool turning = false;
+  for (int c = 4; c < 7; ++c) turning |= knots[k][c].get<double>() != 0.0 || knots[k + 1][c].get<double>() != 0.0;
+  return turning;
+}
+
+std::vector<Sample> study_samples(const fs::path& dir, std::vector<std::string>& warnings) {
+  std::vector<Sample> out;
+  for_each_done_run(dir, warnings, [&](const json& run, const fs::path& run_path, const json& ar, double phi0) {
+    if (run.value("shape", "") != "plate") {
+      throw InputError(run_path.string(), "shape " + run.value("shape", "?"), "--rft fits plates only; --rft --local fits any shape from its stress map");
+    }
     const double area = json_number(run, "length_m", run_path) * json_number(run, "width_m", run_path);
     const double beta = (0.0 - json_number(run, "attack_angle_deg", run_path)) * M_PI / 180.0;  // no -0
     // Half the plate's vertical reach: a centre shallower than that leaves part of it above the surface.
@@ -74,8 +93,7 @@ std::vector<Sample> study_samples(const fs::path& dir, std::vector<std::string>&
     for (std::size_t k = 0; k < segments.size(); ++k) {
       const json& seg = segments[k];
       const json& steady = seg["steady"];
-      bool turning = false;
-      for (int c = 4; c < 7; ++c) turning |= knots[k][c].get<double>() != 0.0 || knots[k + 1][c].get<double>() != 0.0;
+      const bool turning = turns_in(knots, k);
       const double vx = seg["mean_velocity_m_s"][0].get<double>(), vy = seg["mean_velocity_m_s"][1].get<double>(),
                    vz = seg["mean_velocity_m_s"][2].get<double>();
       const std::string name = fmt::format("{}: {} segment {}", dir.string(), ar.value("dir", "?"), k);
@@ -98,7 +116,40 @@ std::vector<Sample> study_samples(const fs::path& dir, std::vector<std::string>&
       out.push_back({{beta, std::atan2(0.0 - vz, vx), depth, -f[0].get<double>() / area, f[2].get<double>() / area}, name, k,
                      std::hypot(vx, vz), phi0 * json_number(run, "grain_density_kg_m3", run_path)});
     }
-  }
+  });
+  return out;
+}
+
+// The local stress map (docs/rft.md, "A fit from the stress map"): every patch of every window
+// that leads (n . u > 0) and lies deeper than its own size, in a segment of constant velocity
+// without turning, is a sample of the map at its own angles (analysis/rft_surface.hpp), whatever
+// the shape. A window whose patches are all behind the motion gives nothing.
+std::vector<Sample> local_samples(const fs::path& dir, std::vector<std::string>& warnings) {
+  std::vector<Sample> out;
+  for_each_done_run(dir, warnings, [&](const json& run, const fs::path& run_path, const json& ar, double phi0) {
+    const fs::path map_path = run_path.parent_path() / "stress_map.csv";
+    if (!fs::exists(map_path)) {
+      throw InputError(map_path.string(), "(missing)", "--rft --local needs each run's stress map (a path run of any shape but the cone writes one)");
+    }
+    const CsvTable t = CsvTable::read(map_path.string());
+    const json& segments = ar["segments"];
+    std::size_t taken = 0;
+    for (std::size_t i = 0; i < t.rows(); ++i) {
+      const auto k = static_cast<std::size_t>(t.column("segment")[i]);
+      if (k >= segments.size() || !segments[k]["constant_velocity"].get<bool>() || turns_in(run["path"], k)) continue;
+      const double area = t.column("area_m2")[i], depth = t.column("centre_depth_m")[i];
+      if (!(depth > std::sqrt(area))) continue;
+      const Vec3 n{t.column("normal_x")[i], t.column("normal_y")[i], t.column("normal_z")[i]};
+      const Vec3 u{t.column("v_x_m_s")[i], t.column("v_y_m_s")[i], t.column("v_z_m_s")[i]};
+      const Vec3 f{t.column("force_x_N")[i], t.column("force_y_N")[i], t.column("force_z_N")[i]};
+      const std::optional<RftSample> sample = rft_patch_sample(n, area, depth, u, f);
+      if (!sample) continue;
+      out.push_back({*sample, fmt::format("{}: {} segment {} patch {}", dir.string(), ar.value("dir", "?"), k, t.column("patch")[i]), k,
+                     norm(u), phi0 * json_number(run, "grain_density_kg_m3", run_path)});
+      ++taken;
+    }
+    if (taken == 0) warnings.push_back(fmt::format("{}: {} has no leading patch below the surface; left out", dir.string(), ar.value("dir", "?")));
+  });
   return out;
 }
 
@@ -168,11 +219,11 @@ json zeta_from_rod(const std::string& dir, double plate_zeta_n_m3) {
 }  // namespace
 
 void fit_rft_model(const std::vector<std::string>& study_dirs, const std::optional<std::string>& out_path,
-                   const std::optional<std::string>& rod_study) {
+                   const std::optional<std::string>& rod_study, bool local) {
   std::vector<std::string> warnings;
   std::vector<Sample> samples;
   for (const std::string& d : study_dirs) {
-    for (Sample& s : study_samples(d, warnings)) samples.push_back(std::move(s));
+    for (Sample& s : local ? local_samples(d, warnings) : study_samples(d, warnings)) samples.push_back(std::move(s));
   }
   std::vector<RftSample> rft;
   for (const Sample& s : samples) rft.push_back(s.rft);
@@ -184,8 +235,11 @@ void fit_rft_model(const std::vector<std::string>& study_dirs, const std::option
     over_zeta[kRftCoefficientNames[i]] = fit.coefficients[i] / fit.zeta_n_m3;
     generic[kRftCoefficientNames[i]] = kLiGenericMap[i];
   }
+  // A local fit has a sample per patch and window: the list is written up to kListedSamples.
+  constexpr std::size_t kListedSamples = 2000;
   json sample_list = json::array();
   for (const Sample& s : samples) {
+    if (sample_list.size() == kListedSamples) break;
     const RftAlpha a = rft_alpha(fit.coefficients, s.rft.beta_rad, s.rft.gamma_rad);
     sample_list.push_back({{"run", s.dir},
                            {"beta_deg", deg(s.rft.beta_rad)},
@@ -209,6 +263,8 @@ void fit_rft_model(const std::vector<std::string>& study_dirs, const std::option
                           {"li_alpha_x_over_zeta", li.x}});
   }
   json model = {{"kind", "rft"},
+                 {"source", local ? "local stress map: each leading patch below the surface a sample" : "plates: each segment's mean force a sample"},
+                 {"sample_count", samples.size()},
                       {"form", "Li, Zhang & Goldman, Science 339, 1408 (2013): leading Fourier terms; docs/rft.md"},
                       {"coefficients_n_m3", coefficients},
                       {"coefficients_over_zeta", over_zeta},
@@ -218,7 +274,7 @@ void fit_rft_model(const std::vector<std::string>& study_dirs, const std::option
                       {"samples", sample_list},
                       {"against_li_generic", against_li},
                       {"li_generic_over_zeta", generic},
-                      {"drft", drft_fits(samples)},
+                      {"drft", local ? json::array() : drft_fits(samples)},
                       {"warnings", warnings},
                       {"studies", study_dirs}};
   if (rod_study) model["zeta_from_rod"] = zeta_from_rod(*rod_study, fit.zeta_n_m3);

@@ -13,7 +13,9 @@ namespace intrude {
 // rod_study: an analysed constant-speed rod study; its alpha gives zeta = 4 alpha mu rho_g g / pi
 // (the rod's bottom a flat plate pushed down: F = zeta (pi D^2/4) z = alpha mu rho_g g D^2 z),
 // written beside the plates' zeta.
+// local: every leading patch of each run's stress map a sample (any shape), instead of each
+// segment's plate-level mean.
 void fit_rft_model(const std::vector<std::string>& study_dirs, const std::optional<std::string>& out_path,
-                   const std::optional<std::string>& rod_study = std::nullopt);
+                   const std::optional<std::string>& rod_study = std::nullopt, bool local = false);
 
 }  // namespace intrude

@@ -133,6 +133,7 @@ void add_model_commands(CLI::App& app, CommandLine& c) {
   c.fit->add_option("STUDY_DIR", f.study_dirs, "study folders analysed by intrude analyze")->required();
   c.fit->add_option("--out", f.out_path, "model file (default STUDY_DIR/model.json of the first study; rft_model.json with --rft)");
   c.fit->add_flag("--rft", f.rft, "Li et al.'s resistive-force map from path studies of plates (docs/rft.md)");
+  c.fit->add_flag("--local", f.local, "with --rft: every leading patch of the runs' stress maps a sample, for any shape (docs/rft.md)");
   c.fit->add_option("--rod-study", f.rod_study, "with --rft: an analysed rod study; its alpha gives zeta = 4 alpha mu rho_g g / pi");
   intrude::PredictOptions& p = c.predicting;
   c.predict = app.add_subcommand("predict", "The model's force curve F(z) as CSV (depth_m,time_s,force_z_N), without the engine");
