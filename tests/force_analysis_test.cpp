@@ -166,6 +166,36 @@ TEST(ForceAnalysis, AlphaWindowStopsTwoRodDiametersAboveTheFloor) {
   EXPECT_LT(a.alpha->window_m.first, a.speeds[0].peak_depth_m + s.peak_exclusion_m + 1.5 * truth.row_depth_m);
 }
 
+// One realization deeper than the others (the campaign's realization_depth): below the depth
+// they all reach the mean is the deep one alone, so a fast speed's crossover, which lies
+// deeper, is found; alpha's window stops where every realization still reaches.
+TEST(ForceAnalysis, ADeeperRealizationCarriesTheMeanBelowTheOthers) {
+  const ForceAnalysisSettings s = paper_settings();
+  test::SyntheticTruth deep, shallow;
+  shallow.max_depth_m = 0.03;  // at 2 m/s t~ = 1 lies at 9 cm
+  std::vector<ForceTrace> traces;
+  for (double v0 : {0.3, 2.0}) {
+    traces.push_back(test::synthetic_trace(deep, s, v0, 21));
+    for (unsigned r = 1; r < 4; ++r) traces.push_back(test::synthetic_trace(shallow, s, v0, 21 + r, -3e-5 * r));
+  }
+  const ForceAnalysis a = analyze_forces(traces, s);
+  ASSERT_EQ(a.speeds.size(), 2u);
+  const SpeedAnalysis& fast = a.speeds[1];
+  EXPECT_NEAR(fast.common_depth_m, 0.03 - 9e-5, 1e-12);
+  EXPECT_NEAR(fast.mean.depth_m.back(), deep.max_depth_m, 1e-12);
+  // Below the common depth the mean is the deep realization's own force.
+  for (std::size_t i = 0; i < fast.mean.depth_m.size(); ++i) {
+    if (fast.mean.depth_m[i] > fast.common_depth_m) {
+      EXPECT_EQ(fast.mean.force_N[i], traces[4].force_N[i]) << "row " << i;
+    }
+  }
+  ASSERT_TRUE(fast.crossover);
+  EXPECT_NEAR(fast.crossover->crossover.value, deep.crossover_t_tilde, 3.0 * fast.crossover->crossover.uncertainty + 0.05);
+  ASSERT_TRUE(a.alpha);
+  EXPECT_LE(a.alpha->window_m.second, a.speeds[0].common_depth_m);
+  EXPECT_EQ(a.speeds[0].realization_alpha.size(), 4u);
+}
+
 // Realizations of each speed (noise of their own, rows at other depths) are averaged before
 // the peak is read, and their scatter gives the uncertainties: over many studies the peak
 // exponent and alpha come out within them at the calibrated rate.

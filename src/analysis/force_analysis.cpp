@@ -70,34 +70,50 @@ double interpolate(const std::vector<double>& z, const std::vector<double>& y, d
   return (1.0 - u) * y[lo] + u * y[hi];
 }
 
-// The realizations' mean on the first one's depths, where every realization reaches.
+// The realizations' mean on the deepest one's depths: at each depth, the mean of those that
+// reach it. A study may run one realization deeper than the others (intruder.realization_depth:
+// the peak needs only the first centimetres, the crossover of a fast speed the deep run), so
+// below the depth they all reach the mean is over fewer of them.
 ForceTrace mean_trace(std::span<const ForceTrace* const> realizations) {
-  const ForceTrace& base = *realizations.front();
+  const ForceTrace* deepest = realizations.front();
+  for (const ForceTrace* r : realizations) {
+    if (!r->depth_m.empty() && (deepest->depth_m.empty() || r->depth_m.back() > deepest->depth_m.back())) deepest = r;
+  }
+  const ForceTrace& base = *deepest;
   if (realizations.size() == 1) return base;
   ForceTrace mean;
   mean.v0_m_s = base.v0_m_s;
   for (std::size_t i = 0; i < base.depth_m.size(); ++i) {
     const double z = base.depth_m[i];
     double sum = 0.0;
-    bool covered = true;
+    int covering = 0;
     for (const ForceTrace* r : realizations) {
       const double f = interpolate(r->depth_m, r->force_N, z);
-      covered = covered && std::isfinite(f);
+      if (!std::isfinite(f)) continue;
       sum += f;
+      ++covering;
     }
-    if (!covered) continue;
+    if (covering == 0) continue;
     mean.depth_m.push_back(z);
     mean.time_s.push_back(base.time_s[i]);
-    mean.force_N.push_back(sum / static_cast<double>(realizations.size()));
+    mean.force_N.push_back(sum / static_cast<double>(covering));
   }
   return mean;
 }
 
+// The deepest depth every realization reaches.
+double common_depth(std::span<const ForceTrace* const> realizations) {
+  double common = INFINITY;
+  for (const ForceTrace* r : realizations) common = std::min(common, r->depth_m.empty() ? 0.0 : r->depth_m.back());
+  return common;
+}
+
 // The study's alpha window on a speed's curve: from the end of its peak region to floor
-// clearance above the floor.
+// clearance above the floor, and no deeper than every realization reaches (the scatter
+// between them is alpha's uncertainty, so each must cover the window).
 std::pair<double, double> alpha_window(const SpeedAnalysis& speed, const ForceAnalysisSettings& s) {
   const double start = std::isfinite(speed.peak_depth_m) ? speed.peak_depth_m + s.peak_exclusion_m : s.peak_exclusion_m;
-  return {start, s.bed_depth_m - s.floor_clearance_m};
+  return {start, std::min(s.bed_depth_m - s.floor_clearance_m, speed.common_depth_m)};
 }
 
 std::optional<AlphaFit> fit_alpha_window(const ForceTrace& trace, std::pair<double, double> window, const ForceAnalysisSettings& s) {
@@ -188,6 +204,7 @@ SpeedAnalysis analyze_speed(std::span<const ForceTrace* const> realizations, con
   a.v0_m_s = realizations.front()->v0_m_s;
   a.realizations = static_cast<int>(realizations.size());
   a.mean = mean_trace(realizations);
+  a.common_depth_m = common_depth(realizations);
   const double spacing = row_spacing(a.mean.depth_m);
   a.force_smoothed_N = moving_average(a.mean.force_N, half_window(s.smoothing_depth_m, spacing));
   for (double z : a.mean.depth_m) a.t_tilde.push_back(s.t_tilde(z, a.v0_m_s));

@@ -57,8 +57,10 @@ struct AlphaFit {
 struct SpeedAnalysis {
   double v0_m_s = 0.0;
   int realizations = 1;
-  // The mean curve over the realizations, on the first one's depths (where they all reach).
+  // The mean curve over the realizations, on the deepest one's depths: at each depth the mean
+  // of those that reach it, so below common_depth_m (where they all reach) over fewer.
   ForceTrace mean;
+  double common_depth_m = INFINITY;
   Estimate peak_force_N;             // uncertainty: the realizations' scatter at the peak
   double peak_depth_m = 0.0;
   double peak_quasi_static_N = 0.0;  // alpha mu rho_g g D^2 z at the peak's depth
