@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "io/scenario.hpp"
+#include "io/toml_section.hpp"
 #include "protocol/scenario_physics.hpp"
 
 namespace intrude {
@@ -116,7 +117,10 @@ TEST(Scenario, ShippedExamplesAreValid) {
   for (const auto& entry : std::filesystem::directory_iterator(INTRUDE_EXAMPLES_DIR)) {
     if (entry.path().extension() != ".toml") continue;
     SCOPED_TRACE(entry.path().string());
-    EXPECT_NO_THROW(load_scenario(toml::parse_file(entry.path().string())));
+    // As every command reads a scenario: its mesh or trajectory file relative to its folder.
+    toml::table table = toml::parse_file(entry.path().string());
+    resolve_scenario_files(table, entry.path().string());
+    EXPECT_NO_THROW(load_scenario(table));
     ++count;
   }
   EXPECT_GE(count, 3);
