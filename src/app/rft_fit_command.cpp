@@ -45,8 +45,6 @@ constexpr LiPoint kLiPoints[] = {
 
 double deg(double rad) { return rad * 180.0 / M_PI; }
 
-// Our plate in the x-z plane against Li's frame (docs/rft.md): Li's x points against our x, so
-// gamma_Li = atan2(-v_z, v_x), beta_Li = -attack_angle, sigma_x_Li = -F_x / A, sigma_z = F_z / A.
 // Each finished run of an analysed path study: its run.json, where that is, its analysis (the
 // path's segments) and the bed's phi0. A run not done is named in the warnings and left out.
 template <class PerRun>
@@ -77,6 +75,8 @@ bool turns_in(const json& knots, std::size_t k) {
   return turning;
 }
 
+// Our plate in the x-z plane against Li's frame (docs/rft.md): Li's x points against our x, so
+// gamma_Li = atan2(-v_z, v_x), beta_Li = -attack_angle, sigma_x_Li = -F_x / A, sigma_z = F_z / A.
 std::vector<Sample> study_samples(const fs::path& dir, std::vector<std::string>& warnings) {
   std::vector<Sample> out;
   for_each_done_run(dir, warnings, [&](const json& run, const fs::path& run_path, const json& ar, double phi0) {
