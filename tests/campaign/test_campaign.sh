@@ -92,6 +92,11 @@ assert json.load(open(sys.argv[1] + "/bed.json"))["n_grains"] == shared["n_grain
 PY
 campaign tiny-plate tiny --plan > "$TMP/plan2" 2>&1 || fail "--plan of two campaigns exited $?"
 grep -q "tiny-plate: 1 of 1 tasks done" "$TMP/plan2" && grep -q "tiny: " "$TMP/plan2" || fail "--plan of two campaigns: $(cat "$TMP/plan2")"
+# --until: a time already past, or not a time, is refused with exit 2 before anything runs.
+campaign tiny --until 00:00 --plan > "$TMP/until1" 2>&1; rc=$?
+[ $rc -eq 2 ] && grep -q "has passed" "$TMP/until1" || fail "--until 00:00: exit $rc, $(tail -1 "$TMP/until1")"
+campaign tiny --until 25:99 --plan > "$TMP/until2" 2>&1; rc=$?
+[ $rc -eq 2 ] && grep -q "HH:MM" "$TMP/until2" || fail "--until 25:99: exit $rc, $(tail -1 "$TMP/until2")"
 
 [ $FAILS -eq 0 ] && echo "test_campaign: all checks passed"
 exit $FAILS
