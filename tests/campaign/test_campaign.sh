@@ -92,9 +92,13 @@ assert json.load(open(sys.argv[1] + "/bed.json"))["n_grains"] == shared["n_grain
 PY
 campaign tiny-plate tiny --plan > "$TMP/plan2" 2>&1 || fail "--plan of two campaigns exited $?"
 grep -q "tiny-plate: 1 of 1 tasks done" "$TMP/plan2" && grep -q "tiny: " "$TMP/plan2" || fail "--plan of two campaigns: $(cat "$TMP/plan2")"
-# --until: a time already past, or not a time, is refused with exit 2 before anything runs.
-campaign tiny --until 00:00 --plan > "$TMP/until1" 2>&1; rc=$?
-[ $rc -eq 2 ] && grep -q "has passed" "$TMP/until1" || fail "--until 00:00: exit $rc, $(tail -1 "$TMP/until1")"
+# --until: a time already past (a minute ago: its next occurrence is 24 h ahead), or not a time, is
+# refused with exit 2 before anything runs; a time just after midnight is tomorrow's, and accepted.
+past=$(date -u -d '1 minute ago' +%H:%M)
+campaign tiny --until "$past" --plan > "$TMP/until1" 2>&1; rc=$?
+[ $rc -eq 2 ] && grep -q "has passed" "$TMP/until1" || fail "--until $past: exit $rc, $(tail -1 "$TMP/until1")"
+soon=$(date -u -d '3 hours' +%H:%M)
+campaign tiny --until "$soon" --plan > "$TMP/until3" 2>&1 || fail "--until $soon (3 h ahead): $(tail -1 "$TMP/until3")"
 campaign tiny --until 25:99 --plan > "$TMP/until2" 2>&1; rc=$?
 [ $rc -eq 2 ] && grep -q "HH:MM" "$TMP/until2" || fail "--until 25:99: exit $rc, $(tail -1 "$TMP/until2")"
 
