@@ -90,6 +90,8 @@ TEST(Scenario, BadInputNamesTheKey) {
       {"negative seed", {"seed=-1"}, "seed"},
       {"bed above container", {"preparation.bed_height=0.5"}, "preparation.bed_height"},
       {"cone half-angle out of range", {"intruder.half_angle_deg=95"}, "intruder.half_angle_deg"},
+      {"negative rest speed", {"run.rest_speed=-0.01"}, "run.rest_speed"},
+      {"rest buffer below a grain", {"run.rest_speed=0.01", "run.rest_buffer=0.001"}, "largest grain"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);

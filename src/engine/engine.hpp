@@ -22,6 +22,7 @@
 #include "engine/contact_batch.hpp"
 #include "engine/contact_partner.hpp"
 #include "engine/probe.hpp"
+#include "engine/rest_zones.hpp"
 #include "engine/slab_claims.hpp"
 #include "geometry/body.hpp"
 #include "geometry/body_path.hpp"
@@ -59,6 +60,8 @@ struct EngineSettings {
   } containment;
   // Appended to every instability message (what to change, in the caller's terms).
   std::string instability_hint;
+  // Resting grains (engine/rest_zones.hpp): off by default.
+  RestSettings rest;
 };
 
 // One active contact as seen by observers (after the last force evaluation).
@@ -131,6 +134,10 @@ class Engine {
   std::uint64_t rebuild_count() const { return rebuilds_; }
   std::uint64_t body_rebuild_count() const { return body_rebuilds_; }
   std::uint64_t near_rebuild_count() const { return near_rebuilds_; }
+  // With rest on: the grains resting since the last classification, and the sum over steps of
+  // the resting grains (the work saved, in grain-steps).
+  std::size_t resting_grains() const { return resting_count_; }
+  std::uint64_t resting_grain_steps() const { return resting_grain_steps_; }
   StateView view() const {
     StateView v{particles_, bodies_, body_loads_, time_, step_};
     v.body_contacts = body_contacts_;
@@ -172,6 +179,9 @@ class Engine {
   // body lists from the old ones.
   void carry_histories(std::span<const std::uint32_t> order);
   void index_near_list();
+  // With rest on, after each list build: which grains rest, and which owners of the near list
+  // hold only pairs of resting grains (still_owner_), which the force loop skips.
+  void classify_rest();
   PairEntries near_entries() const { return {near_.offsets, near_.other}; }
   double near_gap_m() const { return settings_.near_gap_per_skin * settings_.skin_m; }
   // A step that leaves its second half kick pending (step_state_.kick_pending), and the kick applied.
@@ -226,6 +236,10 @@ class Engine {
   // (evaluate_batch), its sums (sum_batch), then the chunk's grain-body contacts (body_contacts,
   // true if one is deeper than the guard allows).
   void force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch);
+  // Owners [first, last) of the chunk that starts at `chunk`: their pairs and body contacts
+  // (true if one is deeper than the guard allows).
+  bool force_owners(std::uint32_t chunk, std::uint32_t first, std::uint32_t last, std::vector<BodyLoad>& slab_loads,
+                    double deep_pair, double deep_body, std::vector<BodyContactRecord>* records, ContactBatch<History>& batch);
   void sum_batch(const ContactBatch<History>& batch, std::uint32_t m);
   bool body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body,
                      std::vector<BodyContactRecord>* records);
@@ -300,6 +314,11 @@ class Engine {
   // so the force loop can walk a chunk's entries in one flat loop.
   std::vector<std::uint8_t> owner_in_chunk_;
   std::vector<ContactBatch<History>> batches_;  // one per thread
+  // Rest (classify_rest): a byte per grain, empty while rest is off.
+  std::vector<std::uint8_t> resting_, still_owner_;
+  RestCubes rest_cubes_;
+  std::size_t resting_count_ = 0;
+  std::uint64_t resting_grain_steps_ = 0;
   // The slabs of each colour, and where each thread's share of them starts (team + 1 entries),
   // for the team and the lists they were shared out for.
   std::vector<int> colour_slabs_[2];

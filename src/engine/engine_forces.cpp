@@ -107,15 +107,6 @@ void Engine<Law>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_c
 
 template <class Law>
 void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch) {
-  // Raw restrict pointers: the arrays never alias, and saying so keeps them in registers.
-  const PositionRadius* __restrict packed = packed_position_.data();
-  const std::uint32_t* __restrict offsets = near_.offsets.data();
-  const std::uint32_t* __restrict other = near_.other.data();
-  StoredHistory* __restrict history = pair_history_.data();
-  const std::uint8_t* __restrict owner_in_chunk = owner_in_chunk_.data();
-  const std::uint32_t* __restrict entry = batch.entry.data();
-  History* __restrict bhistory = batch.history.data();
-  const MinimumImage image = domain_.minimum_image();
   // Overlap guard: a pair is too deep when r < (1 - f) (r_i + r_j), a grain on a body when
   // its distance < (1 - 2 f) r_i; with the guard off neither can hold.
   const double f_deep = settings_.max_overlap_fraction;
@@ -130,28 +121,55 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
     records->clear();
   }
   const std::uint32_t slab_end = lists_.slab_begin[slab + 1];
+  const std::uint8_t* still = still_owner_.empty() ? nullptr : still_owner_.data();
   for (std::uint32_t chunk = lists_.slab_begin[slab]; chunk < slab_end; chunk += ContactBatch<History>::kChunkGrains) {
     const std::uint32_t chunk_end = std::min(slab_end, chunk + ContactBatch<History>::kChunkGrains);
-    // Pass 1: which of the chunk's list entries touch (screen_pairs.hpp), then their histories
-    // into the batch. The chunk's histories are then all cleared: pass 3 writes back those of
-    // the touching pairs, and a pair that has come apart forgets its history.
-    const std::uint32_t k_begin = offsets[chunk], k_end = offsets[chunk_end];
-    const ScreenResult screened = screen_pairs({packed, other, owner_in_chunk, chunk, k_begin, k_end, image, deep_pair, reinterpret_cast<const char*>(history), sizeof(StoredHistory)},
-                                               {batch.owner.data(), batch.partner.data(), batch.entry.data(), batch.dx.data(),
-                                                batch.dy.data(), batch.dz.data()});
-    const std::uint32_t m = screened.touching;
-    too_deep |= screened.too_deep ? 1u : 0u;
-    for (std::uint32_t c = 0; c < m; ++c) bhistory[c] = widen_history<History>(history[entry[c]]);
-    std::fill(history + k_begin, history + k_end, StoredHistory{});
-
-    // Pass 2: the contact law over the batch.
-    evaluate_batch(batch, m);
-
-    // Pass 3: the sums, in list order (flat, as pass 1), then the grain-body contacts.
-    sum_batch(batch, m);
-    too_deep |= body_contacts(chunk, chunk_end, slab_loads, deep_body, records) ? 1u : 0u;
+    if (still == nullptr) {
+      too_deep |= force_owners(chunk, chunk, chunk_end, slab_loads, deep_pair, deep_body, records, batch) ? 1u : 0u;
+      continue;
+    }
+    // With resting grains (engine/rest_zones.hpp): the runs of owners that are not still.
+    for (std::uint32_t a = chunk; a < chunk_end;) {
+      while (a < chunk_end && still[a]) ++a;
+      std::uint32_t b = a;
+      while (b < chunk_end && !still[b]) ++b;
+      if (a < b) too_deep |= force_owners(chunk, a, b, slab_loads, deep_pair, deep_body, records, batch) ? 1u : 0u;
+      a = b;
+    }
   }
   deep = too_deep != 0 ? 1 : 0;
+}
+
+template <class Law>
+bool Engine<Law>::force_owners(std::uint32_t chunk, std::uint32_t first, std::uint32_t last, std::vector<BodyLoad>& slab_loads,
+                               double deep_pair, double deep_body, std::vector<BodyContactRecord>* records,
+                               ContactBatch<History>& batch) {
+  const PositionRadius* __restrict packed = packed_position_.data();
+  const std::uint32_t* __restrict offsets = near_.offsets.data();
+  const std::uint32_t* __restrict other = near_.other.data();
+  StoredHistory* __restrict history = pair_history_.data();
+  const std::uint8_t* __restrict owner_in_chunk = owner_in_chunk_.data();
+  const std::uint32_t* __restrict entry = batch.entry.data();
+  History* __restrict bhistory = batch.history.data();
+  const MinimumImage image = domain_.minimum_image();
+  // Pass 1: which of the owners' list entries touch (screen_pairs.hpp), then their histories
+  // into the batch. The entries' histories are then all cleared: pass 3 writes back those of
+  // the touching pairs, and a pair that has come apart forgets its history.
+  const std::uint32_t k_begin = offsets[first], k_end = offsets[last];
+  const ScreenResult screened = screen_pairs({packed, other, owner_in_chunk, chunk, k_begin, k_end, image, deep_pair, reinterpret_cast<const char*>(history), sizeof(StoredHistory)},
+                                             {batch.owner.data(), batch.partner.data(), batch.entry.data(), batch.dx.data(),
+                                              batch.dy.data(), batch.dz.data()});
+  const std::uint32_t m = screened.touching;
+  for (std::uint32_t c = 0; c < m; ++c) bhistory[c] = widen_history<History>(history[entry[c]]);
+  std::fill(history + k_begin, history + k_end, StoredHistory{});
+
+  // Pass 2: the contact law over the batch.
+  evaluate_batch(batch, m);
+
+  // Pass 3: the sums, in list order (flat, as pass 1), then the grain-body contacts.
+  sum_batch(batch, m);
+  const bool body_deep = body_contacts(first, last, slab_loads, deep_body, records);
+  return screened.too_deep || body_deep;
 }
 
 template <class Law>
@@ -325,6 +343,9 @@ void Engine<Law>::compute_forces() {
   template void Engine<L>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts); \
   template void Engine<L>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch); \
   template void Engine<L>::sum_batch(const ContactBatch<History>& batch, std::uint32_t m); \
+  template bool Engine<L>::force_owners(std::uint32_t chunk, std::uint32_t first, std::uint32_t last, std::vector<BodyLoad>& slab_loads, \
+                                        double deep_pair, double deep_body, std::vector<BodyContactRecord>* records, \
+                                        ContactBatch<History>& batch); \
   template bool Engine<L>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body, \
                                          std::vector<BodyContactRecord>* records); \
   template void Engine<L>::forces_of_thread(int thread, int team); \

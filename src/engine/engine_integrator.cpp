@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <type_traits>
 
@@ -76,12 +77,15 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end,
   const int kicks = pass.twice ? 2 : 1;
   std::size_t i = begin;
   double sum = 0.0;
+  // A resting grain is not kicked: its velocity stays zero (engine/rest_zones.hpp).
+  const std::uint8_t* __restrict rest = resting_.empty() ? nullptr : resting_.data();
 #ifdef INTRUDE_TRANSPOSE8_AVX512
   // A grain's motion record and load record line up field by field (v, w against F, T): one
   // multiply by (a, a, a, b, b, b) and one add, the radius and mass lanes left as they are.
   constexpr __mmask8 kVelocityLanes = 0x3f, kSpinLanes = 0x38;
   __m512d sum8 = _mm512_setzero_pd();
   for (; i < end; ++i) {
+    if (rest != nullptr && rest[i]) continue;
     const __m512d scale = _mm512_mask_mov_pd(_mm512_set1_pd(half_dt * inv_mass[i]), kSpinLanes, _mm512_set1_pd(half_dt * inv_inertia[i]));
     const __m512d f = _mm512_load_pd(&load[i].fx);
     __m512d v = _mm512_load_pd(&motion[i].vx);
@@ -94,6 +98,7 @@ bool Engine<Law>::kick_range(double half_dt, std::size_t begin, std::size_t end,
   for (double l : lanes) sum += l;
 #endif
   for (; i < end; ++i) {
+    if (rest != nullptr && rest[i]) continue;
     const double a = half_dt * inv_mass[i];
     const double b = half_dt * inv_inertia[i];
     const GrainLoad& f = load[i];
@@ -197,8 +202,11 @@ void Engine<Law>::advance() {
     // Kick and drift block by block, so the drift finds the kicked velocities in L1.
     double largest = 0.0, speed2 = 0.0;
     bool finite = true;
+    const std::uint8_t* rest = resting_.empty() ? nullptr : resting_.data();
     for (std::size_t b = begin; b < end; b += kIntegrateBlock) {
       const std::size_t block_end = std::min(end, b + kIntegrateBlock);
+      // A block of resting grains: neither kick nor drift would change it (engine/rest_zones.hpp).
+      if (rest != nullptr && std::all_of(rest + b, rest + block_end, [](std::uint8_t r) { return r != 0; })) continue;
       finite &= kick_range(0.5 * dt, b, block_end, kicks);
       largest = std::max(largest, drift_range(dt, b, block_end, speed2));
     }
@@ -222,6 +230,7 @@ void Engine<Law>::advance() {
   list_state_.drift.bodies_moved = have_origin && bodies_moved_past_half_skin(bodies_, lists_, settings_.skin_m);
   ++step_;
   time_ = static_cast<double>(step_) * dt;
+  resting_grain_steps_ += resting_count_;
   if (max2 == INFINITY) report_bad_grain("position");
 
   evaluate_forces();

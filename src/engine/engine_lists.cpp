@@ -71,6 +71,7 @@ void Engine<Law>::rebuild_lists() {
   slab_contacts_.resize(lists_.n_slabs);
   slab_deep_.assign(lists_.n_slabs, 0);
   index_near_list();
+  classify_rest();
   list_state_.built = true;
   ++rebuilds_;
 }
@@ -83,6 +84,7 @@ void Engine<Law>::rebuild_near_list() {
   std::swap(pair_history_, spare_history_);
   near_travel_m_ = 0.0;
   index_near_list();
+  classify_rest();
   ++near_rebuilds_;
 }
 
@@ -114,6 +116,27 @@ void Engine<Law>::index_near_list() {
 }
 
 template <class Law>
+void Engine<Law>::classify_rest() {
+  if (!settings_.rest.on()) return;
+  resting_count_ = classify_resting(particles_, bodies_, domain_, settings_.rest, rest_cubes_, resting_);
+  // An owner is still when it and all its partners rest: then every pair it owns is between
+  // two still grains, and their springs keep their values.
+  still_owner_.resize(particles_.size());
+  const std::uint8_t* rest = resting_.data();
+  const std::uint32_t* offsets = near_.offsets.data();
+  const std::uint32_t* other = near_.other.data();
+  std::uint8_t* still = still_owner_.data();
+  const std::int64_t n = static_cast<std::int64_t>(particles_.size());
+#pragma omp parallel for schedule(static) num_threads(team_size()) if (team_size() > 1)
+  for (std::int64_t s = 0; s < n; ++s) {
+    const auto i = static_cast<std::uint32_t>(s);
+    bool yes = rest[i] != 0;
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1] && yes; ++k) yes = rest[other[k]] != 0;
+    still[i] = yes ? 1 : 0;
+  }
+}
+
+template <class Law>
 void Engine<Law>::rebuild_body_lists_only() {
   // The grains keep their order, so a grain's old and new entries sit side by side: each new
   // entry takes the history of the old entry for the same body, if there was one.
@@ -130,6 +153,9 @@ void Engine<Law>::rebuild_body_lists_only() {
       }
     }
   }
+  // The bodies are what wakes resting grains: a driven intruder moves while the grains beside
+  // it still rest, and only the body lists see it.
+  classify_rest();
   ++body_rebuilds_;
 }
 
@@ -137,6 +163,7 @@ void Engine<Law>::rebuild_body_lists_only() {
   template void Engine<L>::rebuild_lists(); \
   template void Engine<L>::rebuild_near_list(); \
   template void Engine<L>::index_near_list(); \
+  template void Engine<L>::classify_rest(); \
   template void Engine<L>::rebuild_body_lists_only();
 INTRUDE_ENGINE_MEMBERS(HertzHistoryLaw)
 INTRUDE_ENGINE_MEMBERS(HertzMindlinLaw)

@@ -438,6 +438,8 @@ RunSpec read_run(TomlSection s) {
     throw InputError(s.path_of("inject_nan_at_step"), g(nan_step), "must be a whole number of steps >= 0 (0 = off)");
   }
   r.inject_nan_at_step = static_cast<std::uint64_t>(nan_step);
+  r.rest_speed_m_s = require_non_negative(s.path_of("rest_speed"), s.number_or("rest_speed", r.rest_speed_m_s), "m/s (0 = off)");
+  if (auto buffer = s.optional_number("rest_buffer")) r.rest_buffer_m = require_positive(s.path_of("rest_buffer"), *buffer, "m");
   s.finish();
   return r;
 }
@@ -604,6 +606,12 @@ void check_consistency(const Scenario& sc) {
     throw InputError("intruder.max_depth", g(sc.intruder.max_depth_m),
                      fmt::format("must leave 3 grain diameters above the floor: < {:g} m for a {:g} m bed", deepest,
                                  sc.preparation.bed_height_m));
+  }
+  // A moving grain's partners must be awake: the buffer spans at least the largest grain.
+  const double largest_grain_m = sc.grains.diameter_m * (1.0 + 0.5 * sc.grains.polydispersity);
+  if (sc.run.rest_buffer_m && *sc.run.rest_buffer_m < largest_grain_m) {
+    throw InputError("run.rest_buffer", g(*sc.run.rest_buffer_m),
+                     fmt::format("must be at least the largest grain's diameter ({:g} m)", largest_grain_m));
   }
   const PreparationSpec& prep = sc.preparation;
   if (prep.method == PreparationMethod::lattice && prep.bed_file.empty()) {

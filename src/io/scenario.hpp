@@ -156,6 +156,11 @@ struct RunSpec {
   bool allow_unsafe_timestep = false;
   // Fault injection for tests: after this engine step the velocity of grain 0 becomes NaN (0 = off).
   std::uint64_t inject_nan_at_step = 0;
+  // Resting grains during the intrusion (engine/rest_zones.hpp, docs/rest-zones.md): grains
+  // slower than rest_speed, farther than rest_buffer from every faster grain and from the
+  // intruder, are held still. 0 = off; rest_buffer defaults to 3 grain diameters.
+  double rest_speed_m_s = 0.0;
+  std::optional<double> rest_buffer_m;
 };
 
 struct Scenario;

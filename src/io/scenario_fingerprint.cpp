@@ -45,7 +45,7 @@ StudyFingerprints study_fingerprints(const toml::table& table, const Scenario& s
     }
   }
   if (auto* t = bed_keys["run"].as_table()) {
-    for (const char* k : {"sample_depth", "snapshot_depths"}) t->erase(k);
+    for (const char* k : {"sample_depth", "snapshot_depths", "rest_speed", "rest_buffer"}) t->erase(k);
     if (sc.preparation.method == PreparationMethod::rain) t->erase("timestep");
   }
   bed_keys.erase("analysis");

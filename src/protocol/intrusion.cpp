@@ -185,6 +185,7 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
                                const IntrusionBoundary<Law>& at_boundary) {
   const IntruderSpec& spec = s.intruder;
   const double dt = engine.settings().timestep_s;
+  const std::uint64_t first_step = engine.step_count();
   const bool dynamic = spec.dynamic();
   const bool at_rest = spec.mode == IntruderMode::constant_force;
   // A path's rows and end follow time, as a dynamic run's do.
@@ -298,7 +299,10 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
     }
   }
   return {std::move(averager.samples), state.start_tip_z_m, engine.step_count() - state.start_step, stop_watch.state,
-          static_cast<double>(state.start_step) * dt};
+          static_cast<double>(state.start_step) * dt,
+          engine.step_count() > first_step ? static_cast<double>(engine.resting_grain_steps()) /
+                                                 (static_cast<double>(engine.particles().size()) * static_cast<double>(engine.step_count() - first_step))
+                                           : 0.0};
 }
 
 template IntrusionResult drive_intruder(Engine<HertzHistoryLaw>, std::size_t, const Scenario&, double, double,

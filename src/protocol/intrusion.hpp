@@ -66,6 +66,7 @@ struct IntrusionResult {
   std::uint64_t steps;
   StopState stop;  // dynamic modes
   double start_time_s;
+  double resting_fraction = 0.0;  // with run.rest_speed: the share of grain-steps at rest (of this process's steps)
 };
 
 // The loop's own state at a chunk boundary: everything a checkpoint needs besides the engine

@@ -183,6 +183,10 @@ EngineSettings engine_settings(const Scenario& s, const Container& container) {
   return settings;
 }
 
+RestSettings rest_settings(const Scenario& s) {
+  return {s.run.rest_speed_m_s, s.run.rest_buffer_m.value_or(3.0 * s.grains.diameter_m)};
+}
+
 template <class Law>
 void run_steps(Engine<Law>& engine, std::uint64_t n, std::span<const ProbeSchedule> probes, std::uint64_t inject) {
   const std::uint64_t now = engine.step_count();

@@ -72,6 +72,8 @@ struct SettleProgress {
 // The engine settings of a scenario: time step, gravity, skin, threads, and the instability
 // guards (overlap limit, the container the grains must stay in, the hint for messages).
 EngineSettings engine_settings(const Scenario& scenario, const Container& container);
+// The scenario's resting grains (run.rest_speed, run.rest_buffer), for an intrusion's engine.
+RestSettings rest_settings(const Scenario& scenario);
 
 // Runs n steps; with run.inject_nan_at_step inside them, grain 0's velocity becomes NaN after
 // that step (a fault injected for tests of the instability guards).

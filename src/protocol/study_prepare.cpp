@@ -86,10 +86,11 @@ void Study<Law>::check_materials(const Particles& grains) const {
 template <class Law>
 Engine<Law> Study<Law>::restored_engine(Particles grains, const std::vector<Body>& with_bodies,
                                         const SavedContacts<History>& contacts, std::uint64_t step,
-                                        std::optional<double> timestep_s) const {
+                                        std::optional<double> timestep_s, EngineFor use) const {
   check_materials(grains);
   EngineSettings settings = settings_;
   if (timestep_s) settings.timestep_s = *timestep_s;
+  if (use == EngineFor::intrusion) settings.rest = rest_settings(sc_);
   Engine<Law> e(std::move(grains), container_.domain, with_bodies, grain_laws<Law>(sc_, with_bodies.size()), settings);
   e.restore(contacts, step);
   return e;

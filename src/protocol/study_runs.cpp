@@ -104,12 +104,12 @@ void Study<Law>::run_speed(std::size_t k) {
     for (Body& b : c.bodies) {
       if (b.shape == BodyShape::mesh) b.mesh = sc_.intruder.mesh.get();
     }
-    engine.emplace(restored_engine(c.particles, c.bodies, c.contacts, c.step, plan.timestep_s));
+    engine.emplace(restored_engine(c.particles, c.bodies, c.contacts, c.step, plan.timestep_s, EngineFor::intrusion));
     run_resume_[k].reset();
   } else {
     BedCheckpoint<History> bed = read_bed_checkpoint<History>(bed_path_.string());
     shift_bed(bed.particles, container_.domain, plan.offset_x_m, plan.offset_y_m);
-    engine.emplace(restored_engine(std::move(bed.particles), bodies_, bed.contacts, bed.step, plan.timestep_s));
+    engine.emplace(restored_engine(std::move(bed.particles), bodies_, bed.contacts, bed.step, plan.timestep_s, EngineFor::intrusion));
   }
   engine->set_threads(threads_per_job_);
   // A plate, a mesh, a rod or a sphere on a path gets a stress map of its surface over the
@@ -248,6 +248,11 @@ void Study<Law>::write_run_outputs(const PlannedRun& plan, const IntrusionResult
                                    {"bed_checksum", bed_checksum_},
                                    {"version", build_info().version},
                                    {"commit", build_info().commit}};
+  if (sc_.run.rest_speed_m_s > 0.0) {
+    // The resting share is of this process's steps: a resumed run's, of its last part.
+    const RestSettings rest = rest_settings(sc_);
+    run_json["rest"] = {{"speed_m_s", rest.speed_m_s}, {"buffer_m", rest.buffer_m}, {"resting_fraction", r.resting_fraction}};
+  }
   if (sc_.intruder.shape == IntruderShape::plate) {
     run_json["length_m"] = sc_.intruder.length_m;
     run_json["width_m"] = sc_.intruder.width_m;

@@ -36,9 +36,12 @@ class Study {
 
  private:
   void check_materials(const Particles& grains) const;
-  // With a run's own time step (intruder.timesteps) where given, else run.timestep.
+  // With a run's own time step (intruder.timesteps) where given, else run.timestep; an
+  // intrusion's engine with the scenario's resting grains (run.rest_speed).
+  enum class EngineFor { preparation, intrusion };
   Engine<Law> restored_engine(Particles grains, const std::vector<Body>& with_bodies, const SavedContacts<History>& contacts,
-                              std::uint64_t step, std::optional<double> timestep_s = std::nullopt) const;
+                              std::uint64_t step, std::optional<double> timestep_s = std::nullopt,
+                              EngineFor use = EngineFor::preparation) const;
   std::function<void(const RunCheckpoint<History>&)> belongs(const std::string& fingerprint, RunStage stage, double v0) const;
   bool finished(const std::string& dir) const { return std::filesystem::exists(o_.out / dir / "run.json") && std::filesystem::exists(o_.out / dir / "force.csv"); }
   void write_bed_outputs(const BedProfile& profile, double prep_wall, nlohmann::json bed_json);
