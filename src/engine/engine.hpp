@@ -181,7 +181,8 @@ class Engine {
   void index_near_list();
   // With rest on, after each list build: which grains rest, and which owners of the near list
   // hold only pairs of resting grains (still_owner_), which the force loop skips.
-  void classify_rest();
+  enum class ListBuild { all, near, bodies_only };
+  void classify_rest(ListBuild after);
   PairEntries near_entries() const { return {near_.offsets, near_.other}; }
   double near_gap_m() const { return settings_.near_gap_per_skin * settings_.skin_m; }
   // A step that leaves its second half kick pending (step_state_.kick_pending), and the kick applied.
@@ -316,6 +317,8 @@ class Engine {
   std::vector<ContactBatch<History>> batches_;  // one per thread
   // Rest (classify_rest): a byte per grain, empty while rest is off.
   std::vector<std::uint8_t> resting_, still_owner_;
+  // Grains at rest since the last near-list build, and the owners a near-list build copies.
+  std::vector<std::uint8_t> rested_since_near_, unchanged_owner_;
   RestCubes rest_cubes_;
   std::size_t resting_count_ = 0;
   std::uint64_t resting_grain_steps_ = 0;

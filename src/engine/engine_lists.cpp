@@ -71,20 +71,39 @@ void Engine<Law>::rebuild_lists() {
   slab_contacts_.resize(lists_.n_slabs);
   slab_deep_.assign(lists_.n_slabs, 0);
   index_near_list();
-  classify_rest();
+  classify_rest(ListBuild::all);
   list_state_.built = true;
   ++rebuilds_;
 }
 
 template <class Law>
 void Engine<Law>::rebuild_near_list() {
+  // With resting grains: the owners that, with all their Verlet partners, have rested since the
+  // last near-list build keep their entries as they are.
+  const std::uint8_t* unchanged = nullptr;
+  if (settings_.rest.on() && rested_since_near_.size() == particles_.size()) {
+    unchanged_owner_.resize(particles_.size());
+    const std::uint8_t* rested = rested_since_near_.data();
+    const std::uint32_t* v_offsets = lists_.pair_offsets.data();
+    const std::uint32_t* v_other = lists_.pair_other.data();
+    std::uint8_t* out = unchanged_owner_.data();
+    const std::int64_t n = static_cast<std::int64_t>(particles_.size());
+#pragma omp parallel for schedule(static) num_threads(team_size()) if (team_size() > 1)
+    for (std::int64_t s = 0; s < n; ++s) {
+      const auto i = static_cast<std::uint32_t>(s);
+      bool yes = rested[i] != 0;
+      for (std::uint32_t k = v_offsets[i]; k < v_offsets[i + 1] && yes; ++k) yes = rested[v_other[k]] != 0;
+      out[i] = yes ? 1 : 0;
+    }
+    unchanged = out;
+  }
   build_near_list<StoredHistory, PositionRadius>(packed_position_, domain_, lists_, near_gap_m(), team_size(), &near_,
-                                                 &pair_history_, spare_near_, spare_history_, near_scratch_);
+                                                 &pair_history_, spare_near_, spare_history_, near_scratch_, unchanged);
   std::swap(near_, spare_near_);
   std::swap(pair_history_, spare_history_);
   near_travel_m_ = 0.0;
   index_near_list();
-  classify_rest();
+  classify_rest(ListBuild::near);
   ++near_rebuilds_;
 }
 
@@ -116,9 +135,15 @@ void Engine<Law>::index_near_list() {
 }
 
 template <class Law>
-void Engine<Law>::classify_rest() {
+void Engine<Law>::classify_rest(ListBuild after) {
   if (!settings_.rest.on()) return;
   resting_count_ = classify_resting(particles_, bodies_, domain_, settings_.rest, rest_cubes_, resting_);
+  // Still since the last near-list build: resting then and at every classification since.
+  if (after == ListBuild::bodies_only && rested_since_near_.size() == resting_.size()) {
+    for (std::size_t i = 0; i < resting_.size(); ++i) rested_since_near_[i] &= resting_[i];
+  } else {
+    rested_since_near_ = resting_;
+  }
   // An owner is still when it and all its partners rest: then every pair it owns is between
   // two still grains, and their springs keep their values.
   still_owner_.resize(particles_.size());
@@ -155,7 +180,7 @@ void Engine<Law>::rebuild_body_lists_only() {
   }
   // The bodies are what wakes resting grains: a driven intruder moves while the grains beside
   // it still rest, and only the body lists see it.
-  classify_rest();
+  classify_rest(ListBuild::bodies_only);
   ++body_rebuilds_;
 }
 
@@ -163,7 +188,7 @@ void Engine<Law>::rebuild_body_lists_only() {
   template void Engine<L>::rebuild_lists(); \
   template void Engine<L>::rebuild_near_list(); \
   template void Engine<L>::index_near_list(); \
-  template void Engine<L>::classify_rest(); \
+  template void Engine<L>::classify_rest(ListBuild after); \
   template void Engine<L>::rebuild_body_lists_only();
 INTRUDE_ENGINE_MEMBERS(HertzHistoryLaw)
 INTRUDE_ENGINE_MEMBERS(HertzMindlinLaw)

@@ -36,10 +36,16 @@ struct NearList {
 // and its histories) or empty where it had none; previous may be null (after a re-sort).
 // `scratch` holds a byte per Verlet entry between the two passes. Runs on `threads` threads;
 // the result does not depend on them.
+//
+// `unchanged` (with `previous`; may be null): owners whose Verlet partners and themselves have
+// not moved since the previous build. Their entries are the previous ones, copied without a
+// distance computed: the same positions give the same entries (resting grains,
+// engine/rest_zones.hpp).
 template <class Stored, class Record>
 void build_near_list(std::span<const Record> grains, const Domain& domain, const NeighborLists& verlet, double gap_m,
                      int threads, const NearList* previous, const std::vector<Stored>* previous_history, NearList& out,
-                     std::vector<Stored>& history, std::vector<std::uint8_t>& scratch) {
+                     std::vector<Stored>& history, std::vector<std::uint8_t>& scratch,
+                     const std::uint8_t* unchanged = nullptr) {
   const std::size_t n = grains.size();
   const Record* __restrict g = grains.data();
   const std::uint32_t* __restrict v_offsets = verlet.pair_offsets.data();
@@ -63,6 +69,10 @@ void build_near_list(std::span<const Record> grains, const Domain& domain, const
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (std::int64_t s = 0; s < n_signed; ++s) {
     const auto i = static_cast<std::uint32_t>(s);
+    if (unchanged != nullptr && unchanged[i]) {
+      offsets[i + 1] = previous->offsets[i + 1] - previous->offsets[i];
+      continue;
+    }
     const Record gi = g[i];
     std::uint32_t count = 0;
     for (std::uint32_t k = v_offsets[i]; k < v_offsets[i + 1]; ++k) {
@@ -83,6 +93,13 @@ void build_near_list(std::span<const Record> grains, const Domain& domain, const
     const auto i = static_cast<std::uint32_t>(s);
     std::uint32_t w = offsets[i];
     std::uint32_t o = carry ? previous->offsets[i] : 0, o_end = carry ? previous->offsets[i + 1] : 0;
+    if (unchanged != nullptr && unchanged[i]) {
+      for (; o < o_end; ++o, ++w) {
+        other[w] = previous->other[o];
+        h[w] = (*previous_history)[o];
+      }
+      continue;
+    }
     for (std::uint32_t k = v_offsets[i]; k < v_offsets[i + 1]; ++k) {
       const std::uint32_t j = v_other[k];
       const bool had = o < o_end && previous->other[o] == j;
