@@ -20,6 +20,24 @@
 
 namespace intrude {
 
+namespace {
+
+// out[i] = 1 where grain i and every partner of its entries in the CSR list are marked.
+void marked_with_partners(const std::vector<std::uint8_t>& marked, const std::vector<std::uint32_t>& offsets,
+                          const std::vector<std::uint32_t>& other, int threads, std::vector<std::uint8_t>& out) {
+  const std::int64_t n = static_cast<std::int64_t>(marked.size());
+  out.resize(marked.size());
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  for (std::int64_t s = 0; s < n; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    bool yes = marked[i] != 0;
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1] && yes; ++k) yes = marked[other[k]] != 0;
+    out[i] = yes ? 1 : 0;
+  }
+}
+
+}  // namespace
+
 template <class Law>
 void Engine<Law>::rebuild_lists() {
   // A rebuild between steps carries the springs over itself (carry_histories), from the old
@@ -82,20 +100,8 @@ void Engine<Law>::rebuild_near_list() {
   // last near-list build keep their entries as they are.
   const std::uint8_t* unchanged = nullptr;
   if (settings_.rest.on() && rested_since_near_.size() == particles_.size()) {
-    unchanged_owner_.resize(particles_.size());
-    const std::uint8_t* rested = rested_since_near_.data();
-    const std::uint32_t* v_offsets = lists_.pair_offsets.data();
-    const std::uint32_t* v_other = lists_.pair_other.data();
-    std::uint8_t* out = unchanged_owner_.data();
-    const std::int64_t n = static_cast<std::int64_t>(particles_.size());
-#pragma omp parallel for schedule(static) num_threads(team_size()) if (team_size() > 1)
-    for (std::int64_t s = 0; s < n; ++s) {
-      const auto i = static_cast<std::uint32_t>(s);
-      bool yes = rested[i] != 0;
-      for (std::uint32_t k = v_offsets[i]; k < v_offsets[i + 1] && yes; ++k) yes = rested[v_other[k]] != 0;
-      out[i] = yes ? 1 : 0;
-    }
-    unchanged = out;
+    marked_with_partners(rested_since_near_, lists_.pair_offsets, lists_.pair_other, team_size(), unchanged_owner_);
+    unchanged = unchanged_owner_.data();
   }
   build_near_list<StoredHistory, PositionRadius>(packed_position_, domain_, lists_, near_gap_m(), team_size(), &near_,
                                                  &pair_history_, spare_near_, spare_history_, near_scratch_, unchanged);
@@ -146,19 +152,7 @@ void Engine<Law>::classify_rest(ListBuild after) {
   }
   // An owner is still when it and all its partners rest: then every pair it owns is between
   // two still grains, and their springs keep their values.
-  still_owner_.resize(particles_.size());
-  const std::uint8_t* rest = resting_.data();
-  const std::uint32_t* offsets = near_.offsets.data();
-  const std::uint32_t* other = near_.other.data();
-  std::uint8_t* still = still_owner_.data();
-  const std::int64_t n = static_cast<std::int64_t>(particles_.size());
-#pragma omp parallel for schedule(static) num_threads(team_size()) if (team_size() > 1)
-  for (std::int64_t s = 0; s < n; ++s) {
-    const auto i = static_cast<std::uint32_t>(s);
-    bool yes = rest[i] != 0;
-    for (std::uint32_t k = offsets[i]; k < offsets[i + 1] && yes; ++k) yes = rest[other[k]] != 0;
-    still[i] = yes ? 1 : 0;
-  }
+  marked_with_partners(resting_, near_.offsets, near_.other, team_size(), still_owner_);
 }
 
 template <class Law>
