@@ -28,15 +28,15 @@ void expect_same_results(const fs::path& expected, const fs::path& actual) {
   for (const auto& [name, bytes] : a) EXPECT_TRUE(bytes == b.at(name)) << name << " differs";
 }
 
-TEST(KillResume, ThreeKillsAndResumesGiveTheBytesOfAnUninterruptedRun) {
-  const fs::path root = fs::temp_directory_path() / ("intrude_kill_" + std::to_string(::getpid()));
+void kill_three_times_and_resume(const std::vector<std::string>& sets, const std::string& tag) {
+  const fs::path root = fs::temp_directory_path() / ("intrude_kill_" + tag + std::to_string(::getpid()));
   fs::remove_all(root);
   fs::create_directories(root);
   const fs::path whole = root / "whole", cut = root / "cut", err = root / "err.txt";
   // The reference, alongside (686 grains run on one thread anyway): no checkpoints at all.
-  const pid_t reference = spawn_intrude({"--out", whole.string(), "--set", "run.checkpoint_wall_interval=0"}, root / "whole.err");
+  const pid_t reference = spawn_intrude(with({"--out", whole.string(), "--set", "run.checkpoint_wall_interval=0"}, sets), root / "whole.err");
 
-  const auto args = with({"--out", cut.string()}, kFrequent);
+  const auto args = with(with({"--out", cut.string()}, kFrequent), sets);
   const auto resume = with(args, {"--resume"});
   // 1: in the preparation, once two checkpoints exist.
   Finished f = run_intrude(args, err, [&] { return fs::exists(cut / "prepare.checkpoint.previous"); });
@@ -57,6 +57,15 @@ TEST(KillResume, ThreeKillsAndResumesGiveTheBytesOfAnUninterruptedRun) {
   // Every file, checkpoints of finished stages removed, the rest byte for byte.
   expect_same_results(whole, cut);
   fs::remove_all(root);
+}
+
+TEST(KillResume, ThreeKillsAndResumesGiveTheBytesOfAnUninterruptedRun) { kill_three_times_and_resume({}, ""); }
+
+// Resting grains in the rain and in the intrusion (engine/rest_zones.hpp), with 2 mm cubes so
+// that part of tiny_run's 2 cm box rests: their classification comes back with the state.
+TEST(KillResume, WithRestingGrainsTheBytesOfAnUninterruptedRunToo) {
+  kill_three_times_and_resume({"--set", "preparation.rest_speed=0.05", "--set", "run.rest_speed=0.05", "--set", "run.rest_buffer=0.0022"},
+                              "rest_");
 }
 
 // A speed stopped part way (by a NaN injected after a few checkpoints; the injection is not part

@@ -80,7 +80,8 @@ inline Finished run_intrude(const std::vector<std::string>& args, const fs::path
 }
 
 // Every file under `dir` by relative path, with bed.json's and run.json's wall times removed
-// (the only wall-clock fields of a result folder).
+// (the only wall-clock fields of a result folder), and run.json's share of resting grains,
+// which is of the steps of the process that wrote it.
 inline std::map<std::string, std::string> result_files(const fs::path& dir) {
   std::map<std::string, std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
@@ -92,6 +93,7 @@ inline std::map<std::string, std::string> result_files(const fs::path& dir) {
       auto j = nlohmann::json::parse(bytes);
       j.erase("preparation_wall_s");
       j.erase("wall_s");
+      if (j.contains("rest")) j["rest"].erase("resting_fraction");
       bytes = j.dump(2);
     }
     out[rel] = std::move(bytes);

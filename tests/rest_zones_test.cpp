@@ -52,11 +52,16 @@ TEST(RestZones, GrainsNearAMovingGrainMoveAndFarOnesRestWithZeroVelocity) {
   // A slow grain far away: below the threshold, it rests and is stopped.
   const std::size_t slow = p.size() / 2 + 10;
   p.set_velocity(slow, {1e-4, 0.0, 0.0});
+  // A grain in flight far away (touching nothing): it moves, however slowly.
+  const std::size_t flying = p.size() / 2 + 20;
+  p.set_velocity(flying, {0.0, 0.0, -1e-4});
+  std::vector<std::uint8_t> touching(p.size(), 1);
+  touching[flying] = 0;
   const RestSettings rest{0.01, 3e-3};
   RestCubes cubes;
   std::vector<std::uint8_t> resting;
   // One fast grain among the ~7 of its cube gives a mean |v|^2 far above the threshold's.
-  const std::size_t count = classify_resting(p, {}, domain, rest, cubes, resting);
+  const std::size_t count = classify_resting(p, {}, domain, rest, touching, cubes, resting);
   const Vec3 at = p.position(fast);
   std::size_t near = 0, across = 0, far_resting = 0, far = 0;
   const double cube = kSide / std::floor(kSide / rest.buffer_m);
@@ -78,7 +83,9 @@ TEST(RestZones, GrainsNearAMovingGrainMoveAndFarOnesRestWithZeroVelocity) {
   }
   EXPECT_GT(near, 20u);
   EXPECT_GT(across, 5u) << "the buffer must reach across the periodic side";
-  EXPECT_EQ(far_resting, far);
+  EXPECT_EQ(far_resting + 1, far) << "every far grain but the one in flight rests";
+  EXPECT_EQ(resting[flying], 0);
+  EXPECT_EQ(p.velocity(flying).z, -1e-4);
   EXPECT_EQ(resting[slow], 1);
   EXPECT_EQ(norm2(p.velocity(slow)), 0.0);
   EXPECT_EQ(norm2(p.velocity(fast)), 0.25);
@@ -95,7 +102,7 @@ TEST(RestZones, GrainsNearAnIntruderMoveEvenWhenAllAreStill) {
   const RestSettings rest{0.01, 3e-3};
   RestCubes cubes;
   std::vector<std::uint8_t> resting;
-  classify_resting(p, bodies, domain, rest, cubes, resting);
+  classify_resting(p, bodies, domain, rest, std::vector<std::uint8_t>(p.size(), 1), cubes, resting);
   std::size_t near = 0, resting_total = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     resting_total += resting[i];
@@ -112,17 +119,19 @@ TEST(RestZones, GrainsNearAnIntruderMoveEvenWhenAllAreStill) {
 
 // Two grains colliding head-on in the middle of a still lattice, without gravity: no lattice
 // grain is near enough to touch them, so with rest on they collide exactly as with it off,
-// while the lattice far from them rests.
+// while the lattice far from them rests. The lattice's grains touch (1 nm overlaps, whose
+// forces are below 1e-6 N), so they may rest.
 TEST(RestZones, ACollisionAwayFromRestingGrainsIsTheSameBytesAsWithoutRest) {
   auto build = [](bool rest_on) {
     Particles p;
-    const int n = 20;
+    const int n = 30;
+    const double spacing = kSide / n;  // 1 mm: grains of 0.5 mm + 0.5 nm
     for (int k = 0; k < n; ++k) {
       for (int j = 0; j < n; ++j) {
         for (int i = 0; i < n; ++i) {
-          const Vec3 c{(i + 0.5) * kSpacing, (j + 0.5) * kSpacing, (k + 0.5) * kSpacing};
+          const Vec3 c{(i + 0.5) * spacing, (j + 0.5) * spacing, (k + 0.5) * spacing};
           if (distance(periodic_box(), c, {0.5 * kSide, 0.5 * kSide, 0.5 * kSide}) < 4e-3) continue;  // room for the pair
-          p.add({c, {}, {}, kRadius, 2500.0, 0});
+          p.add({c, {}, {}, kRadius + 0.5e-9, 2500.0, 0});
         }
       }
     }
@@ -137,8 +146,8 @@ TEST(RestZones, ACollisionAwayFromRestingGrainsIsTheSameBytesAsWithoutRest) {
     return Eng(std::move(p), periodic_box(), {}, LawTable<HertzHistoryLaw>::uniform(law, 1), s);
   };
   Eng off = build(false), on = build(true);
-  off.run(20000);
-  on.run(20000);
+  off.run(6000);  // they meet after 3,300 steps and part within 200
+  on.run(6000);
   const Particles& a = off.particles();
   const Particles& b = on.particles();
   const GrainId first = static_cast<GrainId>(a.size() - 2);
@@ -153,20 +162,23 @@ TEST(RestZones, ACollisionAwayFromRestingGrainsIsTheSameBytesAsWithoutRest) {
   EXPECT_EQ(off.resting_grains(), 0u);
 }
 
-// A bed in motion, with a threshold that rests part of it (the determinism test's bed: grains
-// at 0.5 m/s rms on a floor, slowing as they collide).
+// A bed in motion, with a threshold that rests part of it: a touching lattice at rest (1 nm
+// overlaps, no gravity) with a corner of smaller grains thrown at it at 0.5 m/s rms, which
+// set the lattice beside them moving. 14^3 grains (above the force loop's threshold for
+// threads), 2 mm apart in a periodic 28 mm box.
+constexpr int kMovingSide = 14;
+constexpr double kMovingSpacing = 2e-3;
+
 Particles moving_bed(std::uint64_t seed) {
   Rng rng(seed);
   Particles p;
-  const int per_side = 10, layers = 30;
-  const double spacing = 2.4e-3;
-  for (int k = 0; k < layers; ++k) {
-    for (int j = 0; j < per_side; ++j) {
-      for (int i = 0; i < per_side; ++i) {
-        const Vec3 c{(i + 0.5) * spacing, (j + 0.5) * spacing, (k + 0.5) * spacing + 1e-4};
-        // Fast in one corner, nearly still elsewhere: both kinds of cube.
-        const double scale = (i < 4 && j < 4) ? 0.5 : 1e-3;
-        p.add({c, {scale * rng.normal(), scale * rng.normal(), scale * rng.normal()}, {}, rng.uniform(0.9e-3, 1.1e-3), 2500.0, 0});
+  for (int k = 0; k < kMovingSide; ++k) {
+    for (int j = 0; j < kMovingSide; ++j) {
+      for (int i = 0; i < kMovingSide; ++i) {
+        const Vec3 c{(i + 0.5) * kMovingSpacing, (j + 0.5) * kMovingSpacing, (k + 0.5) * kMovingSpacing};
+        const bool thrown = i < 4 && j < 4 && k < 4;
+        const Vec3 v = thrown ? Vec3{0.5 * rng.normal(), 0.5 * rng.normal(), 0.5 * rng.normal()} : Vec3{};
+        p.add({c, v, {}, thrown ? 0.8e-3 : 1e-3 + 0.5e-9, 2500.0, 0});
       }
     }
   }
@@ -177,11 +189,13 @@ Eng moving_engine(Particles p, int threads) {
   const HertzHistoryLaw law{1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false};
   EngineSettings s;
   s.timestep_s = 1e-6;
+  s.gravity = {};
   s.skin_m = 4e-4;
   s.threads = threads;
   s.rest = {0.05, 3e-3};
-  const Domain d{{0.0, 0.0, 0.0}, {0.024, 0.024, 0.08}, {true, true, false}};
-  return Eng(std::move(p), d, {Body::plane({0.0, 0.0, 0.0}, {0.0, 0.0, 1.0})}, LawTable<HertzHistoryLaw>::uniform(law, 1), s);
+  const double side = kMovingSide * kMovingSpacing;
+  const Domain d{{0.0, 0.0, 0.0}, {side, side, side}, {true, true, true}};
+  return Eng(std::move(p), d, {}, LawTable<HertzHistoryLaw>::uniform(law, 1), s);
 }
 
 std::vector<std::uint64_t> bits_by_id(const Particles& p) {

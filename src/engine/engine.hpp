@@ -127,6 +127,11 @@ class Engine {
   const Domain& domain() const { return domain_; }
   const LawTable<Law>& laws() const { return laws_; }
   const EngineSettings& settings() const { return settings_; }
+  // Turns resting grains on, off or to other settings between steps (a preparation rests the
+  // bed only while grains rain onto it). Taking effect at once, it classifies the grains as a
+  // list build would, so a run that changes it at a chunk boundary continues as one restored
+  // there with the new settings.
+  void set_rest(const RestSettings& rest);
   // The trajectory does not depend on it, so a copy may run on fewer threads.
   void set_threads(int threads) { settings_.threads = threads > 0 ? threads : 1; }
   double time() const { return time_; }
@@ -183,6 +188,7 @@ class Engine {
   // hold only pairs of resting grains (still_owner_), which the force loop skips.
   enum class ListBuild { all, near, bodies_only };
   void classify_rest(ListBuild after);
+  void mark_touching();  // touching_: each grain touches a grain or a body (for classify_rest)
   PairEntries near_entries() const { return {near_.offsets, near_.other}; }
   double near_gap_m() const { return settings_.near_gap_per_skin * settings_.skin_m; }
   // A step that leaves its second half kick pending (step_state_.kick_pending), and the kick applied.
@@ -319,6 +325,7 @@ class Engine {
   std::vector<std::uint8_t> resting_, still_owner_;
   // Grains at rest since the last near-list build, and the owners a near-list build copies.
   std::vector<std::uint8_t> rested_since_near_, unchanged_owner_;
+  std::vector<std::uint8_t> touching_, entry_touches_;
   RestCubes rest_cubes_;
   std::size_t resting_count_ = 0;
   std::uint64_t resting_grain_steps_ = 0;

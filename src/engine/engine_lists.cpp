@@ -141,9 +141,57 @@ void Engine<Law>::index_near_list() {
 }
 
 template <class Law>
+void Engine<Law>::mark_touching() {
+  // From the positions alone, as a restored engine sees them: each near-list entry's overlap,
+  // then its two grains marked (the partners' marks in one serial pass, in list order).
+  const Particles& p = particles_;
+  const std::size_t n = p.size();
+  touching_.assign(n, 0);
+  entry_touches_.resize(near_.size());
+  const MinimumImage image = domain_.minimum_image();
+  const std::uint32_t* offsets = near_.offsets.data();
+  const std::uint32_t* other = near_.other.data();
+  std::uint8_t* touches = entry_touches_.data();
+  std::uint8_t* touching = touching_.data();
+  const std::int64_t n_signed = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) num_threads(team_size()) if (team_size() > 1)
+  for (std::int64_t s = 0; s < n_signed; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    std::uint8_t any = 0;
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+      const std::uint32_t j = other[k];
+      const Vec3 d = image(Vec3{p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]});
+      const double reach = p.radius[i] + p.radius[j];
+      touches[k] = norm2(d) < reach * reach ? 1 : 0;
+      any |= touches[k];
+    }
+    for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1] && !any; ++k) {
+      any = bodies_[lists_.body_index[k]].closest(p.position(i)).distance < p.radius[i] ? 1 : 0;
+    }
+    touching[i] = any;
+  }
+  for (std::size_t k = 0; k < near_.size(); ++k) touching[other[k]] |= touches[k];
+}
+
+template <class Law>
+void Engine<Law>::set_rest(const RestSettings& rest) {
+  if (rest.speed_m_s == settings_.rest.speed_m_s && rest.buffer_m == settings_.rest.buffer_m) return;
+  settings_.rest = rest;
+  if (!rest.on()) {
+    release_storage(resting_);
+    release_storage(still_owner_);
+    release_storage(rested_since_near_);
+    resting_count_ = 0;
+    return;
+  }
+  if (list_state_.built && !list_state_.histories_by_id) classify_rest(ListBuild::all);
+}
+
+template <class Law>
 void Engine<Law>::classify_rest(ListBuild after) {
   if (!settings_.rest.on()) return;
-  resting_count_ = classify_resting(particles_, bodies_, domain_, settings_.rest, rest_cubes_, resting_);
+  mark_touching();
+  resting_count_ = classify_resting(particles_, bodies_, domain_, settings_.rest, touching_, rest_cubes_, resting_);
   // Still since the last near-list build: resting then and at every classification since.
   if (after == ListBuild::bodies_only && rested_since_near_.size() == resting_.size()) {
     for (std::size_t i = 0; i < resting_.size(); ++i) rested_since_near_[i] &= resting_[i];
@@ -183,6 +231,8 @@ void Engine<Law>::rebuild_body_lists_only() {
   template void Engine<L>::rebuild_near_list(); \
   template void Engine<L>::index_near_list(); \
   template void Engine<L>::classify_rest(ListBuild after); \
+  template void Engine<L>::set_rest(const RestSettings& rest); \
+  template void Engine<L>::mark_touching(); \
   template void Engine<L>::rebuild_body_lists_only();
 INTRUDE_ENGINE_MEMBERS(HertzHistoryLaw)
 INTRUDE_ENGINE_MEMBERS(HertzMindlinLaw)

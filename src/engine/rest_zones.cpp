@@ -43,7 +43,7 @@ bool is_intruder(const Body& b) { return b.shape != BodyShape::plane && b.shape 
 }  // namespace
 
 std::size_t classify_resting(Particles& p, std::span<const Body> bodies, const Domain& domain, const RestSettings& rest,
-                             RestCubes& cubes, std::vector<std::uint8_t>& resting) {
+                             std::span<const std::uint8_t> touching, RestCubes& cubes, std::vector<std::uint8_t>& resting) {
   const std::size_t n = p.size();
   const CubeGrid grid(domain, rest.buffer_m);
   // A cube's mean squared speed, so that one rattler in its cage does not keep the grains
@@ -108,7 +108,7 @@ std::size_t classify_resting(Particles& p, std::span<const Body> bodies, const D
   resting.resize(n);
   std::size_t count = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const bool rests = !cubes.awake[grid.of(p.x[i], p.y[i], p.z[i])];
+    const bool rests = touching[i] && !cubes.awake[grid.of(p.x[i], p.y[i], p.z[i])];
     resting[i] = rests ? 1 : 0;
     if (rests) {
       GrainMotion& m = p.motion[i];

@@ -8,8 +8,8 @@
 // uninterrupted one did, on any thread count): the box is cut into cubes of `buffer_m`; a
 // cube is lively if its grains' mean |v|² + |ω r|² exceeds speed_m_s² or if it lies within
 // buffer_m of an intruder (every body but the container's walls); a grain rests unless
-// its cube or one of the 26 around it is lively. So every grain within buffer_m of a lively
-// grain or an intruder moves. A resting grain's velocity and spin are set to zero, so that it
+// its cube or one of the 26 around it is lively, and it touches something. So every grain
+// within buffer_m of a lively cube or an intruder moves, and so does every grain in flight. A resting grain's velocity and spin are set to zero, so that it
 // neither drifts nor advances a spring; the grains beside it feel it as a still grain.
 #include <cstdint>
 #include <span>
@@ -35,8 +35,10 @@ struct RestCubes {
 };
 
 // resting[i] = 1 where grain i rests (zeroing its velocity and spin), 0 where it moves;
-// returns how many rest.
+// returns how many rest. touching[i]: grain i touches another grain or a body; one that
+// touches nothing is in flight (just inserted, thrown up, or a rattler in its cage) and never
+// rests, or it would hang where it is.
 std::size_t classify_resting(Particles& particles, std::span<const Body> bodies, const Domain& domain, const RestSettings& rest,
-                             RestCubes& cubes, std::vector<std::uint8_t>& resting);
+                             std::span<const std::uint8_t> touching, RestCubes& cubes, std::vector<std::uint8_t>& resting);
 
 }  // namespace intrude

@@ -70,6 +70,9 @@ struct PreparationSpec {
   // Settled: the rms grain speed below this, m/s; default a tenth of v_min/320 (the slowest
   // motion the analysis counts at the slowest speed).
   std::optional<double> settled_speed_m_s;
+  // Resting grains while the grains rain (the deposit only; engine/rest_zones.hpp): 0 = off;
+  // the buffer is run.rest_buffer's.
+  double rest_speed_m_s = 0.0;
   double max_time_s = 2.0;
   // A settled bed from a LAMMPS data file (atom_style sphere) instead of the pour, copied
   // replicate[0] x replicate[1] times side by side; the container's box must match.

@@ -328,8 +328,12 @@ SettledBed<Law> rain_and_settle(Engine<Law> engine, RainState state, const Scena
                                 const RainBoundary<Law>& at_boundary) {
   const double energy_unit = mean_grain_weight_times_diameter_J(s);
   const RainSchedule schedule(s);
+  const RestSettings deposit_rest{s.preparation.rest_speed_m_s, rest_settings(s).buffer_m};
   for (;;) {
     rephase(engine, state, s, container, state.engine_start_s + engine.time());
+    // The bed below rests while grains still land on top; the settling after the deposit, which
+    // ends on every grain's speed, runs in full.
+    engine.set_rest(state.stage == RainStage::deposit ? deposit_rest : RestSettings{});
     const std::uint64_t steps = chunk_steps(s, state.stage, state.phase.timestep_s);
     const double chunk_s = static_cast<double>(steps) * state.phase.timestep_s;
     // One batch at the start of each chunk of the deposit (batch 0 came with the engine).
