@@ -178,9 +178,10 @@ void Engine<Law>::set_rest(const RestSettings& rest) {
   if (rest.speed_m_s == settings_.rest.speed_m_s && rest.buffer_m == settings_.rest.buffer_m) return;
   settings_.rest = rest;
   if (!rest.on()) {
-    release_storage(resting_);
-    release_storage(still_owner_);
-    release_storage(rested_since_near_);
+    for (std::vector<std::uint8_t>* bytes : {&resting_, &still_owner_, &rested_since_near_, &unchanged_owner_, &touching_, &entry_touches_}) {
+      release_storage(*bytes);
+    }
+    rest_cubes_ = RestCubes{};
     resting_count_ = 0;
     return;
   }

@@ -63,6 +63,7 @@ std::size_t classify_resting(Particles& p, std::span<const Body> bodies, const D
   // A cube within buffer_m of an intruder: its centre within buffer_m plus half its diagonal.
   const double half_diagonal = 0.5 * std::sqrt(1.0 / (grid.inv[0] * grid.inv[0]) + 1.0 / (grid.inv[1] * grid.inv[1]) +
                                                1.0 / (grid.inv[2] * grid.inv[2]));
+  const MinimumImage image = domain.minimum_image();
   for (const Body& b : bodies) {
     if (!is_intruder(b)) continue;
     for (int iz = 0; iz < grid.n[2]; ++iz) {
@@ -70,7 +71,7 @@ std::size_t classify_resting(Particles& p, std::span<const Body> bodies, const D
         for (int ix = 0; ix < grid.n[0]; ++ix) {
           const Vec3 c = grid.centre(ix, iy, iz);
           // Inside the body the distance is negative: also near it.
-          if (b.closest(domain.minimum_image()(c - b.origin) + b.origin).distance < rest.buffer_m + half_diagonal) {
+          if (b.closest(image(c - b.origin) + b.origin).distance < rest.buffer_m + half_diagonal) {
             cubes.lively[grid.index(ix, iy, iz)] = 1;
           }
         }
