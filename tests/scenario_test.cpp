@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "io/scenario.hpp"
+#include "io/scenario_fingerprint.hpp"
 #include "io/toml_section.hpp"
 #include "protocol/scenario_physics.hpp"
 
@@ -92,6 +93,8 @@ TEST(Scenario, BadInputNamesTheKey) {
       {"cone half-angle out of range", {"intruder.half_angle_deg=95"}, "intruder.half_angle_deg"},
       {"negative rest speed", {"run.rest_speed=-0.01"}, "run.rest_speed"},
       {"rest buffer below a grain", {"run.rest_speed=0.01", "run.rest_buffer=0.001"}, "largest grain"},
+      {"zero rain skin", {"preparation.rain_skin=0"}, "preparation.rain_skin"},
+      {"rain skin without a rain", {"preparation.method=\"lattice\"", "preparation.rain_skin=0.001"}, "preparation.rain_skin"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
@@ -99,6 +102,23 @@ TEST(Scenario, BadInputNamesTheKey) {
     EXPECT_NE(message.find(c.must_name), std::string::npos) << message;
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
   }
+}
+
+std::string bed_fingerprint(const std::vector<std::string>& overrides) {
+  toml::table t = toml::parse(kMinimal);
+  for (const auto& o : overrides) apply_override(t, o);
+  return study_fingerprints(t, parse_scenario(t)).bed;
+}
+
+// The intrusion's resting grains leave the bed alone; the rain's shape it, with run's buffer.
+// (A [run] table emptied by the erasures still prints its header, so every case has one.)
+TEST(Scenario, TheBedFingerprintHoldsWhatShapesTheBed) {
+  const std::string plain = bed_fingerprint({"run.timestep=2e-6"});
+  EXPECT_EQ(bed_fingerprint({"run.timestep=2e-6", "run.rest_speed=0.01", "run.rest_buffer=0.008"}), plain);
+  EXPECT_NE(bed_fingerprint({"run.timestep=2e-6", "preparation.rain_skin=0.0012"}), plain);
+  const std::string rain_rest = bed_fingerprint({"run.timestep=2e-6", "preparation.rest_speed=0.01"});
+  EXPECT_NE(rain_rest, plain);
+  EXPECT_NE(bed_fingerprint({"run.timestep=2e-6", "preparation.rest_speed=0.01", "run.rest_buffer=0.008"}), rain_rest);
 }
 
 TEST(Scenario, MalformedOverride) {

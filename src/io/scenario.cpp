@@ -116,6 +116,9 @@ PreparationSpec read_preparation(TomlSection s) {
     if (auto t = s.optional_number("relax_time")) p.relax_time_s = require_positive(s.path_of("relax_time"), *t, "s");
     p.rest_speed_m_s = require_non_negative(s.path_of("rest_speed"), s.number_or("rest_speed", p.rest_speed_m_s),
                                             "m/s (0 = off; resting grains while the grains rain)");
+    if (auto skin = s.optional_number("rain_skin")) {
+      p.rain_skin_m = require_positive(s.path_of("rain_skin"), *skin, "m (the Verlet skin while the contacts are softened)");
+    }
   }
   if (auto v = s.optional_number("settled_speed")) p.settled_speed_m_s = require_positive(s.path_of("settled_speed"), *v, "m/s (rms grain speed)");
   p.max_time_s = require_positive(s.path_of("max_time"), s.number_or("max_time", p.max_time_s), "s");

@@ -73,6 +73,10 @@ struct PreparationSpec {
   // Resting grains while the grains rain (the deposit only; engine/rest_zones.hpp): 0 = off;
   // the buffer is run.rest_buffer's.
   double rest_speed_m_s = 0.0;
+  // The Verlet skin while the contacts are softened (the deposit, the soft quench, the
+  // stiffening); unset: run.skin. The falling grains cross a skin of 0.4 mm in about a dozen
+  // steps, so the lists would be rebuilt that often (docs/results/roth2021-preparation.md).
+  std::optional<double> rain_skin_m;
   double max_time_s = 2.0;
   // A settled bed from a LAMMPS data file (atom_style sphere) instead of the pour, copied
   // replicate[0] x replicate[1] times side by side; the container's box must match.

@@ -45,7 +45,9 @@ StudyFingerprints study_fingerprints(const toml::table& table, const Scenario& s
     }
   }
   if (auto* t = bed_keys["run"].as_table()) {
-    for (const char* k : {"sample_depth", "snapshot_depths", "rest_speed", "rest_buffer"}) t->erase(k);
+    for (const char* k : {"sample_depth", "snapshot_depths", "rest_speed"}) t->erase(k);
+    // The rain's resting grains use the same buffer: then it shapes the bed.
+    if (sc.preparation.rest_speed_m_s == 0.0) t->erase("rest_buffer");
     if (sc.preparation.method == PreparationMethod::rain) t->erase("timestep");
   }
   bed_keys.erase("analysis");

@@ -229,7 +229,10 @@ Engine<Law> rain_engine(const Scenario& s, const Container& container, std::vect
   // Softened, the grains rain and the stiffening sets them moving: they would cross the near
   // list's narrow gap in a step or two. The gap is the skin then: the near list is the Verlet
   // list, renewed with it. The trajectory is the same to the bit (neighbor/near_list.hpp).
-  if (phase.stiffness_factor < 1.0) settings.near_gap_per_skin = 1.0;
+  if (phase.stiffness_factor < 1.0) {
+    settings.near_gap_per_skin = 1.0;
+    if (s.preparation.rain_skin_m) settings.skin_m = *s.preparation.rain_skin_m;
+  }
   settings.instability_hint = fmt::format(
       "reduce preparation.timestep (now {:g} s; t_c/10 = {:g} s at the rain's impact) or raise preparation.stiffness_factor "
       "(now {:g})", phase.timestep_s, max_safe_preparation_timestep_s(s), s.preparation.stiffness_factor);
