@@ -160,5 +160,17 @@ TEST(Rain, AnEngineHoldsTheScheduledGrainsAndEndsStill) {
   EXPECT_EQ(bed.log.back().stiffness_factor, 1.0);
 }
 
+// preparation.rain_skin is the skin while the contacts are softened, and only then.
+TEST(Rain, TheRainSkinHoldsWhileTheContactsAreSoft) {
+  Scenario s = rain_scenario(0.05);
+  s.preparation.rain_skin_m = 1.2e-3;
+  const Container c = make_container(s);
+  auto soft = start_rain<HertzHistoryLaw>(s, c, c.walls);
+  EXPECT_EQ(soft.first.settings().skin_m, 1.2e-3);
+  s.preparation.stiffness_factor = 1.0;
+  auto real = start_rain<HertzHistoryLaw>(s, c, c.walls);
+  EXPECT_EQ(real.first.settings().skin_m, s.run.skin_m);
+}
+
 }  // namespace
 }  // namespace intrude
