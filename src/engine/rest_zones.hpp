@@ -9,8 +9,9 @@
 // cube is lively if its grains' mean |v|² + |ω r|² exceeds speed_m_s² or if it lies within
 // buffer_m of an intruder (every body but the container's walls); a grain rests unless
 // its cube or one of the 26 around it is lively, and it touches something. So every grain
-// within buffer_m of a lively cube or an intruder moves, and so does every grain in flight. A resting grain's velocity and spin are set to zero, so that it
-// neither drifts nor advances a spring; the grains beside it feel it as a still grain.
+// within buffer_m of a lively cube or an intruder moves, and so does every grain in flight.
+// A resting grain's velocity and spin are set to zero, so that it neither drifts nor advances
+// a spring; the grains beside it feel it as a still grain.
 #include <cstdint>
 #include <span>
 #include <vector>
