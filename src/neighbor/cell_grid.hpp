@@ -26,6 +26,7 @@ class CellGrid {
   std::size_t n_cells() const { return static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2]; }
   int n_slabs() const { return n_slabs_; }
   int slab_of_layer(int ix) const { return layer_slab_[ix]; }
+  const std::array<bool, 3>& periodic() const { return domain_.periodic; }
 
   // Cell coordinates of a point: wrapped along periodic axes, clamped along the others
   // (clamping never separates two points that are closer than a cell).

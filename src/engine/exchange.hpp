@@ -1,0 +1,48 @@
+#pragma once
+// The one interface through which ranks talk (issue 30, docs/mpi-design.md; DESIGN.md "MPI"):
+// bytes and exact maxima only, so that no result depends on how a transport orders its sums.
+// Every rank calls every collective, in the same order. SoloExchange is one rank and no
+// transport: the build without MPI uses it and needs nothing else. ThreadExchange
+// (engine/thread_exchange.hpp) runs N ranks as threads of one process, for the tests; an
+// MpiExchange over OpenMPI is the third implementation (stage 3 of the design).
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace intrude {
+
+using Bytes = std::vector<std::byte>;
+
+class Exchange {
+ public:
+  virtual ~Exchange() = default;
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  // Each value replaced by its maximum over the ranks: exact, whatever the order.
+  virtual void max_in_place(std::span<double> values) = 0;
+  // outgoing[r] goes to rank r (outgoing has size() entries, one for this rank too); returns
+  // what each rank sent to this one, indexed by the sender.
+  virtual std::vector<Bytes> all_to_all(std::vector<Bytes> outgoing) = 0;
+  // Every rank's bytes at `root`, indexed by rank; the other ranks get an empty list.
+  virtual std::vector<Bytes> gather(int root, Bytes mine) = 0;
+  // root's bytes on every rank (the others' `bytes` are replaced).
+  virtual void broadcast(int root, Bytes& bytes) = 0;
+
+  bool is_root() const { return rank() == 0; }
+};
+
+class SoloExchange final : public Exchange {
+ public:
+  int rank() const override { return 0; }
+  int size() const override { return 1; }
+  void max_in_place(std::span<double>) override {}
+  std::vector<Bytes> all_to_all(std::vector<Bytes> outgoing) override { return outgoing; }
+  std::vector<Bytes> gather(int, Bytes mine) override {
+    std::vector<Bytes> all;
+    all.push_back(std::move(mine));
+    return all;
+  }
+  void broadcast(int, Bytes&) override {}
+};
+
+}  // namespace intrude

@@ -1,0 +1,128 @@
+// The ranks' columns (engine/decomposition.hpp): every cell on exactly one rank, in whole slabs
+// and cell rows, and each rank's ghost cells exactly what the grid's own stencil reaches from
+// its cells, checked against CellGrid::stencil, which the neighbour search uses.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "core/error.hpp"
+#include "engine/decomposition.hpp"
+
+namespace intrude {
+namespace {
+
+constexpr double kCell = 0.0024;
+
+Domain box(bool periodic_x, bool periodic_y) {
+  Domain d;
+  d.lo = {0.0, 0.0, 0.0};
+  d.hi = {0.03, 0.024, 0.01};  // 12 x 10 x 4 cells, 4 slabs of 3 layers
+  d.periodic = {periodic_x, periodic_y, false};
+  return d;
+}
+
+void expect_columns(const CellGrid& grid, const ColumnCut& cut, int ranks) {
+  ASSERT_EQ(cut.ranks(), ranks);
+  const auto dims = grid.dims();
+  std::vector<int> cells_of(static_cast<std::size_t>(ranks), 0);
+  for (int ix = 0; ix < dims[0]; ++ix) {
+    for (int iy = 0; iy < dims[1]; ++iy) {
+      const int r = cut.rank_of_cell(grid, {ix, iy, 0});
+      ASSERT_GE(r, 0);
+      ASSERT_LT(r, ranks);
+      ++cells_of[static_cast<std::size_t>(r)];
+      for (int iz = 1; iz < dims[2]; ++iz) EXPECT_EQ(cut.rank_of_cell(grid, {ix, iy, iz}), r) << "a column has all of z";
+      // a layer's slab has one rank per row: no slab is split along x
+      EXPECT_EQ(cut.rank_of(grid.slab_of_layer(ix), iy), r);
+    }
+  }
+  const auto [fewest, most] = std::minmax_element(cells_of.begin(), cells_of.end());
+  EXPECT_GT(*fewest, 0);
+  // whole slabs and rows, split as evenly as they go: within one slab's or one row's cells
+  EXPECT_LE(*most - *fewest, std::max(dims[1], 3 * dims[0])) << "columns far from even";
+}
+
+class Cuts : public ::testing::TestWithParam<std::tuple<int, bool>> {};
+
+TEST_P(Cuts, EveryCellHasOneRankAndTheGhostsAreWhatTheStencilReaches) {
+  const auto [ranks, periodic] = GetParam();
+  const Domain d = box(periodic, periodic);
+  const CellGrid grid(d, kCell);
+  ASSERT_EQ(grid.n_slabs(), 4);
+  const ColumnCut cut = even_column_cut(grid, {d.length().x, d.length().y}, ranks);
+  expect_columns(grid, cut, ranks);
+  const auto dims = grid.dims();
+  std::vector<CellGrid::StencilCell> stencil;
+  for (int r = 0; r < ranks; ++r) {
+    const std::vector<GhostCell> ghosts = ghost_cells(grid, cut, r);
+    std::set<std::uint32_t> ghost_set, reached;
+    for (const GhostCell& g : ghosts) {
+      EXPECT_TRUE(ghost_set.insert(g.index).second) << "a ghost cell twice";
+      EXPECT_NE(g.owner, r);
+    }
+    std::set<std::uint32_t> owned;
+    for (int ix = 0; ix < dims[0]; ++ix) {
+      for (int iy = 0; iy < dims[1]; ++iy) {
+        for (int iz = 0; iz < dims[2]; ++iz) {
+          if (cut.rank_of_cell(grid, {ix, iy, iz}) == r) owned.insert(grid.index({ix, iy, iz}));
+        }
+      }
+    }
+    for (int ix = 0; ix < dims[0]; ++ix) {
+      for (int iy = 0; iy < dims[1]; ++iy) {
+        for (int iz = 0; iz < dims[2]; ++iz) {
+          if (cut.rank_of_cell(grid, {ix, iy, iz}) != r) continue;
+          grid.stencil({ix, iy, iz}, stencil);
+          for (const auto& nc : stencil) {
+            if (!owned.count(nc.index)) reached.insert(nc.index);
+          }
+        }
+      }
+    }
+    EXPECT_EQ(ghost_set, reached) << "rank " << r << " of " << ranks;
+    // each ghost's owner is the rank whose column holds it
+    for (const GhostCell& g : ghosts) {
+      bool found = false;
+      for (int ix = 0; ix < dims[0] && !found; ++ix) {
+        for (int iy = 0; iy < dims[1] && !found; ++iy) {
+          for (int iz = 0; iz < dims[2] && !found; ++iz) {
+            if (grid.index({ix, iy, iz}) == g.index) {
+              EXPECT_EQ(cut.rank_of_cell(grid, {ix, iy, iz}), g.owner);
+              found = true;
+            }
+          }
+        }
+      }
+      EXPECT_TRUE(found);
+    }
+    if (ranks == 1) {
+      EXPECT_TRUE(ghosts.empty());
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(RanksAndSides, Cuts,
+                         ::testing::Combine(::testing::Values(1, 2, 3, 4, 6, 8), ::testing::Values(true, false)));
+
+TEST(Cuts, FourRanksOnASquareBoxAreTwoByTwo) {
+  Domain d = box(true, true);
+  d.hi = {0.03, 0.03, 0.01};
+  const ColumnCut cut = even_column_cut(CellGrid(d, kCell), {0.03, 0.03}, 4);
+  EXPECT_EQ(cut.x_parts(), 2);
+  EXPECT_EQ(cut.y_parts(), 2);
+}
+
+TEST(Cuts, MoreRanksThanSlabsTimesRowsAreRefusedNamingTheRanks) {
+  const Domain d = box(true, true);
+  try {
+    even_column_cut(CellGrid(d, kCell), {d.length().x, d.length().y}, 41);  // 4 slabs x 10 rows = 40; 41 is prime
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "ranks");
+    EXPECT_EQ(e.value(), "41");
+  }
+}
+
+}  // namespace
+}  // namespace intrude
