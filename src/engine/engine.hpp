@@ -21,6 +21,7 @@
 #include "core/particles.hpp"
 #include "engine/contact_batch.hpp"
 #include "engine/contact_partner.hpp"
+#include "engine/exchange.hpp"
 #include "engine/probe.hpp"
 #include "engine/rest_zones.hpp"
 #include "engine/slab_claims.hpp"
@@ -174,9 +175,25 @@ class Engine {
   // Rebuilds the neighbour lists now (histories kept): what restore() does to a fresh engine.
   void renew_lists() { rebuild_lists(); }
 
+  // Splits the grains over the exchange's ranks (issue 30, docs/mpi-design.md): from the next
+  // list build on, this engine holds the grains of its rank's column and, as ghosts, the other
+  // ranks' grains within a cell of it, and every rank's own grains move as those of a
+  // one-rank run would, to the bit. Called once on every rank, each engine built from the
+  // same grains and settings, before the first step. For now: grains and bodies that do not
+  // move with the grains (walls, driven intruders), one thread per rank, no rest, no edits,
+  // checkpoints or probes of the grains; the body loads are the rank's share.
+  void decompose(Exchange& exchange);
+  // The local index ranges of this rank's own grains (all grains when not decomposed).
+  std::vector<std::pair<std::size_t, std::size_t>> own_grain_ranges() const;
+
  private:
   void rebuild_lists();
   void rebuild_body_lists_only();
+  // Decomposed (decompose): at each list build, every rank's grains and contacts to every rank,
+  // and this rank's own and ghost grains taken from them in the one-rank order; each step, the
+  // ghosts' positions and motion from their owners.
+  void redistribute();
+  void refresh_ghosts();
   // The near list (neighbor/near_list.hpp) rebuilt from the Verlet list, histories carried over,
   // and the force loop's index of it (owner_in_chunk_, batch_contacts_).
   void rebuild_near_list();
@@ -348,6 +365,14 @@ class Engine {
   std::vector<std::uint32_t> old_body_offsets_;
   std::vector<std::uint16_t> old_body_index_;
   std::vector<History> old_body_history_;
+  struct Decomposition {
+    Exchange* exchange = nullptr;  // null: not decomposed
+    bool split = false;            // the grains are split (after the first list build)
+    std::vector<std::uint64_t> key;    // per local grain: its place in the one-rank order
+    std::vector<std::uint8_t> ghost;   // per local grain
+    std::vector<std::pair<std::size_t, std::size_t>> own_ranges;
+    std::vector<std::vector<std::uint32_t>> send, receive;  // per rank: local grains, in order
+  } decomposition_;
 };
 
 template <class Law>

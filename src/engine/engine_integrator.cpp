@@ -51,12 +51,18 @@ void Engine<Law>::complete_kick() {
   step_state_.kick_pending = false;
   const int team = team_size();
   thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
+  if (decomposition_.split) {  // one thread: its own grains only (a ghost's velocity comes from its owner)
+    bool finite = true;
+    for (const auto& [begin, end] : decomposition_.own_ranges) finite &= kick_range(0.5 * settings_.timestep_s, begin, end, {.check = true});
+    thread_bad_kick_[0] = finite ? 0 : 1;
+  } else {
 #pragma omp parallel num_threads(team) if (team > 1)
-  {
-    const int t = omp_get_thread_num();
-    const auto [begin, end] = thread_grains(t, team);
-    const bool finite = kick_range(0.5 * settings_.timestep_s, begin, end, {.check = true});
-    thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
+    {
+      const int t = omp_get_thread_num();
+      const auto [begin, end] = thread_grains(t, team);
+      const bool finite = kick_range(0.5 * settings_.timestep_s, begin, end, {.check = true});
+      thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
+    }
   }
   for (std::uint8_t bad : thread_bad_kick_) {
     if (bad) report_bad_grain("velocity");
@@ -195,13 +201,8 @@ void Engine<Law>::advance() {
   thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
   const bool have_origin = list_state_.built && lists_.x0.size() == particles_.size();
   const KickPass kicks{.twice = step_state_.kick_pending, .check = step_state_.kick_pending};
-#pragma omp parallel num_threads(team) if (team > 1)
-  {
-    const int t = omp_get_thread_num();
-    const auto [begin, end] = thread_grains(t, team);
-    // Kick and drift block by block, so the drift finds the kicked velocities in L1.
-    double largest = 0.0, speed2 = 0.0;
-    bool finite = true;
+  // Kick and drift block by block, so the drift finds the kicked velocities in L1.
+  auto integrate = [&](std::size_t begin, std::size_t end, double& largest, double& speed2, bool& finite) {
     const std::uint8_t* rest = resting_.empty() ? nullptr : resting_.data();
     for (std::size_t b = begin; b < end; b += kIntegrateBlock) {
       const std::size_t block_end = std::min(end, b + kIntegrateBlock);
@@ -210,18 +211,44 @@ void Engine<Law>::advance() {
       finite &= kick_range(0.5 * dt, b, block_end, kicks);
       largest = std::max(largest, drift_range(dt, b, block_end, speed2));
     }
-    thread_result_[static_cast<std::size_t>(t)] = largest;
-    thread_speed2_[static_cast<std::size_t>(t)] = speed2;
-    thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
+  };
+  if (decomposition_.split) {  // one thread: its own grains only (the ghosts come from their owners below)
+    double largest = 0.0, speed2 = 0.0;
+    bool finite = true;
+    for (const auto& [begin, end] : decomposition_.own_ranges) integrate(begin, end, largest, speed2, finite);
+    thread_result_[0] = largest;
+    thread_speed2_[0] = speed2;
+    thread_bad_kick_[0] = finite ? 0 : 1;
+  } else {
+#pragma omp parallel num_threads(team) if (team > 1)
+    {
+      const int t = omp_get_thread_num();
+      const auto [begin, end] = thread_grains(t, team);
+      double largest = 0.0, speed2 = 0.0;
+      bool finite = true;
+      integrate(begin, end, largest, speed2, finite);
+      thread_result_[static_cast<std::size_t>(t)] = largest;
+      thread_speed2_[static_cast<std::size_t>(t)] = speed2;
+      thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
+    }
   }
   step_state_.kick_pending = false;
-  // The last step's kick failing is reported first, at that step (as if it had run alone).
-  for (std::uint8_t bad : thread_bad_kick_) {
-    if (bad) report_bad_grain("velocity");
-  }
-  double max2 = 0.0, speed2 = 0.0;
+  double max2 = 0.0, speed2 = 0.0, bad_kick = 0.0;
   for (double r : thread_result_) max2 = std::max(max2, r);
   for (double v2 : thread_speed2_) speed2 = std::max(speed2, v2);
+  for (std::uint8_t bad : thread_bad_kick_) bad_kick = std::max(bad_kick, bad ? 1.0 : 0.0);
+  if (decomposition_.split) {
+    // Every rank decides as the one-rank run would: maxima over all grains (exact), then the
+    // ghosts at their owners' new positions for the forces.
+    double decided[3] = {max2, speed2, bad_kick};
+    decomposition_.exchange->max_in_place(decided);
+    max2 = decided[0];
+    speed2 = decided[1];
+    bad_kick = decided[2];
+  }
+  // The last step's kick failing is reported first, at that step (as if it had run alone).
+  if (bad_kick > 0.0) report_bad_grain("velocity");
+  if (decomposition_.split && max2 != INFINITY) refresh_ghosts();
   near_travel_m_ += dt * std::sqrt(speed2);
   kick_free_bodies(0.5 * dt);
   move_bodies(dt);

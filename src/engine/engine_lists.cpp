@@ -43,6 +43,7 @@ void Engine<Law>::rebuild_lists() {
   // A rebuild between steps carries the springs over itself (carry_histories), from the old
   // near list and body lists kept until then; after edits or a restore, memory_ holds them
   // under the grains' ids.
+  if (decomposition_.exchange != nullptr) redistribute();  // the grains and contacts this rank holds now, by id
   const bool carry = list_state_.built && !list_state_.histories_by_id;
   release_storage(owner_in_chunk_);
   if (carry) {

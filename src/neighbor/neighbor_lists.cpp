@@ -8,8 +8,6 @@
 
 namespace intrude {
 
-namespace {
-
 void wrap_periodic(Particles& p, const Domain& domain) {
   const Vec3 l = domain.length();
   auto wrap = [](std::vector<double>& coord, double lo, double length) {
@@ -19,6 +17,8 @@ void wrap_periodic(Particles& p, const Domain& domain) {
   if (domain.periodic[1]) wrap(p.y, domain.lo.y, l.y);
   if (domain.periodic[2]) wrap(p.z, domain.lo.z, l.z);
 }
+
+namespace {
 
 // A pair belongs to the grain in the lower slab (the last slab's across a periodic x seam),
 // and within a slab to the lower index: slab si's grains own pairs into the slab after it.

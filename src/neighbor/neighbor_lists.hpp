@@ -51,6 +51,10 @@ struct NeighborSettings {
 std::vector<std::uint32_t> rebuild_neighbor_lists(Particles& particles, const Domain& domain, const NeighborSettings& settings,
                                                   NeighborLists& lists);
 
+// Moves every position into the box along the periodic axes, as a rebuild does first: c - L
+// floor((c - lo) / L), which leaves a position already inside unchanged.
+void wrap_periodic(Particles& particles, const Domain& domain);
+
 // Body lists reach grains within radius + kBodyReach skins of a body's surface.
 inline constexpr double kBodyReach = 1.5;
 

@@ -1,0 +1,257 @@
+// The grains split over ranks (issue 30, docs/mpi-design.md, stage 1): each rank holds its
+// column's grains and, as ghosts, the grains within a cell of it, all in the one-rank run's
+// order, so the force loop adds every own grain's contributions in the one-rank order.
+//
+// This first form trades speed for plainness: at each list build every rank sends all its
+// grains and contacts to every rank (an all-gather), and each takes its share from the whole,
+// which is then exactly the one-rank run's sorted bed. Each step only the ghosts travel.
+#include "engine/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "contact/hertz_history.hpp"
+#include "contact/hertz_mindlin.hpp"
+#include "core/error.hpp"
+#include "engine/decomposition.hpp"
+#include "engine/ordered_gather.hpp"
+
+namespace intrude {
+
+namespace {
+
+struct GrainRecord {
+  GrainMotion motion;
+  GrainLoad load;
+  double x, y, z, radius, mass, inv_mass, inv_inertia;
+  std::uint64_t key;  // the grain's place in the one-rank order at the last build
+  GrainId id;
+  std::uint32_t cell;  // its cell now
+  std::uint8_t material;
+};
+
+template <class History>
+struct PairRecord {
+  GrainId low, high;
+  History history;  // oriented from the lower id
+};
+
+template <class History>
+struct BodyRecord {
+  GrainId grain;
+  std::uint16_t body;
+  History history;
+};
+
+struct GhostState {
+  GrainMotion motion;
+  double x, y, z;
+};
+
+// Every rank's records on every rank, in rank order.
+template <class Record>
+std::vector<Record> all_gather(Exchange& exchange, const std::vector<Record>& mine) {
+  const Bytes bytes = bytes_of_records(std::span<const Record>(mine));
+  std::vector<Bytes> incoming = exchange.all_to_all(std::vector<Bytes>(static_cast<std::size_t>(exchange.size()), bytes));
+  std::vector<Record> all;
+  for (const Bytes& b : incoming) {
+    const std::vector<Record> theirs = records_of_bytes<Record>(b);
+    all.insert(all.end(), theirs.begin(), theirs.end());
+  }
+  return all;
+}
+
+}  // namespace
+
+template <class Law>
+void Engine<Law>::decompose(Exchange& exchange) {
+  if (settings_.threads != 1) {
+    throw InputError("threads", std::to_string(settings_.threads), "a decomposed run takes one thread per rank for now");
+  }
+  if (settings_.rest.on()) throw InputError("run.rest_speed", "> 0", "resting grains are not decomposed yet");
+  for (const Body& b : bodies_) {
+    if (b.dynamics.free()) throw InputError("intruder.mode", "a free body", "the grains' load on a free body is not reduced over ranks yet");
+  }
+  decomposition_ = Decomposition{};
+  decomposition_.exchange = &exchange;
+  list_state_.built = false;
+  list_state_.drift.known = false;
+  step_state_.forces_current = false;
+}
+
+template <class Law>
+std::vector<std::pair<std::size_t, std::size_t>> Engine<Law>::own_grain_ranges() const {
+  if (decomposition_.split) return decomposition_.own_ranges;
+  return {{0, particles_.size()}};
+}
+
+template <class Law>
+void Engine<Law>::redistribute() {
+  Decomposition& dec = decomposition_;
+  Exchange& exchange = *dec.exchange;
+  const int me = exchange.rank();
+  const int ranks = exchange.size();
+  if (list_state_.histories_by_id) throw RunError("a decomposed engine keeps no histories by id (edits and restores are not decomposed yet)");
+  wrap_periodic(particles_, domain_);
+  const Particles& p = particles_;
+  const std::size_t n = p.size();
+  auto own = [&](std::size_t i) { return dec.split ? dec.ghost[i] == 0 : me == 0; };
+
+  // What this rank owns: its grains (before the first build, rank 0 speaks for all, each rank
+  // holding the same grains) and the contacts whose list entry an own grain holds.
+  std::vector<GrainRecord> grains;
+  std::vector<PairRecord<History>> pairs;
+  std::vector<BodyRecord<History>> body_contacts;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!own(i)) continue;
+    grains.push_back({p.motion[i], p.load[i], p.x[i], p.y[i], p.z[i], p.radius[i], p.mass[i], p.inv_mass[i], p.inv_inertia[i],
+                      dec.split ? dec.key[i] : i, p.id[i], 0, p.material[i]});
+    if (!list_state_.built) continue;
+    for (std::uint32_t k = near_.offsets[i]; k < near_.offsets[i + 1]; ++k) {
+      const History h = widen_history<History>(pair_history_[k]);
+      if (!h.active()) continue;
+      const GrainId a = p.id[i], b = p.id[near_.other[k]];
+      pairs.push_back({std::min(a, b), std::max(a, b), a < b ? h : h.reversed()});
+    }
+    for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
+      if (body_history_[k].active()) body_contacts.push_back({p.id[i], lists_.body_index[k], body_history_[k]});
+    }
+  }
+  std::vector<GrainRecord> all = all_gather(exchange, grains);
+  const std::vector<PairRecord<History>> all_pairs = all_gather(exchange, pairs);
+  const std::vector<BodyRecord<History>> all_body = all_gather(exchange, body_contacts);
+
+  // The whole bed in the one-rank order: a stable sort by cell of the last build's order.
+  for (const GrainRecord& g : all) max_radius_ = std::max(max_radius_, g.radius);
+  const CellGrid grid(domain_, 2.0 * max_radius_ + settings_.skin_m);
+  for (GrainRecord& g : all) g.cell = grid.index(grid.coords(g.x, g.y, g.z));
+  std::sort(all.begin(), all.end(), [](const GrainRecord& a, const GrainRecord& b) {
+    return a.cell != b.cell ? a.cell < b.cell : a.key < b.key;
+  });
+  for (std::size_t k = 0, in_cell = 0; k < all.size(); ++k) {
+    in_cell = k > 0 && all[k].cell == all[k - 1].cell ? in_cell + 1 : 0;
+    all[k].key = (static_cast<std::uint64_t>(all[k].cell) << 32) | in_cell;
+  }
+
+  // This rank's share: its column's grains and its ghost cells' grains, in that order.
+  const Vec3 l = domain_.length();
+  const ColumnCut cut = even_column_cut(grid, {l.x, l.y}, ranks);
+  std::vector<int> ghost_owner(grid.n_cells(), -1);
+  for (const GhostCell& c : ghost_cells(grid, cut, me)) ghost_owner[c.index] = c.owner;
+  // Which of this rank's cells each other rank sees as ghosts.
+  std::vector<std::vector<std::uint8_t>> seen_by(static_cast<std::size_t>(ranks));
+  for (int q = 0; q < ranks; ++q) {
+    if (q == me) continue;
+    seen_by[static_cast<std::size_t>(q)].assign(grid.n_cells(), 0);
+    for (const GhostCell& c : ghost_cells(grid, cut, q)) {
+      if (c.owner == me) seen_by[static_cast<std::size_t>(q)][c.index] = 1;
+    }
+  }
+  const GrainId next_id = particles_.next_id();
+  Particles local;
+  dec.key.clear();
+  dec.ghost.clear();
+  dec.send.assign(static_cast<std::size_t>(ranks), {});
+  dec.receive.assign(static_cast<std::size_t>(ranks), {});
+  for (const GrainRecord& g : all) {
+    const std::array<int, 3> c = grid.coords(g.x, g.y, g.z);
+    const int owner = cut.rank_of_cell(grid, c);
+    if (owner != me && ghost_owner[g.cell] < 0) continue;
+    const auto i = static_cast<std::uint32_t>(local.x.size());
+    local.x.push_back(g.x);
+    local.y.push_back(g.y);
+    local.z.push_back(g.z);
+    local.motion.push_back(g.motion);
+    local.load.push_back(g.load);
+    local.radius.push_back(g.radius);
+    local.mass.push_back(g.mass);
+    local.inv_mass.push_back(g.inv_mass);
+    local.inv_inertia.push_back(g.inv_inertia);
+    local.id.push_back(g.id);
+    local.material.push_back(g.material);
+    dec.key.push_back(g.key);
+    dec.ghost.push_back(owner == me ? 0 : 1);
+    if (owner != me) {
+      dec.receive[static_cast<std::size_t>(owner)].push_back(i);
+    } else {
+      for (int q = 0; q < ranks; ++q) {
+        if (q != me && seen_by[static_cast<std::size_t>(q)][g.cell]) dec.send[static_cast<std::size_t>(q)].push_back(i);
+      }
+    }
+  }
+  local.set_next_id(next_id);
+  particles_ = std::move(local);
+  dec.own_ranges.clear();
+  for (std::size_t i = 0; i < dec.ghost.size(); ++i) {
+    if (dec.ghost[i]) continue;
+    if (!dec.own_ranges.empty() && dec.own_ranges.back().second == i) {
+      ++dec.own_ranges.back().second;
+    } else {
+      dec.own_ranges.push_back({i, i + 1});
+    }
+  }
+
+  // The contacts of the grains held here, as a restore takes them (each pair was sent once,
+  // by the rank owning the grain whose list entry holds it).
+  GrainId max_id = 0;
+  for (const GrainRecord& g : all) max_id = std::max(max_id, g.id);
+  std::vector<std::uint8_t> held(all.empty() ? 0 : static_cast<std::size_t>(max_id) + 1, 0);
+  for (GrainId id : particles_.id) held[id] = 1;
+  SavedContacts<History> saved;
+  for (const auto& c : all_pairs) {
+    if (!held[c.low] && !held[c.high]) continue;
+    saved.pair_low.push_back(c.low);
+    saved.pair_high.push_back(c.high);
+    saved.pair_history.push_back(c.history);
+  }
+  for (const auto& c : all_body) {
+    if (!held[c.grain]) continue;
+    saved.body_grain.push_back(c.grain);
+    saved.body_index.push_back(c.body);
+    saved.body_history.push_back(c.history);
+  }
+  memory_.assign(held.size(), saved);
+  list_state_.histories_by_id = true;
+  list_state_.built = false;
+  dec.split = true;
+}
+
+template <class Law>
+void Engine<Law>::refresh_ghosts() {
+  Decomposition& dec = decomposition_;
+  Exchange& exchange = *dec.exchange;
+  const Particles& p = particles_;
+  std::vector<Bytes> outgoing(static_cast<std::size_t>(exchange.size()));
+  for (std::size_t q = 0; q < outgoing.size(); ++q) {
+    std::vector<GhostState> states;
+    states.reserve(dec.send[q].size());
+    for (std::uint32_t i : dec.send[q]) states.push_back({p.motion[i], p.x[i], p.y[i], p.z[i]});
+    outgoing[q] = bytes_of_records(std::span<const GhostState>(states));
+  }
+  const std::vector<Bytes> incoming = exchange.all_to_all(std::move(outgoing));
+  Particles& mine = particles_;
+  for (std::size_t q = 0; q < incoming.size(); ++q) {
+    const std::vector<GhostState> states = records_of_bytes<GhostState>(incoming[q]);
+    if (states.size() != dec.receive[q].size()) throw RunError(fmt::format("rank {} sent {} ghosts, {} expected", q, states.size(), dec.receive[q].size()));
+    for (std::size_t k = 0; k < states.size(); ++k) {
+      const std::uint32_t i = dec.receive[q][k];
+      mine.motion[i] = states[k].motion;
+      mine.x[i] = states[k].x;
+      mine.y[i] = states[k].y;
+      mine.z[i] = states[k].z;
+      if (packed_position_.size() == mine.size()) packed_position_[i] = {states[k].x, states[k].y, states[k].z, mine.radius[i]};
+    }
+  }
+}
+
+#define INTRUDE_ENGINE_MEMBERS(L) \
+  template void Engine<L>::decompose(Exchange& exchange); \
+  template std::vector<std::pair<std::size_t, std::size_t>> Engine<L>::own_grain_ranges() const; \
+  template void Engine<L>::redistribute(); \
+  template void Engine<L>::refresh_ghosts();
+INTRUDE_ENGINE_MEMBERS(HertzHistoryLaw)
+INTRUDE_ENGINE_MEMBERS(HertzMindlinLaw)
+#undef INTRUDE_ENGINE_MEMBERS
+
+}  // namespace intrude

@@ -1,0 +1,122 @@
+// The grains split over virtual ranks (Engine::decompose, issue 30): every grain moves as in the
+// one-rank run to the bit, for 1 to 4 ranks, while grains cross from column to column and the
+// lists are rebuilt several times: a stirred packing on a floor in a periodic box.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <random>
+#include <set>
+
+#include "contact/hertz_history.hpp"
+#include "engine/engine.hpp"
+#include "engine/thread_exchange.hpp"
+
+namespace intrude {
+namespace {
+
+constexpr int kSteps = 2000;
+
+struct GrainState {
+  double x, y, z;
+  GrainMotion motion;
+  GrainLoad load;
+};
+
+Engine<HertzHistoryLaw> colliding_grains() {
+  std::mt19937_64 rng(30);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Particles p;
+  // A simple cubic packing whose neighbours overlap by about 2 um: six contacts a grain, so
+  // that the order of each grain's sum shows in its bits; stirred, so that grains cross
+  // between ranks and the lists are rebuilt.
+  const double spacing = 1.998e-3;
+  for (int k = 0; k < 6; ++k) {
+    for (int j = 0; j < 10; ++j) {
+      for (int i = 0; i < 10; ++i) {
+        GrainInit g;
+        // rows on the periodic seams and on the cuts at half the box, to within the 2 um jitter
+        g.position = {i * spacing + 2e-6 * u(rng), j * spacing + 2e-6 * u(rng), 1e-3 + k * spacing};
+        g.velocity = {0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng)};
+        g.angular_velocity = {50.0 * u(rng), 50.0 * u(rng), 50.0 * u(rng)};
+        g.radius = 1e-3 * (1.0 + 0.002 * u(rng));
+        g.density = 3000.0;
+        p.add(g);
+      }
+    }
+  }
+  const Domain d{{0.0, 0.0, 0.0}, {10 * spacing, 10 * spacing, 0.03}, {true, true, false}};
+  std::vector<Body> bodies{Body::plane({0.0, 0.0, 0.0}, {0.0, 0.0, 1.0})};
+  EngineSettings settings;
+  settings.timestep_s = 1e-6;
+  settings.gravity = {0.0, 0.0, -9.81};
+  settings.skin_m = 4e-4;
+  settings.threads = 1;
+  const HertzHistoryLaw law{1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false};
+  return Engine<HertzHistoryLaw>(std::move(p), d, bodies, LawTable<HertzHistoryLaw>::uniform(law, 1), settings);
+}
+
+std::map<GrainId, GrainState> own_grains(const Engine<HertzHistoryLaw>& e) {
+  std::map<GrainId, GrainState> out;
+  const Particles& p = e.particles();
+  for (const auto& [begin, end] : e.own_grain_ranges()) {
+    for (std::size_t i = begin; i < end; ++i) out[p.id[i]] = {p.x[i], p.y[i], p.z[i], p.motion[i], p.load[i]};
+  }
+  return out;
+}
+
+bool same_bits(const GrainState& a, const GrainState& b) {
+  const double ua[] = {a.x, a.y, a.z, a.motion.vx, a.motion.vy, a.motion.vz, a.motion.wx, a.motion.wy, a.motion.wz,
+                       a.load.fx, a.load.fy, a.load.fz, a.load.tx, a.load.ty, a.load.tz};
+  const double ub[] = {b.x, b.y, b.z, b.motion.vx, b.motion.vy, b.motion.vz, b.motion.wx, b.motion.wy, b.motion.wz,
+                       b.load.fx, b.load.fy, b.load.fz, b.load.tx, b.load.ty, b.load.tz};
+  return std::memcmp(ua, ub, sizeof ua) == 0;
+}
+
+class DecomposedEngine : public ::testing::TestWithParam<int> {};
+
+TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
+  const int ranks = GetParam();
+  Engine<HertzHistoryLaw> reference = colliding_grains();
+  reference.compute_forces();
+  reference.run(kSteps);
+  const std::map<GrainId, GrainState> expected = own_grains(reference);
+  ASSERT_GE(reference.rebuild_count(), 4u) << "the grains must rebuild the lists several times";
+
+  std::mutex mutex;
+  std::map<GrainId, GrainState> got;
+  std::size_t duplicates = 0, moved_between_ranks = 0, ghosts = 0;
+  run_virtual_ranks(ranks, [&](Exchange& exchange) {
+    Engine<HertzHistoryLaw> engine = colliding_grains();
+    engine.decompose(exchange);
+    engine.compute_forces();
+    std::set<GrainId> first;
+    for (const auto& [id, s] : own_grains(engine)) first.insert(id);
+    engine.run(kSteps);
+    const std::map<GrainId, GrainState> mine = own_grains(engine);
+    std::lock_guard lock(mutex);
+    ghosts += engine.particles().size() - mine.size();
+    for (const auto& [id, s] : mine) {
+      duplicates += got.count(id);
+      got[id] = s;
+      moved_between_ranks += first.count(id) == 0 ? 1 : 0;
+    }
+  });
+  EXPECT_EQ(duplicates, 0u);
+  ASSERT_EQ(got.size(), expected.size());
+  std::size_t differ = 0;
+  for (const auto& [id, s] : expected) differ += same_bits(s, got.at(id)) ? 0 : 1;
+  EXPECT_EQ(differ, 0u) << "of " << expected.size() << " grains on " << ranks << " ranks";
+  if (ranks > 1) {
+    EXPECT_GT(moved_between_ranks, 0u) << "no grain changed rank: the test would not see migration";
+    EXPECT_GT(ghosts, 0u) << "no rank held a ghost";
+  } else {
+    EXPECT_EQ(ghosts, 0u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Ranks, DecomposedEngine, ::testing::Values(1, 2, 3, 4));
+
+}  // namespace
+}  // namespace intrude
