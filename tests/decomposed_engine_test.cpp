@@ -1,6 +1,7 @@
 // The grains split over virtual ranks (Engine::decompose, issue 30): every grain moves as in the
 // one-rank run to the bit, for 1 to 4 ranks, while grains cross from column to column and the
-// lists are rebuilt several times: a stirred packing on a floor in a periodic box.
+// lists are rebuilt several times: a stirred packing on a floor in a periodic box, with a free
+// ball falling onto it, whose load and motion are the one-rank run's on every rank.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -47,14 +48,21 @@ Engine<HertzHistoryLaw> colliding_grains() {
     }
   }
   const Domain d{{0.0, 0.0, 0.0}, {10 * spacing, 10 * spacing, 0.03}, {true, true, false}};
-  std::vector<Body> bodies{Body::plane({0.0, 0.0, 0.0}, {0.0, 0.0, 1.0})};
+  // A free ball falls onto the packing where the cuts meet, so that its load comes from the
+  // grains of several ranks.
+  Body ball = Body::solid_sphere({5.5 * spacing, 5.5 * spacing, 0.0152}, 0.003);
+  ball.dynamics.mass_kg = 50.0 * 3000.0 * 4.0 / 3.0 * M_PI * 1e-9;
+  ball.dynamics.inertia_kg_m2 = 0.4 * ball.dynamics.mass_kg * 0.003 * 0.003;
+  ball.dynamics.guided = 0;
+  ball.velocity = {0.05, 0.0, -1.0};
+  std::vector<Body> bodies{Body::plane({0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}), ball};
   EngineSettings settings;
   settings.timestep_s = 1e-6;
   settings.gravity = {0.0, 0.0, -9.81};
   settings.skin_m = 4e-4;
   settings.threads = 1;
   const HertzHistoryLaw law{1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false};
-  return Engine<HertzHistoryLaw>(std::move(p), d, bodies, LawTable<HertzHistoryLaw>::uniform(law, 1), settings);
+  return Engine<HertzHistoryLaw>(std::move(p), d, bodies, LawTable<HertzHistoryLaw>::uniform(law, 2), settings);
 }
 
 std::map<GrainId, GrainState> own_grains(const Engine<HertzHistoryLaw>& e) {
@@ -76,27 +84,51 @@ bool same_bits(const GrainState& a, const GrainState& b) {
 
 class DecomposedEngine : public ::testing::TestWithParam<int> {};
 
+// The free ball's state and both bodies' loads, as bits.
+std::vector<double> bodies_state(const Engine<HertzHistoryLaw>& e) {
+  const Body& b = e.bodies()[1];
+  std::vector<double> v{b.origin.x, b.origin.y, b.origin.z, b.velocity.x, b.velocity.y, b.velocity.z,
+                        b.angular_velocity.x, b.angular_velocity.y, b.angular_velocity.z};
+  for (const BodyLoad& l : e.body_loads()) {
+    for (double x : {l.force.x, l.force.y, l.force.z, l.torque.x, l.torque.y, l.torque.z, static_cast<double>(l.contacts)}) v.push_back(x);
+  }
+  return v;
+}
+
 TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
   const int ranks = GetParam();
+  constexpr int kChunk = 100;
   Engine<HertzHistoryLaw> reference = colliding_grains();
   reference.compute_forces();
-  reference.run(kSteps);
+  std::vector<std::vector<double>> expected_bodies;
+  std::uint32_t most_ball_contacts = 0;
+  for (int s = 0; s < kSteps; s += kChunk) {
+    reference.run(kChunk);
+    expected_bodies.push_back(bodies_state(reference));
+    most_ball_contacts = std::max(most_ball_contacts, reference.body_loads()[1].contacts);
+  }
   const std::map<GrainId, GrainState> expected = own_grains(reference);
   ASSERT_GE(reference.rebuild_count(), 4u) << "the grains must rebuild the lists several times";
+  ASSERT_GE(most_ball_contacts, 3u) << "the ball must land on several grains";
 
   std::mutex mutex;
   std::map<GrainId, GrainState> got;
-  std::size_t duplicates = 0, moved_between_ranks = 0, ghosts = 0;
+  std::size_t duplicates = 0, moved_between_ranks = 0, ghosts = 0, chunks_bodies_differ = 0;
   run_virtual_ranks(ranks, [&](Exchange& exchange) {
     Engine<HertzHistoryLaw> engine = colliding_grains();
     engine.decompose(exchange);
     engine.compute_forces();
     std::set<GrainId> first;
     for (const auto& [id, s] : own_grains(engine)) first.insert(id);
-    engine.run(kSteps);
+    std::size_t bodies_differ = 0;
+    for (int s = 0, chunk = 0; s < kSteps; s += kChunk, ++chunk) {
+      engine.run(kChunk);
+      bodies_differ += bodies_state(engine) != expected_bodies[static_cast<std::size_t>(chunk)] ? 1 : 0;
+    }
     const std::map<GrainId, GrainState> mine = own_grains(engine);
     std::lock_guard lock(mutex);
     ghosts += engine.particles().size() - mine.size();
+    chunks_bodies_differ += bodies_differ;
     for (const auto& [id, s] : mine) {
       duplicates += got.count(id);
       got[id] = s;
@@ -108,6 +140,8 @@ TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
   std::size_t differ = 0;
   for (const auto& [id, s] : expected) differ += same_bits(s, got.at(id)) ? 0 : 1;
   EXPECT_EQ(differ, 0u) << "of " << expected.size() << " grains on " << ranks << " ranks";
+  // compared as doubles: the same values, and none is a NaN or a signed zero that could hide
+  EXPECT_EQ(chunks_bodies_differ, 0u) << "chunks (of " << kSteps / kChunk << " on each rank) where the ball or a body load differs";
   if (ranks > 1) {
     EXPECT_GT(moved_between_ranks, 0u) << "no grain changed rank: the test would not see migration";
     EXPECT_GT(ghosts, 0u) << "no rank held a ghost";

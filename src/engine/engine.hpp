@@ -260,13 +260,31 @@ class Engine {
   // (evaluate_batch), its sums (sum_batch), then the chunk's grain-body contacts (body_contacts,
   // true if one is deeper than the guard allows).
   void force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch);
+  // One own grain's contact with a body, for the load's fold over ranks (decomposed): its
+  // place in the one-rank order (the grain's key, then its body-list entry), and what the
+  // slab's load takes from it.
+  struct BodyLoadRecord {
+    std::uint64_t key;
+    std::uint32_t entry;
+    std::uint32_t slab;
+    std::uint16_t body;
+    Vec3 force_on_grain, lever;  // f_on_i and (p - o) x f_on_i
+  };
+  // What a slab's grain-body contacts leave besides the grains' loads: the slab's body loads,
+  // the recorded body's contacts, and (decomposed) a record of each own grain's contact.
+  struct BodyOutputs {
+    std::vector<BodyLoad>& loads;
+    std::vector<BodyContactRecord>* recorded = nullptr;
+    std::vector<BodyLoadRecord>* decomposed = nullptr;
+  };
   // Owners [first, last) of the chunk that starts at `chunk`: their pairs and body contacts
   // (true if one is deeper than the guard allows).
-  bool force_owners(std::uint32_t chunk, std::uint32_t first, std::uint32_t last, std::vector<BodyLoad>& slab_loads,
-                    double deep_pair, double deep_body, std::vector<BodyContactRecord>* records, ContactBatch<History>& batch);
+  bool force_owners(std::uint32_t chunk, std::uint32_t first, std::uint32_t last, double deep_pair, double deep_body,
+                    BodyOutputs& outputs, ContactBatch<History>& batch);
   void sum_batch(const ContactBatch<History>& batch, std::uint32_t m);
-  bool body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body,
-                     std::vector<BodyContactRecord>* records);
+  bool body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, double deep_body, BodyOutputs& outputs);
+  // Decomposed: the bodies' loads folded over every rank's records in the one-rank order.
+  void fold_body_loads_over_ranks();
   // The contact law over a batch of touching pairs (vectorised for one grain material).
   void evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts);
   ContactKinematics pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec3& d, double r) const;
@@ -372,6 +390,7 @@ class Engine {
     std::vector<std::uint8_t> ghost;   // per local grain
     std::vector<std::pair<std::size_t, std::size_t>> own_ranges;
     std::vector<std::vector<std::uint32_t>> send, receive;  // per rank: local grains, in order
+    std::vector<std::vector<BodyLoadRecord>> body_records;  // per slab
   } decomposition_;
 };
 

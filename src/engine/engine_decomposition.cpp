@@ -70,9 +70,6 @@ void Engine<Law>::decompose(Exchange& exchange) {
     throw InputError("threads", std::to_string(settings_.threads), "a decomposed run takes one thread per rank for now");
   }
   if (settings_.rest.on()) throw InputError("run.rest_speed", "> 0", "resting grains are not decomposed yet");
-  for (const Body& b : bodies_) {
-    if (b.dynamics.free()) throw InputError("intruder.mode", "a free body", "the grains' load on a free body is not reduced over ranks yet");
-  }
   decomposition_ = Decomposition{};
   decomposition_.exchange = &exchange;
   list_state_.built = false;
@@ -214,6 +211,7 @@ void Engine<Law>::redistribute() {
   memory_.assign(held.size(), saved);
   list_state_.histories_by_id = true;
   list_state_.built = false;
+  dec.body_records.assign(static_cast<std::size_t>(grid.n_slabs()), {});
   dec.split = true;
 }
 
@@ -245,7 +243,48 @@ void Engine<Law>::refresh_ghosts() {
   }
 }
 
+template <class Law>
+void Engine<Law>::fold_body_loads_over_ranks() {
+  Decomposition& dec = decomposition_;
+  Exchange& exchange = *dec.exchange;
+  std::vector<BodyLoadRecord> mine;
+  for (std::size_t s = 0; s < dec.body_records.size(); ++s) {
+    for (BodyLoadRecord r : dec.body_records[s]) {
+      r.slab = static_cast<std::uint32_t>(s);
+      mine.push_back(r);
+    }
+  }
+  // The cells, and so the keys, are numbered slab by slab: key order is slab order.
+  const std::vector<BodyLoadRecord> all =
+      gather_in_key_order(exchange, 0, std::span<const BodyLoadRecord>(mine), [](const BodyLoadRecord& r) { return std::pair(r.key, r.entry); });
+  std::vector<BodyLoad> total(bodies_.size());
+  if (exchange.rank() == 0) {
+    // finish_forces's sums, slab by slab, each slab's from zero in the one-rank order.
+    std::size_t k = 0;
+    std::vector<BodyLoad> slab(bodies_.size());
+    for (int s = 0; s < lists_.n_slabs; ++s) {
+      for (BodyLoad& l : slab) l = BodyLoad{};
+      for (; k < all.size() && all[k].slab == static_cast<std::uint32_t>(s); ++k) {
+        BodyLoad& load = slab[all[k].body];
+        load.force -= all[k].force_on_grain;
+        load.torque -= all[k].lever;
+        ++load.contacts;
+      }
+      for (std::size_t b = 0; b < bodies_.size(); ++b) {
+        total[b].force += slab[b].force;
+        total[b].torque += slab[b].torque;
+        total[b].contacts += slab[b].contacts;
+      }
+    }
+    if (k != all.size()) throw RunError("fold_body_loads_over_ranks: a record's slab is out of order");
+  }
+  Bytes bytes = bytes_of_records(std::span<const BodyLoad>(total));
+  exchange.broadcast(0, bytes);
+  body_loads_ = records_of_bytes<BodyLoad>(bytes);
+}
+
 #define INTRUDE_ENGINE_MEMBERS(L) \
+  template void Engine<L>::fold_body_loads_over_ranks(); \
   template void Engine<L>::decompose(Exchange& exchange); \
   template std::vector<std::pair<std::size_t, std::size_t>> Engine<L>::own_grain_ranges() const; \
   template void Engine<L>::redistribute(); \

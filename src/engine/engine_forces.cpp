@@ -115,17 +115,21 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
   unsigned too_deep = 0;
 
   for (auto& load : slab_loads) load = BodyLoad{};
-  std::vector<BodyContactRecord>* records = nullptr;
+  BodyOutputs outputs{slab_loads};
   if (recorded_body_ >= 0) {
-    records = &slab_contacts_[static_cast<std::size_t>(slab)];
-    records->clear();
+    outputs.recorded = &slab_contacts_[static_cast<std::size_t>(slab)];
+    outputs.recorded->clear();
+  }
+  if (decomposition_.split) {
+    outputs.decomposed = &decomposition_.body_records[static_cast<std::size_t>(slab)];
+    outputs.decomposed->clear();
   }
   const std::uint32_t slab_end = lists_.slab_begin[slab + 1];
   const std::uint8_t* still = still_owner_.empty() ? nullptr : still_owner_.data();
   for (std::uint32_t chunk = lists_.slab_begin[slab]; chunk < slab_end; chunk += ContactBatch<History>::kChunkGrains) {
     const std::uint32_t chunk_end = std::min(slab_end, chunk + ContactBatch<History>::kChunkGrains);
     if (still == nullptr) {
-      too_deep |= force_owners(chunk, chunk, chunk_end, slab_loads, deep_pair, deep_body, records, batch) ? 1u : 0u;
+      too_deep |= force_owners(chunk, chunk, chunk_end, deep_pair, deep_body, outputs, batch) ? 1u : 0u;
       continue;
     }
     // With resting grains (engine/rest_zones.hpp): the runs of owners that are not still.
@@ -133,7 +137,7 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
       while (a < chunk_end && still[a]) ++a;
       std::uint32_t b = a;
       while (b < chunk_end && !still[b]) ++b;
-      if (a < b) too_deep |= force_owners(chunk, a, b, slab_loads, deep_pair, deep_body, records, batch) ? 1u : 0u;
+      if (a < b) too_deep |= force_owners(chunk, a, b, deep_pair, deep_body, outputs, batch) ? 1u : 0u;
       a = b;
     }
   }
@@ -141,9 +145,8 @@ void Engine<Law>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::u
 }
 
 template <class Law>
-bool Engine<Law>::force_owners(std::uint32_t chunk, std::uint32_t first, std::uint32_t last, std::vector<BodyLoad>& slab_loads,
-                               double deep_pair, double deep_body, std::vector<BodyContactRecord>* records,
-                               ContactBatch<History>& batch) {
+bool Engine<Law>::force_owners(std::uint32_t chunk, std::uint32_t first, std::uint32_t last, double deep_pair, double deep_body,
+                               BodyOutputs& outputs, ContactBatch<History>& batch) {
   const PositionRadius* __restrict packed = packed_position_.data();
   const std::uint32_t* __restrict offsets = near_.offsets.data();
   const std::uint32_t* __restrict other = near_.other.data();
@@ -168,7 +171,7 @@ bool Engine<Law>::force_owners(std::uint32_t chunk, std::uint32_t first, std::ui
 
   // Pass 3: the sums, in list order (flat, as pass 1), then the grain-body contacts.
   sum_batch(batch, m);
-  const bool body_deep = body_contacts(first, last, slab_loads, deep_body, records);
+  const bool body_deep = body_contacts(first, last, deep_body, outputs);
   return screened.too_deep || body_deep;
 }
 
@@ -185,8 +188,7 @@ void Engine<Law>::sum_batch(const ContactBatch<History>& batch, std::uint32_t m)
 }
 
 template <class Law>
-bool Engine<Law>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body,
-                                std::vector<BodyContactRecord>* records) {
+bool Engine<Law>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, double deep_body, BodyOutputs& outputs) {
   Particles& p = particles_;
   const double* __restrict radius = p.radius.data();
   const std::uint32_t* __restrict body_offsets = lists_.body_offsets.data();
@@ -210,11 +212,16 @@ bool Engine<Law>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, st
       const ContactForce f = laws_.with_body(p.material[i], b).evaluate(body_kinematics(i, body, s), dt, body_history[k]);
       force_i += f.on_i;
       torque_i -= cross(s.normal, f.tangential) * ri;
-      BodyLoad& load = slab_loads[b];
+      if (outputs.decomposed != nullptr) {
+        // A ghost's contact is its owner's to count; an own grain's goes to the fold over ranks.
+        if (decomposition_.ghost[i]) continue;
+        outputs.decomposed->push_back({decomposition_.key[i], k - body_offsets[i], 0, b, f.on_i, cross(s.point - body.origin, f.on_i)});
+      }
+      BodyLoad& load = outputs.loads[b];
       load.force -= f.on_i;
       load.torque -= cross(s.point - body.origin, f.on_i);
       ++load.contacts;
-      if (records != nullptr && b == recorded_body_) records->push_back({s.point, s.normal, -f.on_i});
+      if (outputs.recorded != nullptr && b == recorded_body_) outputs.recorded->push_back({s.point, s.normal, -f.on_i});
     }
     GrainLoad& load = p.load[i];
     load.fx += force_i.x; load.fy += force_i.y; load.fz += force_i.z;
@@ -302,12 +309,16 @@ void Engine<Law>::finish_forces() {
   if (recorded_body_ >= 0) {
     for (const auto& slab : slab_contacts_) body_contacts_.insert(body_contacts_.end(), slab.begin(), slab.end());
   }
-  for (auto& load : body_loads_) load = BodyLoad{};
-  for (const auto& slab : slab_loads_) {
-    for (std::size_t b = 0; b < bodies_.size(); ++b) {
-      body_loads_[b].force += slab[b].force;
-      body_loads_[b].torque += slab[b].torque;
-      body_loads_[b].contacts += slab[b].contacts;
+  if (decomposition_.split) {
+    fold_body_loads_over_ranks();
+  } else {
+    for (auto& load : body_loads_) load = BodyLoad{};
+    for (const auto& slab : slab_loads_) {
+      for (std::size_t b = 0; b < bodies_.size(); ++b) {
+        body_loads_[b].force += slab[b].force;
+        body_loads_[b].torque += slab[b].torque;
+        body_loads_[b].contacts += slab[b].contacts;
+      }
     }
   }
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
@@ -343,11 +354,9 @@ void Engine<Law>::compute_forces() {
   template void Engine<L>::evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts); \
   template void Engine<L>::force_slab(int slab, std::vector<BodyLoad>& slab_loads, std::uint8_t& deep, ContactBatch<History>& batch); \
   template void Engine<L>::sum_batch(const ContactBatch<History>& batch, std::uint32_t m); \
-  template bool Engine<L>::force_owners(std::uint32_t chunk, std::uint32_t first, std::uint32_t last, std::vector<BodyLoad>& slab_loads, \
-                                        double deep_pair, double deep_body, std::vector<BodyContactRecord>* records, \
-                                        ContactBatch<History>& batch); \
-  template bool Engine<L>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, std::vector<BodyLoad>& slab_loads, double deep_body, \
-                                         std::vector<BodyContactRecord>* records); \
+  template bool Engine<L>::force_owners(std::uint32_t chunk, std::uint32_t first, std::uint32_t last, double deep_pair, double deep_body, \
+                                        BodyOutputs& outputs, ContactBatch<History>& batch); \
+  template bool Engine<L>::body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, double deep_body, BodyOutputs& outputs); \
   template void Engine<L>::forces_of_thread(int thread, int team); \
   template void Engine<L>::reset_forces(std::size_t begin, std::size_t end); \
   template void Engine<L>::prepare_forces(); \
