@@ -1,5 +1,5 @@
 // The grains split over virtual ranks (Engine::decompose, issue 30): every grain moves as in the
-// one-rank run to the bit, for 1 to 4 ranks, while grains cross from column to column and the
+// one-rank, one-thread run to the bit, for 1 to 4 ranks and 2 ranks of 2 threads, while grains cross from column to column and the
 // lists are rebuilt several times: a stirred packing on a floor in a periodic box, with a free
 // ball falling onto it, whose load and motion are the one-rank run's on every rank.
 #include <gtest/gtest.h>
@@ -25,7 +25,8 @@ struct GrainState {
   GrainLoad load;
 };
 
-Engine<HertzHistoryLaw> colliding_grains() {
+// nx x nx x layers grains; a rank runs threads of its own only above 2,048 grains.
+Engine<HertzHistoryLaw> colliding_grains(int threads, int nx, int layers) {
   std::mt19937_64 rng(30);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Particles p;
@@ -33,9 +34,9 @@ Engine<HertzHistoryLaw> colliding_grains() {
   // that the order of each grain's sum shows in its bits; stirred, so that grains cross
   // between ranks and the lists are rebuilt.
   const double spacing = 1.998e-3;
-  for (int k = 0; k < 6; ++k) {
-    for (int j = 0; j < 10; ++j) {
-      for (int i = 0; i < 10; ++i) {
+  for (int k = 0; k < layers; ++k) {
+    for (int j = 0; j < nx; ++j) {
+      for (int i = 0; i < nx; ++i) {
         GrainInit g;
         // rows on the periodic seams and on the cuts at half the box, to within the 2 um jitter
         g.position = {i * spacing + 2e-6 * u(rng), j * spacing + 2e-6 * u(rng), 1e-3 + k * spacing};
@@ -47,10 +48,11 @@ Engine<HertzHistoryLaw> colliding_grains() {
       }
     }
   }
-  const Domain d{{0.0, 0.0, 0.0}, {10 * spacing, 10 * spacing, 0.03}, {true, true, false}};
+  const Domain d{{0.0, 0.0, 0.0}, {nx * spacing, nx * spacing, 0.05}, {true, true, false}};
   // A free ball falls onto the packing where the cuts meet, so that its load comes from the
   // grains of several ranks.
-  Body ball = Body::solid_sphere({5.5 * spacing, 5.5 * spacing, 0.0152}, 0.003);
+  const double top_m = 1e-3 + (layers - 1) * spacing + 1e-3;
+  Body ball = Body::solid_sphere({(nx / 2 + 0.5) * spacing, (nx / 2 + 0.5) * spacing, top_m + 0.0032}, 0.003);
   ball.dynamics.mass_kg = 50.0 * 3000.0 * 4.0 / 3.0 * M_PI * 1e-9;
   ball.dynamics.inertia_kg_m2 = 0.4 * ball.dynamics.mass_kg * 0.003 * 0.003;
   ball.dynamics.guided = 0;
@@ -60,7 +62,7 @@ Engine<HertzHistoryLaw> colliding_grains() {
   settings.timestep_s = 1e-6;
   settings.gravity = {0.0, 0.0, -9.81};
   settings.skin_m = 4e-4;
-  settings.threads = 1;
+  settings.threads = threads;
   const HertzHistoryLaw law{1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false};
   return Engine<HertzHistoryLaw>(std::move(p), d, bodies, LawTable<HertzHistoryLaw>::uniform(law, 2), settings);
 }
@@ -82,7 +84,8 @@ bool same_bits(const GrainState& a, const GrainState& b) {
   return std::memcmp(ua, ub, sizeof ua) == 0;
 }
 
-class DecomposedEngine : public ::testing::TestWithParam<int> {};
+// (ranks, threads per rank, grains along x and y, layers)
+class DecomposedEngine : public ::testing::TestWithParam<std::tuple<int, int, int, int>> {};
 
 // The free ball's state and both bodies' loads, as bits.
 std::vector<double> bodies_state(const Engine<HertzHistoryLaw>& e) {
@@ -96,9 +99,9 @@ std::vector<double> bodies_state(const Engine<HertzHistoryLaw>& e) {
 }
 
 TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
-  const int ranks = GetParam();
+  const auto [ranks, threads, nx, layers] = GetParam();
   constexpr int kChunk = 100;
-  Engine<HertzHistoryLaw> reference = colliding_grains();
+  Engine<HertzHistoryLaw> reference = colliding_grains(1, nx, layers);
   reference.compute_forces();
   std::vector<std::vector<double>> expected_bodies;
   std::uint32_t most_ball_contacts = 0;
@@ -115,7 +118,7 @@ TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
   std::map<GrainId, GrainState> got;
   std::size_t duplicates = 0, moved_between_ranks = 0, ghosts = 0, chunks_bodies_differ = 0;
   run_virtual_ranks(ranks, [&](Exchange& exchange) {
-    Engine<HertzHistoryLaw> engine = colliding_grains();
+    Engine<HertzHistoryLaw> engine = colliding_grains(threads, nx, layers);
     engine.decompose(exchange);
     engine.compute_forces();
     std::set<GrainId> first;
@@ -128,6 +131,7 @@ TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
     const std::map<GrainId, GrainState> mine = own_grains(engine);
     std::lock_guard lock(mutex);
     ghosts += engine.particles().size() - mine.size();
+    if (threads > 1) EXPECT_GT(engine.particles().size(), 2048u) << "too few grains on rank " << exchange.rank() << " for its threads to run";
     chunks_bodies_differ += bodies_differ;
     for (const auto& [id, s] : mine) {
       duplicates += got.count(id);
@@ -139,7 +143,7 @@ TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
   ASSERT_EQ(got.size(), expected.size());
   std::size_t differ = 0;
   for (const auto& [id, s] : expected) differ += same_bits(s, got.at(id)) ? 0 : 1;
-  EXPECT_EQ(differ, 0u) << "of " << expected.size() << " grains on " << ranks << " ranks";
+  EXPECT_EQ(differ, 0u) << "of " << expected.size() << " grains on " << ranks << " ranks of " << threads << " threads";
   // compared as doubles: the same values, and none is a NaN or a signed zero that could hide
   EXPECT_EQ(chunks_bodies_differ, 0u) << "chunks (of " << kSteps / kChunk << " on each rank) where the ball or a body load differs";
   if (ranks > 1) {
@@ -150,7 +154,12 @@ TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Ranks, DecomposedEngine, ::testing::Values(1, 2, 3, 4));
+INSTANTIATE_TEST_SUITE_P(Ranks, DecomposedEngine,
+                         ::testing::Values(std::tuple(1, 1, 10, 6), std::tuple(2, 1, 10, 6), std::tuple(3, 1, 10, 6),
+                                           std::tuple(4, 1, 10, 6)));
+// 4,800 grains: 2,400 and their ghosts a rank, so that each rank's team has 2 threads.
+INSTANTIATE_TEST_SUITE_P(RanksOfTwoThreads, DecomposedEngine,
+                         ::testing::Values(std::tuple(1, 2, 20, 12), std::tuple(2, 2, 20, 12)));
 
 }  // namespace
 }  // namespace intrude

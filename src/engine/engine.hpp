@@ -194,6 +194,8 @@ class Engine {
   // ghosts' positions and motion from their owners.
   void redistribute();
   void refresh_ghosts();
+  // Decomposed: thread's share of the own grains for a team (refreshed after each redistribution).
+  const std::vector<std::pair<std::size_t, std::size_t>>& own_ranges_of_thread(int thread, int team);
   // The near list (neighbor/near_list.hpp) rebuilt from the Verlet list, histories carried over,
   // and the force loop's index of it (owner_in_chunk_, batch_contacts_).
   void rebuild_near_list();
@@ -389,6 +391,10 @@ class Engine {
     std::vector<std::uint64_t> key;    // per local grain: its place in the one-rank order
     std::vector<std::uint8_t> ghost;   // per local grain
     std::vector<std::pair<std::size_t, std::size_t>> own_ranges;
+    // own_ranges shared among the threads of a team of thread_team (kick and drift per grain,
+    // so any share gives the same bits)
+    int thread_team = 0;
+    std::vector<std::vector<std::pair<std::size_t, std::size_t>>> thread_ranges;
     std::vector<std::vector<std::uint32_t>> send, receive;  // per rank: local grains, in order
     std::vector<std::vector<BodyLoadRecord>> body_records;  // per slab
   } decomposition_;

@@ -66,9 +66,6 @@ std::vector<Record> all_gather(Exchange& exchange, const std::vector<Record>& mi
 
 template <class Law>
 void Engine<Law>::decompose(Exchange& exchange) {
-  if (settings_.threads != 1) {
-    throw InputError("threads", std::to_string(settings_.threads), "a decomposed run takes one thread per rank for now");
-  }
   if (settings_.rest.on()) throw InputError("run.rest_speed", "> 0", "resting grains are not decomposed yet");
   decomposition_ = Decomposition{};
   decomposition_.exchange = &exchange;
@@ -81,6 +78,30 @@ template <class Law>
 std::vector<std::pair<std::size_t, std::size_t>> Engine<Law>::own_grain_ranges() const {
   if (decomposition_.split) return decomposition_.own_ranges;
   return {{0, particles_.size()}};
+}
+
+template <class Law>
+const std::vector<std::pair<std::size_t, std::size_t>>& Engine<Law>::own_ranges_of_thread(int thread, int team) {
+  Decomposition& dec = decomposition_;
+  if (dec.thread_team != team) {
+    std::size_t own = 0;
+    for (const auto& [b, e] : dec.own_ranges) own += e - b;
+    dec.thread_ranges.assign(static_cast<std::size_t>(team), {});
+    // Thread t takes own grains [t own / team, (t + 1) own / team) in the ranges' order.
+    const auto share_end = [&](std::size_t t) { return (t + 1) * own / static_cast<std::size_t>(team); };
+    std::size_t seen = 0, t = 0;
+    for (const auto& [b, e] : dec.own_ranges) {
+      for (std::size_t i = b; i < e;) {
+        while (seen >= share_end(t)) ++t;
+        const std::size_t take = std::min(e - i, share_end(t) - seen);
+        dec.thread_ranges[t].push_back({i, i + take});
+        i += take;
+        seen += take;
+      }
+    }
+    dec.thread_team = team;
+  }
+  return dec.thread_ranges[static_cast<std::size_t>(thread)];
 }
 
 template <class Law>
@@ -180,6 +201,7 @@ void Engine<Law>::redistribute() {
   local.set_next_id(next_id);
   particles_ = std::move(local);
   dec.own_ranges.clear();
+  dec.thread_team = 0;
   for (std::size_t i = 0; i < dec.ghost.size(); ++i) {
     if (dec.ghost[i]) continue;
     if (!dec.own_ranges.empty() && dec.own_ranges.back().second == i) {
@@ -288,6 +310,7 @@ void Engine<Law>::fold_body_loads_over_ranks() {
   template void Engine<L>::decompose(Exchange& exchange); \
   template std::vector<std::pair<std::size_t, std::size_t>> Engine<L>::own_grain_ranges() const; \
   template void Engine<L>::redistribute(); \
+  template const std::vector<std::pair<std::size_t, std::size_t>>& Engine<L>::own_ranges_of_thread(int thread, int team); \
   template void Engine<L>::refresh_ghosts();
 INTRUDE_ENGINE_MEMBERS(HertzHistoryLaw)
 INTRUDE_ENGINE_MEMBERS(HertzMindlinLaw)

@@ -51,10 +51,15 @@ void Engine<Law>::complete_kick() {
   step_state_.kick_pending = false;
   const int team = team_size();
   thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
-  if (decomposition_.split) {  // one thread: its own grains only (a ghost's velocity comes from its owner)
-    bool finite = true;
-    for (const auto& [begin, end] : decomposition_.own_ranges) finite &= kick_range(0.5 * settings_.timestep_s, begin, end, {.check = true});
-    thread_bad_kick_[0] = finite ? 0 : 1;
+  if (decomposition_.split) {  // own grains only (a ghost's velocity comes from its owner)
+    for (int t = 0; t < team; ++t) own_ranges_of_thread(t, team);  // shared out before the team starts
+#pragma omp parallel num_threads(team) if (team > 1)
+    {
+      const int t = omp_get_thread_num();
+      bool finite = true;
+      for (const auto& [begin, end] : own_ranges_of_thread(t, team)) finite &= kick_range(0.5 * settings_.timestep_s, begin, end, {.check = true});
+      thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
+    }
   } else {
 #pragma omp parallel num_threads(team) if (team > 1)
     {
@@ -212,13 +217,18 @@ void Engine<Law>::advance() {
       largest = std::max(largest, drift_range(dt, b, block_end, speed2));
     }
   };
-  if (decomposition_.split) {  // one thread: its own grains only (the ghosts come from their owners below)
-    double largest = 0.0, speed2 = 0.0;
-    bool finite = true;
-    for (const auto& [begin, end] : decomposition_.own_ranges) integrate(begin, end, largest, speed2, finite);
-    thread_result_[0] = largest;
-    thread_speed2_[0] = speed2;
-    thread_bad_kick_[0] = finite ? 0 : 1;
+  if (decomposition_.split) {  // own grains only (the ghosts come from their owners below)
+    for (int t = 0; t < team; ++t) own_ranges_of_thread(t, team);
+#pragma omp parallel num_threads(team) if (team > 1)
+    {
+      const int t = omp_get_thread_num();
+      double largest = 0.0, speed2 = 0.0;
+      bool finite = true;
+      for (const auto& [begin, end] : own_ranges_of_thread(t, team)) integrate(begin, end, largest, speed2, finite);
+      thread_result_[static_cast<std::size_t>(t)] = largest;
+      thread_speed2_[static_cast<std::size_t>(t)] = speed2;
+      thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
+    }
   } else {
 #pragma omp parallel num_threads(team) if (team > 1)
     {
