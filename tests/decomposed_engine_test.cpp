@@ -131,7 +131,9 @@ TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
     const std::map<GrainId, GrainState> mine = own_grains(engine);
     std::lock_guard lock(mutex);
     ghosts += engine.particles().size() - mine.size();
-    if (threads > 1) EXPECT_GT(engine.particles().size(), 2048u) << "too few grains on rank " << exchange.rank() << " for its threads to run";
+    if (threads > 1) {
+      EXPECT_GT(engine.particles().size(), 2048u) << "too few grains on rank " << exchange.rank() << " for its threads to run";
+    }
     chunks_bodies_differ += bodies_differ;
     for (const auto& [id, s] : mine) {
       duplicates += got.count(id);
