@@ -86,3 +86,81 @@ INSTANTIATE_TEST_SUITE_P(RanksOfTwoThreads, DecomposedEngine,
 
 }  // namespace
 }  // namespace intrude
+
+namespace intrude {
+namespace {
+
+using namespace stirred_packing;
+
+bool same_particles(const Particles& a, const Particles& b) {
+  auto same = [](const auto& u, const auto& v) {
+    return u.size() == v.size() && (u.empty() || std::memcmp(u.data(), v.data(), u.size() * sizeof(u[0])) == 0);
+  };
+  return same(a.x, b.x) && same(a.y, b.y) && same(a.z, b.z) && same(a.motion, b.motion) && same(a.load, b.load) &&
+         same(a.radius, b.radius) && same(a.mass, b.mass) && same(a.inv_mass, b.inv_mass) && same(a.inv_inertia, b.inv_inertia) &&
+         same(a.id, b.id) && same(a.material, b.material) && a.next_id() == b.next_id();
+}
+
+template <class History>
+bool same_contacts(const SavedContacts<History>& a, const SavedContacts<History>& b) {
+  auto same = [](const auto& u, const auto& v) {
+    return u.size() == v.size() && (u.empty() || std::memcmp(u.data(), v.data(), u.size() * sizeof(u[0])) == 0);
+  };
+  return same(a.pair_low, b.pair_low) && same(a.pair_high, b.pair_high) && same(a.pair_history, b.pair_history) &&
+         same(a.body_grain, b.body_grain) && same(a.body_index, b.body_index) && same(a.body_history, b.body_history);
+}
+
+// A checkpoint as the protocol takes one: the lists renewed at the boundary, then the grains,
+// their contacts and the bodies saved; an uninterrupted run renews them there too.
+TEST(DecomposedCheckpoint, ThreeRanksSaveTheOneRankCheckpointWhichTwoAndFourRanksResumeToTheSameBits) {
+  constexpr int kHalf = 1000, nx = 10, layers = 6;
+  Engine<HertzHistoryLaw> reference = colliding_grains(1, nx, layers);
+  reference.compute_forces();
+  reference.run(kHalf);
+  reference.renew_lists();
+  const Particles saved_grains = reference.particles();
+  const SavedContacts<HertzHistoryLaw::History> saved_contacts = reference.saved_contacts();
+  const std::vector<Body> saved_bodies(reference.bodies().begin(), reference.bodies().end());
+  ASSERT_GT(saved_contacts.pair_low.size(), 1000u);
+  ASSERT_GE(saved_contacts.body_grain.size(), 3u);
+  reference.run(kHalf);
+  const std::map<GrainId, GrainState> expected = own_grains(reference);
+  const std::vector<double> expected_bodies = bodies_state(reference);
+
+  Engine<HertzHistoryLaw>::WholeBed bed;
+  run_virtual_ranks(3, [&](Exchange& exchange) {
+    Engine<HertzHistoryLaw> engine = colliding_grains(1, nx, layers);
+    engine.decompose(exchange);
+    engine.compute_forces();
+    engine.run(kHalf);
+    engine.renew_lists();
+    Engine<HertzHistoryLaw>::WholeBed mine = engine.whole_bed(0);
+    if (exchange.rank() == 0) bed = std::move(mine);
+  });
+  EXPECT_TRUE(same_particles(bed.particles, saved_grains)) << "the grains of 3 ranks, gathered, are not the one-rank run's";
+  EXPECT_TRUE(same_contacts(bed.contacts, saved_contacts)) << "the contacts of 3 ranks, gathered, are not the one-rank run's";
+
+  for (int ranks : {2, 4}) {
+    std::mutex mutex;
+    std::map<GrainId, GrainState> got;
+    std::size_t bodies_differ = 0;
+    run_virtual_ranks(ranks, [&](Exchange& exchange) {
+      Engine<HertzHistoryLaw> engine = packing_engine(bed.particles, saved_bodies, 1, nx);
+      engine.decompose(exchange);
+      engine.restore(bed.contacts, kHalf);
+      engine.run(kHalf);
+      const std::map<GrainId, GrainState> mine = own_grains(engine);
+      std::lock_guard lock(mutex);
+      got.insert(mine.begin(), mine.end());
+      bodies_differ += bodies_state(engine) != expected_bodies ? 1 : 0;
+    });
+    ASSERT_EQ(got.size(), expected.size());
+    std::size_t differ = 0;
+    for (const auto& [id, s] : expected) differ += same_bits(s, got.at(id)) ? 0 : 1;
+    EXPECT_EQ(differ, 0u) << "grains resumed on " << ranks << " ranks";
+    EXPECT_EQ(bodies_differ, 0u) << "ranks whose ball or body loads differ, resumed on " << ranks;
+  }
+}
+
+}  // namespace
+}  // namespace intrude

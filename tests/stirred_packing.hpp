@@ -23,6 +23,20 @@ struct GrainState {
   GrainLoad load;
 };
 
+constexpr double kSpacing = 1.998e-3;
+
+// The box, the law and the settings around given grains and bodies (a checkpoint's, say).
+inline Engine<HertzHistoryLaw> packing_engine(Particles p, std::vector<Body> bodies, int threads, int nx) {
+  const Domain d{{0.0, 0.0, 0.0}, {nx * kSpacing, nx * kSpacing, 0.05}, {true, true, false}};
+  EngineSettings settings;
+  settings.timestep_s = 1e-6;
+  settings.gravity = {0.0, 0.0, -9.81};
+  settings.skin_m = 4e-4;
+  settings.threads = threads;
+  const HertzHistoryLaw law{1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false};
+  return Engine<HertzHistoryLaw>(std::move(p), d, std::move(bodies), LawTable<HertzHistoryLaw>::uniform(law, 2), settings);
+}
+
 // nx x nx x layers grains; a rank runs threads of its own only above 2,048 grains.
 inline Engine<HertzHistoryLaw> colliding_grains(int threads, int nx, int layers) {
   std::mt19937_64 rng(30);
@@ -31,7 +45,7 @@ inline Engine<HertzHistoryLaw> colliding_grains(int threads, int nx, int layers)
   // A simple cubic packing whose neighbours overlap by about 2 um: six contacts a grain, so
   // that the order of each grain's sum shows in its bits; stirred, so that grains cross
   // between ranks and the lists are rebuilt.
-  const double spacing = 1.998e-3;
+  const double spacing = kSpacing;
   for (int k = 0; k < layers; ++k) {
     for (int j = 0; j < nx; ++j) {
       for (int i = 0; i < nx; ++i) {
@@ -46,7 +60,6 @@ inline Engine<HertzHistoryLaw> colliding_grains(int threads, int nx, int layers)
       }
     }
   }
-  const Domain d{{0.0, 0.0, 0.0}, {nx * spacing, nx * spacing, 0.05}, {true, true, false}};
   // A free ball falls onto the packing where the cuts meet, so that its load comes from the
   // grains of several ranks.
   const double top_m = 1e-3 + (layers - 1) * spacing + 1e-3;
@@ -55,14 +68,7 @@ inline Engine<HertzHistoryLaw> colliding_grains(int threads, int nx, int layers)
   ball.dynamics.inertia_kg_m2 = 0.4 * ball.dynamics.mass_kg * 0.003 * 0.003;
   ball.dynamics.guided = 0;
   ball.velocity = {0.05, 0.0, -1.0};
-  std::vector<Body> bodies{Body::plane({0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}), ball};
-  EngineSettings settings;
-  settings.timestep_s = 1e-6;
-  settings.gravity = {0.0, 0.0, -9.81};
-  settings.skin_m = 4e-4;
-  settings.threads = threads;
-  const HertzHistoryLaw law{1e9, 2.0 / 7.0 * 1e9, 3e8, 1.5e8, 0.3, false};
-  return Engine<HertzHistoryLaw>(std::move(p), d, bodies, LawTable<HertzHistoryLaw>::uniform(law, 2), settings);
+  return packing_engine(std::move(p), {Body::plane({0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}), ball}, threads, nx);
 }
 
 inline std::map<GrainId, GrainState> own_grains(const Engine<HertzHistoryLaw>& e) {

@@ -22,6 +22,7 @@
 #include "engine/contact_batch.hpp"
 #include "engine/contact_partner.hpp"
 #include "engine/exchange.hpp"
+#include "engine/grain_record.hpp"
 #include "engine/probe.hpp"
 #include "engine/rest_zones.hpp"
 #include "engine/slab_claims.hpp"
@@ -185,6 +186,15 @@ class Engine {
   void decompose(Exchange& exchange);
   // The local index ranges of this rank's own grains (all grains when not decomposed).
   std::vector<std::pair<std::size_t, std::size_t>> own_grain_ranges() const;
+  // The whole bed as the one-rank engine would hold it here, at `root` (the other ranks get
+  // nothing): the grains in its order and its saved_contacts(), for a checkpoint that any rank
+  // count restores (each rank builds an engine from them, decomposes it and restores). Called
+  // on every rank, between steps. Not decomposed: the grains and saved_contacts() as they are.
+  struct WholeBed {
+    Particles particles;
+    SavedContacts<History> contacts;
+  };
+  WholeBed whole_bed(int root) const;
 
  private:
   void rebuild_lists();
@@ -194,6 +204,11 @@ class Engine {
   // ghosts' positions and motion from their owners.
   void redistribute();
   void refresh_ghosts();
+  GrainRecord record_of(std::size_t i) const;  // key: the one-rank order (decomposed), else the index
+  // Grain i's active contacts as saved_contacts() walks them: pair(entry, low id, high id, the
+  // history seen from the low id) over its near-list entries, then body(entry, body, history).
+  template <class PairVisit, class BodyVisit>
+  void own_contacts(std::size_t i, PairVisit&& pair, BodyVisit&& body) const;
   // Decomposed: thread's share of the own grains for a team (refreshed after each redistribution).
   const std::vector<std::pair<std::size_t, std::size_t>>& own_ranges_of_thread(int thread, int team);
   // The near list (neighbor/near_list.hpp) rebuilt from the Verlet list, histories carried over,

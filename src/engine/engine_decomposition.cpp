@@ -15,34 +15,12 @@
 #include "contact/hertz_mindlin.hpp"
 #include "core/error.hpp"
 #include "engine/decomposition.hpp"
+#include "engine/grain_record.hpp"
 #include "engine/ordered_gather.hpp"
 
 namespace intrude {
 
 namespace {
-
-struct GrainRecord {
-  GrainMotion motion;
-  GrainLoad load;
-  double x, y, z, radius, mass, inv_mass, inv_inertia;
-  std::uint64_t key;  // the grain's place in the one-rank order at the last build
-  GrainId id;
-  std::uint32_t cell;  // its cell now
-  std::uint8_t material;
-};
-
-template <class History>
-struct PairRecord {
-  GrainId low, high;
-  History history;  // oriented from the lower id
-};
-
-template <class History>
-struct BodyRecord {
-  GrainId grain;
-  std::uint16_t body;
-  History history;
-};
 
 struct GhostState {
   GrainMotion motion;
@@ -62,7 +40,50 @@ std::vector<Record> all_gather(Exchange& exchange, const std::vector<Record>& mi
   return all;
 }
 
+// Grains from their records, in the records' order.
+Particles particles_of(const std::vector<GrainRecord>& records, GrainId next_id) {
+  Particles p;
+  for (const GrainRecord& g : records) {
+    p.x.push_back(g.x);
+    p.y.push_back(g.y);
+    p.z.push_back(g.z);
+    p.motion.push_back(g.motion);
+    p.load.push_back(g.load);
+    p.radius.push_back(g.radius);
+    p.mass.push_back(g.mass);
+    p.inv_mass.push_back(g.inv_mass);
+    p.inv_inertia.push_back(g.inv_inertia);
+    p.id.push_back(g.id);
+    p.material.push_back(g.material);
+  }
+  p.set_next_id(next_id);
+  return p;
+}
+
 }  // namespace
+
+template <class Law>
+GrainRecord Engine<Law>::record_of(std::size_t i) const {
+  const Particles& p = particles_;
+  return {p.motion[i], p.load[i], p.x[i], p.y[i], p.z[i], p.radius[i], p.mass[i], p.inv_mass[i], p.inv_inertia[i],
+          decomposition_.split ? decomposition_.key[i] : i, p.id[i], 0, p.material[i]};
+}
+
+template <class Law>
+template <class PairVisit, class BodyVisit>
+void Engine<Law>::own_contacts(std::size_t i, PairVisit&& pair, BodyVisit&& body) const {
+  // As saved_contacts() walks them: grain i's near-list entries, then its body-list entries.
+  const Particles& p = particles_;
+  for (std::uint32_t k = near_.offsets[i]; k < near_.offsets[i + 1]; ++k) {
+    const History h = widen_history<History>(pair_history_[k]);
+    if (!h.active()) continue;
+    const GrainId a = p.id[i], b = p.id[near_.other[k]];
+    pair(k - near_.offsets[i], std::min(a, b), std::max(a, b), a < b ? h : h.reversed());
+  }
+  for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
+    if (body_history_[k].active()) body(k - lists_.body_offsets[i], lists_.body_index[k], body_history_[k]);
+  }
+}
 
 template <class Law>
 void Engine<Law>::decompose(Exchange& exchange) {
@@ -110,7 +131,10 @@ void Engine<Law>::redistribute() {
   Exchange& exchange = *dec.exchange;
   const int me = exchange.rank();
   const int ranks = exchange.size();
-  if (list_state_.histories_by_id) throw RunError("a decomposed engine keeps no histories by id (edits and restores are not decomposed yet)");
+  // Restored (restore() put every contact in memory_ on every rank, before the split): the
+  // memory serves each rank's grains as it is. Edits after the split are not decomposed yet.
+  const bool restored = !dec.split && list_state_.histories_by_id;
+  if (dec.split && list_state_.histories_by_id) throw RunError("a decomposed engine takes no edits between steps yet");
   wrap_periodic(particles_, domain_);
   const Particles& p = particles_;
   const std::size_t n = p.size();
@@ -123,18 +147,10 @@ void Engine<Law>::redistribute() {
   std::vector<BodyRecord<History>> body_contacts;
   for (std::size_t i = 0; i < n; ++i) {
     if (!own(i)) continue;
-    grains.push_back({p.motion[i], p.load[i], p.x[i], p.y[i], p.z[i], p.radius[i], p.mass[i], p.inv_mass[i], p.inv_inertia[i],
-                      dec.split ? dec.key[i] : i, p.id[i], 0, p.material[i]});
+    grains.push_back(record_of(i));
     if (!list_state_.built) continue;
-    for (std::uint32_t k = near_.offsets[i]; k < near_.offsets[i + 1]; ++k) {
-      const History h = widen_history<History>(pair_history_[k]);
-      if (!h.active()) continue;
-      const GrainId a = p.id[i], b = p.id[near_.other[k]];
-      pairs.push_back({std::min(a, b), std::max(a, b), a < b ? h : h.reversed()});
-    }
-    for (std::uint32_t k = lists_.body_offsets[i]; k < lists_.body_offsets[i + 1]; ++k) {
-      if (body_history_[k].active()) body_contacts.push_back({p.id[i], lists_.body_index[k], body_history_[k]});
-    }
+    own_contacts(i, [&](std::uint32_t, GrainId low, GrainId high, const History& h) { pairs.push_back({low, high, h}); },
+                 [&](std::uint32_t, std::uint16_t body, const History& h) { body_contacts.push_back({p.id[i], body, h}); });
   }
   std::vector<GrainRecord> all = all_gather(exchange, grains);
   const std::vector<PairRecord<History>> all_pairs = all_gather(exchange, pairs);
@@ -167,7 +183,7 @@ void Engine<Law>::redistribute() {
     }
   }
   const GrainId next_id = particles_.next_id();
-  Particles local;
+  std::vector<GrainRecord> kept;
   dec.key.clear();
   dec.ghost.clear();
   dec.send.assign(static_cast<std::size_t>(ranks), {});
@@ -176,18 +192,8 @@ void Engine<Law>::redistribute() {
     const std::array<int, 3> c = grid.coords(g.x, g.y, g.z);
     const int owner = cut.rank_of_cell(grid, c);
     if (owner != me && ghost_owner[g.cell] < 0) continue;
-    const auto i = static_cast<std::uint32_t>(local.x.size());
-    local.x.push_back(g.x);
-    local.y.push_back(g.y);
-    local.z.push_back(g.z);
-    local.motion.push_back(g.motion);
-    local.load.push_back(g.load);
-    local.radius.push_back(g.radius);
-    local.mass.push_back(g.mass);
-    local.inv_mass.push_back(g.inv_mass);
-    local.inv_inertia.push_back(g.inv_inertia);
-    local.id.push_back(g.id);
-    local.material.push_back(g.material);
+    const auto i = static_cast<std::uint32_t>(kept.size());
+    kept.push_back(g);
     dec.key.push_back(g.key);
     dec.ghost.push_back(owner == me ? 0 : 1);
     if (owner != me) {
@@ -198,8 +204,7 @@ void Engine<Law>::redistribute() {
       }
     }
   }
-  local.set_next_id(next_id);
-  particles_ = std::move(local);
+  particles_ = particles_of(kept, next_id);
   dec.own_ranges.clear();
   dec.thread_team = 0;
   for (std::size_t i = 0; i < dec.ghost.size(); ++i) {
@@ -211,6 +216,9 @@ void Engine<Law>::redistribute() {
     }
   }
 
+  dec.body_records.assign(static_cast<std::size_t>(grid.n_slabs()), {});
+  dec.split = true;
+  if (restored) return;  // memory_ holds every contact already, and rebuild_lists takes them from it
   // The contacts of the grains held here, as a restore takes them (each pair was sent once,
   // by the rank owning the grain whose list entry holds it).
   GrainId max_id = 0;
@@ -233,8 +241,6 @@ void Engine<Law>::redistribute() {
   memory_.assign(held.size(), saved);
   list_state_.histories_by_id = true;
   list_state_.built = false;
-  dec.body_records.assign(static_cast<std::size_t>(grid.n_slabs()), {});
-  dec.split = true;
 }
 
 template <class Law>
@@ -305,7 +311,65 @@ void Engine<Law>::fold_body_loads_over_ranks() {
   body_loads_ = records_of_bytes<BodyLoad>(bytes);
 }
 
+namespace {
+
+template <class History>
+struct OrderedPair {
+  std::uint64_t key;  // the list owner's
+  std::uint32_t entry;
+  PairRecord<History> contact;
+};
+
+template <class History>
+struct OrderedBody {
+  std::uint64_t key;
+  std::uint32_t entry;
+  BodyRecord<History> contact;
+};
+
+}  // namespace
+
+template <class Law>
+typename Engine<Law>::WholeBed Engine<Law>::whole_bed(int root) const {
+  const Decomposition& dec = decomposition_;
+  if (!dec.split) return {particles_, saved_contacts()};
+  Exchange& exchange = *dec.exchange;
+  std::vector<GrainRecord> grains;
+  std::vector<OrderedPair<History>> pairs;
+  std::vector<OrderedBody<History>> body_contacts;
+  for (const auto& [begin, end] : dec.own_ranges) {
+    for (std::size_t i = begin; i < end; ++i) {
+      grains.push_back(record_of(i));
+      if (!list_state_.built) continue;
+      own_contacts(i, [&](std::uint32_t entry, GrainId low, GrainId high, const History& h) { pairs.push_back({dec.key[i], entry, {low, high, h}}); },
+                   [&](std::uint32_t entry, std::uint16_t body, const History& h) {
+                     body_contacts.push_back({dec.key[i], entry, {particles_.id[i], body, h}});
+                   });
+    }
+  }
+  const auto by_key = [](const auto& r) { return std::pair(r.key, r.entry); };
+  const std::vector<GrainRecord> all = gather_in_key_order(exchange, root, std::span<const GrainRecord>(grains), [](const GrainRecord& g) { return g.key; });
+  const auto all_pairs = gather_in_key_order(exchange, root, std::span<const OrderedPair<History>>(pairs), by_key);
+  const auto all_body = gather_in_key_order(exchange, root, std::span<const OrderedBody<History>>(body_contacts), by_key);
+  WholeBed bed;
+  if (exchange.rank() != root) return bed;
+  bed.particles = particles_of(all, particles_.next_id());
+  for (const auto& r : all_pairs) {
+    bed.contacts.pair_low.push_back(r.contact.low);
+    bed.contacts.pair_high.push_back(r.contact.high);
+    bed.contacts.pair_history.push_back(r.contact.history);
+  }
+  for (const auto& r : all_body) {
+    bed.contacts.body_grain.push_back(r.contact.grain);
+    bed.contacts.body_index.push_back(r.contact.body);
+    bed.contacts.body_history.push_back(r.contact.history);
+  }
+  return bed;
+}
+
 #define INTRUDE_ENGINE_MEMBERS(L) \
+  template typename Engine<L>::WholeBed Engine<L>::whole_bed(int root) const; \
+  template GrainRecord Engine<L>::record_of(std::size_t i) const; \
   template void Engine<L>::fold_body_loads_over_ranks(); \
   template void Engine<L>::decompose(Exchange& exchange); \
   template std::vector<std::pair<std::size_t, std::size_t>> Engine<L>::own_grain_ranges() const; \
