@@ -4,9 +4,13 @@
 // ball falling onto it, whose load and motion are the one-rank run's on every rank.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 #include <mutex>
 #include <set>
+#include <string>
+
+#include "core/error.hpp"
 
 #include "engine/thread_exchange.hpp"
 #include "stirred_packing.hpp"
@@ -159,6 +163,54 @@ TEST(DecomposedCheckpoint, ThreeRanksSaveTheOneRankCheckpointWhichTwoAndFourRank
     for (const auto& [id, s] : expected) differ += same_bits(s, got.at(id)) ? 0 : 1;
     EXPECT_EQ(differ, 0u) << "grains resumed on " << ranks << " ranks";
     EXPECT_EQ(bodies_differ, 0u) << "ranks whose ball or body loads differ, resumed on " << ranks;
+  }
+}
+
+}  // namespace
+}  // namespace intrude
+
+namespace intrude {
+namespace {
+
+using namespace stirred_packing;
+
+// A grain whose velocity turns non-finite stops every rank with the one-rank run's message.
+TEST(DecomposedErrors, ANonFiniteGrainStopsEveryRankWithTheOneRankMessage) {
+  auto poisoned = [](int threads) {
+    Engine<HertzHistoryLaw> e = colliding_grains(threads, 10, 6);
+    Particles& p = e.mutable_particles();
+    p.motion[p.index_of(417)].vy = std::nan("");
+    return e;
+  };
+  std::string expected;
+  try {
+    Engine<HertzHistoryLaw> reference = poisoned(1);
+    reference.compute_forces();
+    reference.run(10);
+  } catch (const RunError& e) {
+    expected = e.what();
+  }
+  // (the NaN reaches 417's partners through the first force evaluation: the lowest id is named)
+  ASSERT_NE(expected.find("has a non-finite position or velocity"), std::string::npos) << expected;
+  for (int ranks : {2, 3}) {
+    std::vector<std::string> messages(static_cast<std::size_t>(ranks));
+    try {
+      run_virtual_ranks(ranks, [&](Exchange& exchange) {
+        Engine<HertzHistoryLaw> engine = poisoned(1);
+        engine.decompose(exchange);
+        try {
+          engine.compute_forces();
+          engine.run(10);
+        } catch (const RunError& e) {
+          messages[static_cast<std::size_t>(exchange.rank())] = e.what();
+          throw;
+        }
+      });
+      FAIL() << "no error on " << ranks << " ranks";
+    } catch (const RunError& e) {
+      EXPECT_EQ(std::string(e.what()), expected) << ranks << " ranks";
+    }
+    for (const std::string& m : messages) EXPECT_EQ(m, expected) << "a rank's own message, " << ranks << " ranks";
   }
 }
 

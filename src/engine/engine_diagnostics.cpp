@@ -14,6 +14,7 @@
 #include "core/release_storage.hpp"
 #include "engine/batch_motion.hpp"
 #include "engine/body_lists.hpp"
+#include "engine/ordered_gather.hpp"
 #include "engine/screen_pairs.hpp"
 #include "engine/timestep.hpp"
 
@@ -26,14 +27,31 @@ void Engine<Law>::fail(const std::string& what) const {
   throw RunError(fmt::format("unstable at step {} (t = {:.9g} s): {}; hint: {}", step_, time_, what, hint));
 }
 
+namespace {
+
+// The grain a failed check names: the lowest id among the offending grains, a non-finite one
+// before one that merely left (it is the cause more often), so the message does not depend on
+// the sort, the threads or the ranks.
+struct BadGrain {
+  std::uint8_t found = 0, non_finite = 0;
+  GrainId id = 0;
+  double x, y, z, vx, vy, vz, wx, wy, wz;
+
+  bool outranks(const BadGrain& other) const {
+    return found && (!other.found || (non_finite && !other.non_finite) || (non_finite == other.non_finite && id < other.id));
+  }
+};
+
+}  // namespace
+
 template <class Law>
 void Engine<Law>::report_bad_grain(const char* where) const {
   const Particles& p = particles_;
   const auto& c = settings_.containment;
-  // The lowest id among the offending grains, so the message does not depend on the sort.
-  std::size_t worst = p.size();
-  bool non_finite = false;
+  BadGrain worst;
+  const bool split = decomposition_.split;
   for (std::size_t i = 0; i < p.size(); ++i) {
+    if (split && decomposition_.ghost[i]) continue;  // its owner names it
     const bool nf = !(std::isfinite(p.x[i]) && std::isfinite(p.y[i]) && std::isfinite(p.z[i]) && std::isfinite(p.motion[i].vx) &&
                       std::isfinite(p.motion[i].vy) && std::isfinite(p.motion[i].vz) && std::isfinite(p.motion[i].wx) &&
                       std::isfinite(p.motion[i].wy) && std::isfinite(p.motion[i].wz));
@@ -43,21 +61,28 @@ void Engine<Law>::report_bad_grain(const char* where) const {
                      (c.bounded[2] && (p.z[i] < c.lo.z || p.z[i] > c.hi.z)) ||
                      (c.radius > 0.0 && ax * ax + ay * ay > c.radius * c.radius);
     if (!nf && !out) continue;
-    // A non-finite grain outranks one that merely left (it is the cause more often).
-    if (worst == p.size() || (nf && !non_finite) || (nf == non_finite && p.id[i] < p.id[worst])) {
-      worst = i;
-      non_finite = nf;
+    const GrainMotion& m = p.motion[i];
+    const BadGrain g{1, static_cast<std::uint8_t>(nf ? 1 : 0), p.id[i], p.x[i], p.y[i], p.z[i], m.vx, m.vy, m.vz, m.wx, m.wy, m.wz};
+    if (g.outranks(worst)) worst = g;
+  }
+  if (split) {
+    // Every rank's candidate to every rank, folded in rank order: the same grain everywhere.
+    Exchange& exchange = *decomposition_.exchange;
+    const Bytes mine = bytes_of_records(std::span<const BadGrain>(&worst, 1));
+    for (const Bytes& theirs : exchange.all_to_all(std::vector<Bytes>(static_cast<std::size_t>(exchange.size()), mine))) {
+      const BadGrain g = records_of_bytes<BadGrain>(theirs).at(0);
+      if (g.outranks(worst)) worst = g;
     }
   }
-  if (worst == p.size()) fail(fmt::format("a grain's {} check failed but no grain is at fault", where));
-  const std::size_t i = worst;
-  if (non_finite) {
+  if (!worst.found) fail(fmt::format("a grain's {} check failed but no grain is at fault", where));
+  const BadGrain& g = worst;
+  if (g.non_finite) {
     fail(fmt::format("grain {} has a non-finite position or velocity (x = ({:g}, {:g}, {:g}) m, v = ({:g}, {:g}, {:g}) m/s, "
                      "w = ({:g}, {:g}, {:g}) rad/s)",
-                     p.id[i], p.x[i], p.y[i], p.z[i], p.motion[i].vx, p.motion[i].vy, p.motion[i].vz, p.motion[i].wx, p.motion[i].wy, p.motion[i].wz));
+                     g.id, g.x, g.y, g.z, g.vx, g.vy, g.vz, g.wx, g.wy, g.wz));
   }
-  fail(fmt::format("grain {} left the container (centre at ({:.6g}, {:.6g}, {:.6g}) m, speed {:.3g} m/s)", p.id[i], p.x[i],
-                   p.y[i], p.z[i], norm(p.velocity(i))));
+  fail(fmt::format("grain {} left the container (centre at ({:.6g}, {:.6g}, {:.6g}) m, speed {:.3g} m/s)", g.id, g.x, g.y, g.z,
+                   norm(Vec3{g.vx, g.vy, g.vz})));
 }
 
 template <class Law>
