@@ -216,3 +216,54 @@ TEST(DecomposedErrors, ANonFiniteGrainStopsEveryRankWithTheOneRankMessage) {
 
 }  // namespace
 }  // namespace intrude
+
+namespace intrude {
+namespace {
+
+using namespace stirred_packing;
+
+// Keeps the grains a probe sees, every time it samples.
+class GrainCopies final : public Probe {
+ public:
+  ProbeReads reads() const override { return ProbeReads::grains; }
+  void sample(const StateView& state) override { copies.push_back(state.particles()); }
+  std::vector<Particles> copies;
+};
+
+// A probe that reads the grains sees the one-rank run's grains, in its order, on every rank.
+TEST(DecomposedProbes, AProbeOfTheGrainsSeesTheOneRankBedOnEveryRank) {
+  constexpr int kSteps = 600;
+  GrainCopies expected;
+  Engine<HertzHistoryLaw> reference = colliding_grains(1, 10, 6);
+  reference.compute_forces();
+  const ProbeSchedule every_200{&expected, 200};
+  reference.run(kSteps, std::span(&every_200, 1));
+  ASSERT_EQ(expected.copies.size(), 3u);
+  for (int ranks : {2, 3}) {
+    std::vector<std::size_t> differ(static_cast<std::size_t>(ranks), 99);
+    run_virtual_ranks(ranks, [&](Exchange& exchange) {
+      Engine<HertzHistoryLaw> engine = colliding_grains(1, 10, 6);
+      engine.decompose(exchange);
+      engine.compute_forces();
+      GrainCopies got;
+      const ProbeSchedule schedule{&got, 200};
+      engine.run(kSteps, std::span(&schedule, 1));
+      std::size_t n = got.copies.size() == expected.copies.size() ? 0 : 1;
+      for (std::size_t k = 0; k < std::min(got.copies.size(), expected.copies.size()); ++k) {
+        const Particles& a = got.copies[k];
+        const Particles& b = expected.copies[k];
+        const bool same = a.id == b.id && a.x.size() == b.x.size() && std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(double)) == 0 &&
+                          std::memcmp(a.y.data(), b.y.data(), a.y.size() * sizeof(double)) == 0 &&
+                          std::memcmp(a.z.data(), b.z.data(), a.z.size() * sizeof(double)) == 0 &&
+                          std::memcmp(a.motion.data(), b.motion.data(), a.motion.size() * sizeof(GrainMotion)) == 0 &&
+                          std::memcmp(a.load.data(), b.load.data(), a.load.size() * sizeof(GrainLoad)) == 0;
+        n += same ? 0 : 1;
+      }
+      differ[static_cast<std::size_t>(exchange.rank())] = n;
+    });
+    for (int r = 0; r < ranks; ++r) EXPECT_EQ(differ[static_cast<std::size_t>(r)], 0u) << "rank " << r << " of " << ranks;
+  }
+}
+
+}  // namespace
+}  // namespace intrude

@@ -233,14 +233,21 @@ class Engine {
   class RunGrains final : public PendingGrains {
    public:
     explicit RunGrains(Engine& engine) : engine_(engine) {}
+    // Decomposed: every rank's probes see the whole bed, the one-rank run's grains in its order
+    // (a collective: the probes read the grains on the same steps on every rank, as they decide
+    // from the replicated bodies and these grains).
     const Particles& complete() override {
       engine_.complete_kick();
-      return engine_.particles_;
+      if (!engine_.decomposition_.split) return engine_.particles_;
+      whole_ = engine_.whole_grains_everywhere();
+      return whole_;
     }
 
    private:
     Engine& engine_;
+    Particles whole_;
   };
+  Particles whole_grains_everywhere() const;
   bool use_threads() const;
   int team_size() const;  // threads in the parallel regions (1 without threads)
   // The slabs [first, last) of a thread of a team, and their grains: what it kicks, drifts and

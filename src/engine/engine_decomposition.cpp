@@ -367,7 +367,22 @@ typename Engine<Law>::WholeBed Engine<Law>::whole_bed(int root) const {
   return bed;
 }
 
+template <class Law>
+Particles Engine<Law>::whole_grains_everywhere() const {
+  const Decomposition& dec = decomposition_;
+  Exchange& exchange = *dec.exchange;
+  std::vector<GrainRecord> grains;
+  for (const auto& [begin, end] : dec.own_ranges) {
+    for (std::size_t i = begin; i < end; ++i) grains.push_back(record_of(i));
+  }
+  const std::vector<GrainRecord> merged = gather_in_key_order(exchange, 0, std::span<const GrainRecord>(grains), [](const GrainRecord& g) { return g.key; });
+  Bytes bytes = bytes_of_records(std::span<const GrainRecord>(merged));
+  exchange.broadcast(0, bytes);
+  return particles_of(records_of_bytes<GrainRecord>(bytes), particles_.next_id());
+}
+
 #define INTRUDE_ENGINE_MEMBERS(L) \
+  template Particles Engine<L>::whole_grains_everywhere() const; \
   template typename Engine<L>::WholeBed Engine<L>::whole_bed(int root) const; \
   template GrainRecord Engine<L>::record_of(std::size_t i) const; \
   template void Engine<L>::fold_body_loads_over_ranks(); \
