@@ -30,9 +30,12 @@ TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
   reference.compute_forces();
   std::vector<std::vector<double>> expected_bodies;
   std::uint32_t most_ball_contacts = 0;
+  reference.record_contacts_of(1);
+  std::vector<std::vector<BodyContactRecord>> expected_contacts;
   for (int s = 0; s < kSteps; s += kChunk) {
     reference.run(kChunk);
     expected_bodies.push_back(bodies_state(reference));
+    expected_contacts.emplace_back(reference.recorded_contacts().begin(), reference.recorded_contacts().end());
     most_ball_contacts = std::max(most_ball_contacts, reference.body_loads()[1].contacts);
   }
   const std::map<GrainId, GrainState> expected = own_grains(reference);
@@ -45,6 +48,7 @@ TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
   run_virtual_ranks(ranks, [&](Exchange& exchange) {
     Engine<HertzHistoryLaw> engine = colliding_grains(threads, nx, layers);
     engine.decompose(exchange);
+    engine.record_contacts_of(1);
     engine.compute_forces();
     std::set<GrainId> first;
     for (const auto& [id, s] : own_grains(engine)) first.insert(id);
@@ -52,6 +56,12 @@ TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
     for (int s = 0, chunk = 0; s < kSteps; s += kChunk, ++chunk) {
       engine.run(kChunk);
       bodies_differ += bodies_state(engine) != expected_bodies[static_cast<std::size_t>(chunk)] ? 1 : 0;
+      const auto& want = expected_contacts[static_cast<std::size_t>(chunk)];
+      const auto got_contacts = engine.recorded_contacts();
+      bodies_differ += got_contacts.size() != want.size() ||
+                               (!want.empty() && std::memcmp(got_contacts.data(), want.data(), want.size() * sizeof(BodyContactRecord)) != 0)
+                           ? 1
+                           : 0;
     }
     const std::map<GrainId, GrainState> mine = own_grains(engine);
     std::lock_guard lock(mutex);
@@ -72,7 +82,7 @@ TEST_P(DecomposedEngine, EveryGrainMovesAsInTheOneRankRunToTheBit) {
   for (const auto& [id, s] : expected) differ += same_bits(s, got.at(id)) ? 0 : 1;
   EXPECT_EQ(differ, 0u) << "of " << expected.size() << " grains on " << ranks << " ranks of " << threads << " threads";
   // compared as doubles: the same values, and none is a NaN or a signed zero that could hide
-  EXPECT_EQ(chunks_bodies_differ, 0u) << "chunks (of " << kSteps / kChunk << " on each rank) where the ball or a body load differs";
+  EXPECT_EQ(chunks_bodies_differ, 0u) << "chunks (of " << kSteps / kChunk << " on each rank) where the ball, a body load or the ball's recorded contacts differ";
   if (ranks > 1) {
     EXPECT_GT(moved_between_ranks, 0u) << "no grain changed rank: the test would not see migration";
     EXPECT_GT(ghosts, 0u) << "no rank held a ghost";

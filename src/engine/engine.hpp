@@ -309,6 +309,7 @@ class Engine {
   bool body_contacts(std::uint32_t chunk, std::uint32_t chunk_end, double deep_body, BodyOutputs& outputs);
   // Decomposed: the bodies' loads folded over every rank's records in the one-rank order.
   void fold_body_loads_over_ranks();
+  void gather_recorded_contacts();  // the recorded body's contacts of every rank, in the one-rank order
   // The contact law over a batch of touching pairs (vectorised for one grain material).
   void evaluate_batch(ContactBatch<History>& batch, std::uint32_t n_contacts);
   ContactKinematics pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec3& d, double r) const;

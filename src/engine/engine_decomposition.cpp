@@ -309,6 +309,41 @@ void Engine<Law>::fold_body_loads_over_ranks() {
   Bytes bytes = bytes_of_records(std::span<const BodyLoad>(total));
   exchange.broadcast(0, bytes);
   body_loads_ = records_of_bytes<BodyLoad>(bytes);
+  if (recorded_body_ >= 0) gather_recorded_contacts();
+}
+
+namespace {
+
+struct KeyedContact {
+  std::uint64_t key;
+  std::uint32_t entry;
+  BodyContactRecord contact;
+};
+
+}  // namespace
+
+template <class Law>
+void Engine<Law>::gather_recorded_contacts() {
+  // A slab's recorded contacts are its own grains' contacts with the recorded body, in the
+  // order of its load records: pair them with those records' keys.
+  Decomposition& dec = decomposition_;
+  std::vector<KeyedContact> mine;
+  for (std::size_t s = 0; s < dec.body_records.size(); ++s) {
+    std::size_t next = 0;
+    for (const BodyLoadRecord& r : dec.body_records[s]) {
+      if (r.body != recorded_body_) continue;
+      mine.push_back({r.key, r.entry, slab_contacts_[s].at(next++)});
+    }
+    if (next != slab_contacts_[s].size()) throw RunError("gather_recorded_contacts: a slab's contacts do not match its records");
+  }
+  const std::vector<KeyedContact> all = gather_in_key_order(*dec.exchange, 0, std::span<const KeyedContact>(mine),
+                                                            [](const KeyedContact& c) { return std::pair(c.key, c.entry); });
+  std::vector<BodyContactRecord> merged;
+  merged.reserve(all.size());
+  for (const KeyedContact& c : all) merged.push_back(c.contact);
+  Bytes bytes = bytes_of_records(std::span<const BodyContactRecord>(merged));
+  dec.exchange->broadcast(0, bytes);
+  body_contacts_ = records_of_bytes<BodyContactRecord>(bytes);
 }
 
 namespace {
@@ -382,6 +417,7 @@ Particles Engine<Law>::whole_grains_everywhere() const {
 }
 
 #define INTRUDE_ENGINE_MEMBERS(L) \
+  template void Engine<L>::gather_recorded_contacts(); \
   template Particles Engine<L>::whole_grains_everywhere() const; \
   template typename Engine<L>::WholeBed Engine<L>::whole_bed(int root) const; \
   template GrainRecord Engine<L>::record_of(std::size_t i) const; \

@@ -306,7 +306,7 @@ void Engine<Law>::prepare_forces() {
 template <class Law>
 void Engine<Law>::finish_forces() {
   body_contacts_.clear();
-  if (recorded_body_ >= 0) {
+  if (recorded_body_ >= 0 && !decomposition_.split) {  // decomposed: gathered with the loads
     for (const auto& slab : slab_contacts_) body_contacts_.insert(body_contacts_.end(), slab.begin(), slab.end());
   }
   if (decomposition_.split) {
