@@ -2,6 +2,7 @@
 // reason, leaves no temporary behind and an existing file untouched.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -45,7 +46,7 @@ class AtomicFile : public ::testing::Test {
   }
   void expect_target_untouched() {
     EXPECT_EQ(slurp(target_), "old contents\n");
-    EXPECT_FALSE(fs::is_regular_file(target_.string() + ".partial"));
+    EXPECT_FALSE(fs::is_regular_file(intrude::temporary_path_of(target_.string())));
   }
   fs::path dir_, target_;
 };
@@ -53,7 +54,7 @@ class AtomicFile : public ::testing::Test {
 TEST_F(AtomicFile, ReplacesTheFileAndLeavesNoTemporary) {
   intrude::write_file_atomically(target_.string(), "new contents\n");
   EXPECT_EQ(slurp(target_), "new contents\n");
-  EXPECT_FALSE(fs::exists(target_.string() + ".partial"));
+  EXPECT_FALSE(fs::exists(intrude::temporary_path_of(target_.string())));
   intrude::write_file_atomically((dir_ / "empty").string(), "");
   EXPECT_TRUE(fs::is_regular_file(dir_ / "empty"));
   EXPECT_EQ(fs::file_size(dir_ / "empty"), 0u);
@@ -73,13 +74,47 @@ TEST_F(AtomicFile, ReadOnlyFolderNamesThePathAndKeepsTheOldFile) {
 // with ENOSPC.
 TEST_F(AtomicFile, FullDiskNamesThePathAndKeepsTheOldFile) {
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
-  fs::create_symlink("/dev/full", target_.string() + ".partial");
+  fs::create_symlink("/dev/full", intrude::temporary_path_of(target_.string()));
   const std::string message = failure_of(target_, std::string(1 << 16, 'x'));
   EXPECT_NE(message.find(target_.string()), std::string::npos) << message;
   EXPECT_NE(message.find("disk is full"), std::string::npos) << message;
   expect_target_untouched();
-  EXPECT_FALSE(fs::is_symlink(target_.string() + ".partial"));
+  EXPECT_FALSE(fs::is_symlink(intrude::temporary_path_of(target_.string())));
   EXPECT_TRUE(fs::exists("/dev/full"));
+}
+
+// Two processes writing one file at once (the array tasks of one study write its summary): each
+// write succeeds and the file is always one writer's whole contents.
+TEST_F(AtomicFile, TwoProcessesWritingOneFileAtOnceBothSucceed) {
+  const std::string a(4096, 'a'), b(8192, 'b');
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    int failures = 0;
+    for (int k = 0; k < 300; ++k) {
+      try {
+        intrude::write_file_atomically(target_.string(), b);
+      } catch (...) {
+        ++failures;
+      }
+    }
+    ::_exit(failures == 0 ? 0 : 1);
+  }
+  int failures = 0;
+  for (int k = 0; k < 300; ++k) {
+    try {
+      intrude::write_file_atomically(target_.string(), a);
+    } catch (...) {
+      ++failures;
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the other writer failed";
+  EXPECT_EQ(failures, 0);
+  std::ifstream in(target_);
+  const std::string contents((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(contents == a || contents == b) << contents.size() << " bytes";
 }
 
 TEST_F(AtomicFile, MissingFolderNamesThePath) {
@@ -96,7 +131,7 @@ TEST_F(AtomicFile, FailedRenameRemovesTheTemporary) {
   const std::string message = failure_of(path, "x");
   EXPECT_NE(message.find("rename"), std::string::npos) << message;
   EXPECT_NE(message.find(path.string()), std::string::npos) << message;
-  EXPECT_FALSE(fs::exists(path.string() + ".partial"));
+  EXPECT_FALSE(fs::exists(intrude::temporary_path_of(path.string())));
   EXPECT_TRUE(fs::is_directory(path / "inside"));
 }
 

@@ -52,8 +52,10 @@ void sync_folder_of(const std::string& path) {
 
 }  // namespace
 
+std::string temporary_path_of(const std::string& path) { return path + ".partial." + std::to_string(::getpid()); }
+
 void write_file_atomically(const std::string& path, const std::string& content) {
-  const std::string temporary = path + ".partial";
+  const std::string temporary = temporary_path_of(path);
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0) fail("create", temporary, errno);
   int error = write_all(fd, content);

@@ -132,6 +132,13 @@ std::optional<RunCheckpoint<History>> read_newest_run_checkpoint(
 void remove_run_checkpoints(const std::string& path) {
   std::error_code ec;
   for (const char* suffix : {"", ".previous", ".partial", ".damaged"}) fs::remove(path + suffix, ec);
+  // Temporaries a killed writer left (PATH.partial.PID, io/atomic_file.hpp).
+  const fs::path file(path);
+  const std::string prefix = file.filename().string() + ".partial.";
+  const fs::path folder = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    if (entry.path().filename().string().rfind(prefix, 0) == 0) fs::remove(entry.path(), ec);
+  }
 }
 
 #define INTRUDE_RUN_CHECKPOINT(H)                                                                               \

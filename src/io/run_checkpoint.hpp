@@ -52,7 +52,7 @@ template <class History>
 std::optional<RunCheckpoint<History>> read_newest_run_checkpoint(
     const std::string& path, const std::function<void(const RunCheckpoint<History>&)>& belongs, std::string* note);
 
-// Removes PATH, PATH.previous and a leftover PATH.partial (once the stage's outputs are written).
+// Removes PATH, PATH.previous and leftover temporaries (once the stage's outputs are written).
 void remove_run_checkpoints(const std::string& path);
 
 }  // namespace intrude
