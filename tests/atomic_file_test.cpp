@@ -87,31 +87,24 @@ TEST_F(AtomicFile, FullDiskNamesThePathAndKeepsTheOldFile) {
 // write succeeds and the file is always one writer's whole contents.
 TEST_F(AtomicFile, TwoProcessesWritingOneFileAtOnceBothSucceed) {
   const std::string a(4096, 'a'), b(8192, 'b');
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
+  auto failures_writing = [&](const std::string& contents) {
     int failures = 0;
     for (int k = 0; k < 300; ++k) {
       try {
-        intrude::write_file_atomically(target_.string(), b);
+        intrude::write_file_atomically(target_.string(), contents);
       } catch (...) {
         ++failures;
       }
     }
-    ::_exit(failures == 0 ? 0 : 1);
-  }
-  int failures = 0;
-  for (int k = 0; k < 300; ++k) {
-    try {
-      intrude::write_file_atomically(target_.string(), a);
-    } catch (...) {
-      ++failures;
-    }
-  }
+    return failures;
+  };
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) ::_exit(failures_writing(b) == 0 ? 0 : 1);
+  EXPECT_EQ(failures_writing(a), 0);
   int status = 0;
   ASSERT_EQ(::waitpid(child, &status, 0), child);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the other writer failed";
-  EXPECT_EQ(failures, 0);
   std::ifstream in(target_);
   const std::string contents((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_TRUE(contents == a || contents == b) << contents.size() << " bytes";
