@@ -179,10 +179,11 @@ class Engine {
   // Splits the grains over the exchange's ranks (issue 30, docs/mpi-design.md): from the next
   // list build on, this engine holds the grains of its rank's column and, as ghosts, the other
   // ranks' grains within a cell of it, and every rank's own grains move as those of a
-  // one-rank run would, to the bit. Called once on every rank, each engine built from the
-  // same grains and settings, before the first step. For now: grains and bodies that do not
-  // move with the grains (walls, driven intruders), one thread per rank, no rest, no edits,
-  // checkpoints or probes of the grains; the body loads are the rank's share.
+  // one-rank run would, to the bit; so do free bodies, whose loads are folded over the ranks.
+  // Called once on every rank, each engine built from the same grains and settings, before the
+  // first step or the restore. particles(), view() and for_each_contact() then see this rank's
+  // grains (own and ghosts); whole_bed() and the probes inside run() see the whole bed. Not yet:
+  // resting grains and edits between steps (docs/mpi-design.md).
   void decompose(Exchange& exchange);
   // The local index ranges of this rank's own grains (all grains when not decomposed).
   std::vector<std::pair<std::size_t, std::size_t>> own_grain_ranges() const;
