@@ -37,10 +37,18 @@ void expect_columns(const CellGrid& grid, const ColumnCut& cut, int ranks) {
       EXPECT_EQ(cut.rank_of(grid.slab_of_layer(ix), iy), r);
     }
   }
-  const auto [fewest, most] = std::minmax_element(cells_of.begin(), cells_of.end());
-  EXPECT_GT(*fewest, 0);
-  // whole slabs and rows, split as evenly as they go: within one slab's or one row's cells
-  EXPECT_LE(*most - *fewest, std::max(dims[1], 3 * dims[0])) << "columns far from even";
+  EXPECT_GT(*std::min_element(cells_of.begin(), cells_of.end()), 0) << "a rank without cells";
+  // whole slabs and whole rows, split as evenly as they go: the parts differ by one at most
+  auto parts_differ_by_at_most_one = [](const std::vector<int>& cuts, int count) {
+    int fewest = count, most = 0;
+    for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+      fewest = std::min(fewest, cuts[k + 1] - cuts[k]);
+      most = std::max(most, cuts[k + 1] - cuts[k]);
+    }
+    return cuts.front() == 0 && cuts.back() == count && most - fewest <= 1;
+  };
+  EXPECT_TRUE(parts_differ_by_at_most_one(cut.slab_cuts, grid.n_slabs()));
+  EXPECT_TRUE(parts_differ_by_at_most_one(cut.row_cuts, dims[1]));
 }
 
 class Cuts : public ::testing::TestWithParam<std::tuple<int, bool>> {};

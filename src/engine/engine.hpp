@@ -210,8 +210,13 @@ class Engine {
   // history seen from the low id) over its near-list entries, then body(entry, body, history).
   template <class PairVisit, class BodyVisit>
   void own_contacts(std::size_t i, PairVisit&& pair, BodyVisit&& body) const;
-  // Decomposed: thread's share of the own grains for a team (refreshed after each redistribution).
-  const std::vector<std::pair<std::size_t, std::size_t>>& own_ranges_of_thread(int thread, int team);
+  // Decomposed: the own grains shared among the threads of a team for the kicks and the drift
+  // (again after each redistribution); called before the team starts.
+  void share_own_grains(int team);
+  // f(begin, end) over the grain ranges thread `thread` of a team kicks and drifts: its slabs'
+  // grains, or, decomposed, its share of the own grains (share_own_grains).
+  template <class F>
+  void for_grains_of_thread(int thread, int team, F&& f) const;
   // The near list (neighbor/near_list.hpp) rebuilt from the Verlet list, histories carried over,
   // and the force loop's index of it (owner_in_chunk_, batch_contacts_).
   void rebuild_near_list();

@@ -102,27 +102,25 @@ std::vector<std::pair<std::size_t, std::size_t>> Engine<Law>::own_grain_ranges()
 }
 
 template <class Law>
-const std::vector<std::pair<std::size_t, std::size_t>>& Engine<Law>::own_ranges_of_thread(int thread, int team) {
+void Engine<Law>::share_own_grains(int team) {
   Decomposition& dec = decomposition_;
-  if (dec.thread_team != team) {
-    std::size_t own = 0;
-    for (const auto& [b, e] : dec.own_ranges) own += e - b;
-    dec.thread_ranges.assign(static_cast<std::size_t>(team), {});
-    // Thread t takes own grains [t own / team, (t + 1) own / team) in the ranges' order.
-    const auto share_end = [&](std::size_t t) { return (t + 1) * own / static_cast<std::size_t>(team); };
-    std::size_t seen = 0, t = 0;
-    for (const auto& [b, e] : dec.own_ranges) {
-      for (std::size_t i = b; i < e;) {
-        while (seen >= share_end(t)) ++t;
-        const std::size_t take = std::min(e - i, share_end(t) - seen);
-        dec.thread_ranges[t].push_back({i, i + take});
-        i += take;
-        seen += take;
-      }
+  if (dec.thread_team == team) return;
+  std::size_t own = 0;
+  for (const auto& [b, e] : dec.own_ranges) own += e - b;
+  dec.thread_ranges.assign(static_cast<std::size_t>(team), {});
+  // Thread t takes own grains [t own / team, (t + 1) own / team) in the ranges' order.
+  const auto share_end = [&](std::size_t t) { return (t + 1) * own / static_cast<std::size_t>(team); };
+  std::size_t seen = 0, t = 0;
+  for (const auto& [b, e] : dec.own_ranges) {
+    for (std::size_t i = b; i < e;) {
+      while (seen >= share_end(t)) ++t;
+      const std::size_t take = std::min(e - i, share_end(t) - seen);
+      dec.thread_ranges[t].push_back({i, i + take});
+      i += take;
+      seen += take;
     }
-    dec.thread_team = team;
   }
-  return dec.thread_ranges[static_cast<std::size_t>(thread)];
+  dec.thread_team = team;
 }
 
 template <class Law>
@@ -425,7 +423,7 @@ Particles Engine<Law>::whole_grains_everywhere() const {
   template void Engine<L>::decompose(Exchange& exchange); \
   template std::vector<std::pair<std::size_t, std::size_t>> Engine<L>::own_grain_ranges() const; \
   template void Engine<L>::redistribute(); \
-  template const std::vector<std::pair<std::size_t, std::size_t>>& Engine<L>::own_ranges_of_thread(int thread, int team); \
+  template void Engine<L>::share_own_grains(int team); \
   template void Engine<L>::refresh_ghosts();
 INTRUDE_ENGINE_MEMBERS(HertzHistoryLaw)
 INTRUDE_ENGINE_MEMBERS(HertzMindlinLaw)

@@ -46,32 +46,37 @@ void velocity_columns(const GrainMotion* __restrict motion, std::size_t begin, s
 }  // namespace
 
 template <class Law>
+template <class F>
+void Engine<Law>::for_grains_of_thread(int thread, int team, F&& f) const {
+  if (!decomposition_.split) {
+    const auto [begin, end] = thread_grains(thread, team);
+    f(begin, end);
+    return;
+  }
+  for (const auto& [begin, end] : decomposition_.thread_ranges[static_cast<std::size_t>(thread)]) f(begin, end);
+}
+
+template <class Law>
 void Engine<Law>::complete_kick() {
   if (!step_state_.kick_pending) return;
   step_state_.kick_pending = false;
   const int team = team_size();
   thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
-  if (decomposition_.split) {  // own grains only (a ghost's velocity comes from its owner)
-    for (int t = 0; t < team; ++t) own_ranges_of_thread(t, team);  // shared out before the team starts
+  if (decomposition_.split) share_own_grains(team);
 #pragma omp parallel num_threads(team) if (team > 1)
-    {
-      const int t = omp_get_thread_num();
-      bool finite = true;
-      for (const auto& [begin, end] : own_ranges_of_thread(t, team)) finite &= kick_range(0.5 * settings_.timestep_s, begin, end, {.check = true});
-      thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
-    }
-  } else {
-#pragma omp parallel num_threads(team) if (team > 1)
-    {
-      const int t = omp_get_thread_num();
-      const auto [begin, end] = thread_grains(t, team);
-      const bool finite = kick_range(0.5 * settings_.timestep_s, begin, end, {.check = true});
-      thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
-    }
+  {
+    const int t = omp_get_thread_num();
+    bool finite = true;
+    for_grains_of_thread(t, team, [&](std::size_t begin, std::size_t end) {
+      finite &= kick_range(0.5 * settings_.timestep_s, begin, end, {.check = true});
+    });
+    thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
   }
-  for (std::uint8_t bad : thread_bad_kick_) {
-    if (bad) report_bad_grain("velocity");
-  }
+  double bad_kick = 0.0;
+  for (std::uint8_t bad : thread_bad_kick_) bad_kick = std::max(bad_kick, bad ? 1.0 : 0.0);
+  // Decomposed, every rank must know, as the report is a collective.
+  if (decomposition_.split) decomposition_.exchange->max_in_place(std::span<double>(&bad_kick, 1));
+  if (bad_kick > 0.0) report_bad_grain("velocity");
 }
 
 template <class Law>
@@ -206,41 +211,26 @@ void Engine<Law>::advance() {
   thread_bad_kick_.assign(static_cast<std::size_t>(team), 0);
   const bool have_origin = list_state_.built && lists_.x0.size() == particles_.size();
   const KickPass kicks{.twice = step_state_.kick_pending, .check = step_state_.kick_pending};
-  // Kick and drift block by block, so the drift finds the kicked velocities in L1.
-  auto integrate = [&](std::size_t begin, std::size_t end, double& largest, double& speed2, bool& finite) {
+  if (decomposition_.split) share_own_grains(team);
+#pragma omp parallel num_threads(team) if (team > 1)
+  {
+    const int t = omp_get_thread_num();
+    // Kick and drift block by block, so the drift finds the kicked velocities in L1.
+    double largest = 0.0, speed2 = 0.0;
+    bool finite = true;
     const std::uint8_t* rest = resting_.empty() ? nullptr : resting_.data();
-    for (std::size_t b = begin; b < end; b += kIntegrateBlock) {
-      const std::size_t block_end = std::min(end, b + kIntegrateBlock);
-      // A block of resting grains: neither kick nor drift would change it (engine/rest_zones.hpp).
-      if (rest != nullptr && std::all_of(rest + b, rest + block_end, [](std::uint8_t r) { return r != 0; })) continue;
-      finite &= kick_range(0.5 * dt, b, block_end, kicks);
-      largest = std::max(largest, drift_range(dt, b, block_end, speed2));
-    }
-  };
-  if (decomposition_.split) {  // own grains only (the ghosts come from their owners below)
-    for (int t = 0; t < team; ++t) own_ranges_of_thread(t, team);
-#pragma omp parallel num_threads(team) if (team > 1)
-    {
-      const int t = omp_get_thread_num();
-      double largest = 0.0, speed2 = 0.0;
-      bool finite = true;
-      for (const auto& [begin, end] : own_ranges_of_thread(t, team)) integrate(begin, end, largest, speed2, finite);
-      thread_result_[static_cast<std::size_t>(t)] = largest;
-      thread_speed2_[static_cast<std::size_t>(t)] = speed2;
-      thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
-    }
-  } else {
-#pragma omp parallel num_threads(team) if (team > 1)
-    {
-      const int t = omp_get_thread_num();
-      const auto [begin, end] = thread_grains(t, team);
-      double largest = 0.0, speed2 = 0.0;
-      bool finite = true;
-      integrate(begin, end, largest, speed2, finite);
-      thread_result_[static_cast<std::size_t>(t)] = largest;
-      thread_speed2_[static_cast<std::size_t>(t)] = speed2;
-      thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
-    }
+    for_grains_of_thread(t, team, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t b = begin; b < end; b += kIntegrateBlock) {
+        const std::size_t block_end = std::min(end, b + kIntegrateBlock);
+        // A block of resting grains: neither kick nor drift would change it (engine/rest_zones.hpp).
+        if (rest != nullptr && std::all_of(rest + b, rest + block_end, [](std::uint8_t r) { return r != 0; })) continue;
+        finite &= kick_range(0.5 * dt, b, block_end, kicks);
+        largest = std::max(largest, drift_range(dt, b, block_end, speed2));
+      }
+    });
+    thread_result_[static_cast<std::size_t>(t)] = largest;
+    thread_speed2_[static_cast<std::size_t>(t)] = speed2;
+    thread_bad_kick_[static_cast<std::size_t>(t)] = finite ? 0 : 1;
   }
   step_state_.kick_pending = false;
   double max2 = 0.0, speed2 = 0.0, bad_kick = 0.0;

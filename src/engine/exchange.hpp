@@ -31,6 +31,20 @@ class Exchange {
   bool is_root() const { return rank() == 0; }
 };
 
+// max_in_place's rule, for every implementation: rows holds every rank's values, rank by
+// rank, and each rank folds them in rank order from rank 0's, so that every rank gets the same
+// bits even where the order would matter (+0 against -0, one NaN against another); a NaN
+// anywhere wins, as an instability must reach every rank.
+inline void fold_max_in_rank_order(std::span<const double> rows, std::span<double> values) {
+  const std::size_t n = values.size();
+  for (std::size_t r = 0; n > 0 && r * n < rows.size(); ++r) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const double v = rows[r * n + k];
+      if (r == 0 || v != v || v > values[k]) values[k] = v;
+    }
+  }
+}
+
 class SoloExchange final : public Exchange {
  public:
   int rank() const override { return 0; }

@@ -48,19 +48,14 @@ void ThreadHub::arrive_and_wait() {
 void ThreadExchange::max_in_place(std::span<double> values) {
   hub_.slot(rank_, 0) = bytes_of(values);
   hub_.arrive_and_wait();
-  // Folded in rank order from rank 0's values on every rank, so that every rank gets the same
-  // bits even where the order would matter (+0 against -0, one NaN against another).
+  std::vector<double> rows(values.size() * static_cast<std::size_t>(size()));
   for (int r = 0; r < size(); ++r) {
     const Bytes& theirs = hub_.slot(r, 0);
     if (theirs.size() != values.size_bytes()) throw RunError("max_in_place: the ranks passed different counts");
-    for (std::size_t k = 0; k < values.size(); ++k) {
-      double v;
-      std::memcpy(&v, theirs.data() + k * sizeof(double), sizeof(double));
-      // A NaN anywhere wins, as an instability must reach every rank.
-      if (r == 0 || v != v || v > values[k]) values[k] = v;
-    }
+    if (!theirs.empty()) std::memcpy(rows.data() + static_cast<std::size_t>(r) * values.size(), theirs.data(), theirs.size());
   }
   hub_.arrive_and_wait();
+  fold_max_in_rank_order(rows, values);
 }
 
 std::vector<Bytes> ThreadExchange::all_to_all(std::vector<Bytes> outgoing) {

@@ -38,12 +38,7 @@ void MpiExchange::max_in_place(std::span<double> values) {
   const int n = count_of(values.size());
   std::vector<double> all(static_cast<std::size_t>(n) * static_cast<std::size_t>(size_));
   MPI_Allgather(values.data(), n, MPI_DOUBLE, all.data(), n, MPI_DOUBLE, comm_);
-  for (int r = 0; r < size_; ++r) {
-    for (int k = 0; k < n; ++k) {
-      const double v = all[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(k)];
-      if (r == 0 || v != v || v > values[static_cast<std::size_t>(k)]) values[static_cast<std::size_t>(k)] = v;
-    }
-  }
+  fold_max_in_rank_order(all, values);
 }
 
 std::vector<Bytes> MpiExchange::all_to_all(std::vector<Bytes> outgoing) {

@@ -1,8 +1,7 @@
 #pragma once
 // The Exchange over OpenMPI (issue 30, docs/mpi-design.md stage 3): bytes through
-// MPI_Alltoallv, MPI_Gatherv and MPI_Bcast, and the maximum as an all-gather folded in rank
-// order on every rank, so that every rank gets the same bits (MPI_MAX leaves +0 against -0 and
-// NaNs to the library). Built only with -DINTRUDE_MPI=ON; the caller owns MPI_Init.
+// MPI_Alltoallv, MPI_Gatherv and MPI_Bcast, and the maximum as an all-gather folded by
+// fold_max_in_rank_order on every rank (MPI_MAX leaves +0 against -0 and NaNs to the library). Built only with -DINTRUDE_MPI=ON; the caller owns MPI_Init.
 #include <mpi.h>
 
 #include "engine/exchange.hpp"
