@@ -91,8 +91,10 @@ TEST(IntrusionModel, RodReproducesTheLawItWasGiven) {
   EXPECT_EQ(predicted_force(m, q, 0.0), 0.0);
 }
 
-TEST(IntrusionModel, FitRecoversTheConstantsOfCurvesBuiltFromThem) {
-  const IntrusionModel truth = known_model();
+namespace {
+
+// A study whose curves are the model's own, with 2 % noise on the peaks and on F/F_z.
+ModelFitStudy study_built_from(const IntrusionModel& truth) {
   ModelFitStudy st;
   st.alpha = truth.constants.alpha;
   st.peak_fit_min_speed_m_s = 0.4;
@@ -117,7 +119,14 @@ TEST(IntrusionModel, FitRecoversTheConstantsOfCurvesBuiltFromThem) {
     }
     st.curves.push_back(c);
   }
-  const ModelFitStudy studies[] = {st};
+  return st;
+}
+
+}  // namespace
+
+TEST(IntrusionModel, FitRecoversTheConstantsOfCurvesBuiltFromThem) {
+  const IntrusionModel truth = known_model();
+  const ModelFitStudy studies[] = {study_built_from(truth)};
   const IntrusionModel fit = fit_intrusion_model(studies);
   const ModelConstants& c = fit.constants;
   EXPECT_NEAR(c.alpha.value, 35.0, 1e-9);
@@ -130,6 +139,22 @@ TEST(IntrusionModel, FitRecoversTheConstantsOfCurvesBuiltFromThem) {
   EXPECT_NEAR(c.decay_length_m.value, 0.002, 0.0002);
   EXPECT_EQ(fit.range.speed_min_m_s, 0.5);
   EXPECT_EQ(fit.range.speed_max_m_s, 2.0);
+}
+
+// roth2021's fast peaks come above the mean surface (-0.1 to -0.4 mm): the fitted model must
+// still be one that predicts, with its peak a twentieth of a grain below the surface.
+TEST(IntrusionModel, PeaksAboveTheSurfaceGiveAModelThatPredicts) {
+  ModelFitStudy st = study_built_from(known_model());
+  for (ModelFitSpeed& sp : st.speeds) sp.peak_depth_m = -0.0003;
+  const ModelFitStudy studies[] = {st};
+  const IntrusionModel fit = fit_intrusion_model(studies);
+  EXPECT_DOUBLE_EQ(fit.constants.peak_depth_m.value, 0.05 * st.grains.diameter_m);
+  PredictionQuery q;
+  q.speed_m_s = 2.0;
+  for (double z : {1e-5, 1e-4, 1e-3, 1e-2}) {
+    const double f = predicted_force(fit, q, z);
+    EXPECT_TRUE(std::isfinite(f) && f > 0.0) << "z = " << z << ": " << f;
+  }
 }
 
 TEST(IntrusionModel, ModelReadBackFromJsonPredictsTheSameBytes) {

@@ -12,6 +12,7 @@ namespace intrude {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kShallowestPeakDepthPerGrain = 0.05;  // see fit_intrusion_model
 
 bool same_grains(const ModelGrains& a, const ModelGrains& b) {
   auto close = [](double x, double y) { return std::abs(x - y) <= 1e-9 * std::max(std::abs(x), std::abs(y)); };
@@ -178,7 +179,11 @@ IntrusionModel fit_intrusion_model(std::span<const ModelFitStudy> studies) {
     alphas.push_back(st.alpha);
     for (const ModelFitSpeed& sp : st.speeds) {
       if (sp.crossover_t_tilde) crossovers.push_back(*sp.crossover_t_tilde);
-      depths.push_back(sp.peak_depth_m);
+      // The model's depth starts at the mean surface and its force rises linearly to the peak
+      // at z_p > 0. A fast rod's peak comes in its first contact with the grains that stand
+      // above the mean surface (roth2021: -0.1 to -0.4 mm at 1-3 m/s); such a peak is put just
+      // below the surface, a twentieth of a grain deep, since the model has no force above it.
+      depths.push_back(std::max(sp.peak_depth_m, kShallowestPeakDepthPerGrain * model.grains.diameter_m));
     }
   }
   ModelConstants& c = model.constants;
