@@ -126,6 +126,11 @@ set(INTRUDE_ALLOCATION_SOURCE ${PROJECT_SOURCE_DIR}/src/cli/huge_page_allocation
 add_executable(intrude src/cli/main.cpp ${INTRUDE_ALLOCATION_SOURCE})
 target_compile_options(intrude PRIVATE ${INTRUDE_WARNINGS})
 target_link_libraries(intrude PRIVATE intrude_lib)
+if(INTRUDE_MPI)
+  # `mpirun -np N intrude run ...` splits each run over the ranks (src/cli/main.cpp).
+  target_compile_definitions(intrude PRIVATE INTRUDE_MPI)
+  target_link_libraries(intrude PRIVATE intrude_mpi)
+endif()
 
 if(INTRUDE_BUILD_TESTS)
   enable_testing()

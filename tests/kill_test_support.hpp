@@ -35,9 +35,9 @@ struct Finished {
   std::string err;
 };
 
-// Starts `intrude run tiny_run.toml --quiet ARGS` with stderr to a file.
-inline pid_t spawn_intrude(const std::vector<std::string>& args, const fs::path& err_file) {
-  std::vector<std::string> all{INTRUDE_EXECUTABLE, "run", std::string(INTRUDE_TEST_DATA_DIR) + "/tiny_run.toml", "--quiet"};
+// Starts `intrude run SCENARIO --quiet ARGS` with stderr to a file (a scenario of tests/data).
+inline pid_t spawn_intrude(const std::vector<std::string>& args, const fs::path& err_file, const std::string& scenario = "tiny_run.toml") {
+  std::vector<std::string> all{INTRUDE_EXECUTABLE, "run", std::string(INTRUDE_TEST_DATA_DIR) + "/" + scenario, "--quiet"};
   all.insert(all.end(), args.begin(), args.end());
   const pid_t pid = fork();
   if (pid == 0) {
@@ -75,13 +75,13 @@ inline Finished wait_for(pid_t pid, const fs::path& err_file, const std::functio
 }
 
 inline Finished run_intrude(const std::vector<std::string>& args, const fs::path& err_file,
-                            const std::function<bool()>& kill_when = {}) {
-  return wait_for(spawn_intrude(args, err_file), err_file, kill_when);
+                            const std::function<bool()>& kill_when = {}, const std::string& scenario = "tiny_run.toml") {
+  return wait_for(spawn_intrude(args, err_file, scenario), err_file, kill_when);
 }
 
 // Every file under `dir` by relative path, with bed.json's and run.json's wall times removed
-// (the only wall-clock fields of a result folder), and run.json's share of resting grains,
-// which is of the steps of the process that wrote it.
+// (the only wall-clock fields of a result folder), run.json's share of resting grains,
+// which is of the steps of the process that wrote it, and, for a run split over ranks, how.
 inline std::map<std::string, std::string> result_files(const fs::path& dir) {
   std::map<std::string, std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
@@ -94,6 +94,7 @@ inline std::map<std::string, std::string> result_files(const fs::path& dir) {
       j.erase("preparation_wall_s");
       j.erase("wall_s");
       if (j.contains("rest")) j["rest"].erase("resting_fraction");
+      j.erase("own_grains_per_rank_at_start");  // a run split over ranks: how it was split
       bytes = j.dump(2);
     }
     out[rel] = std::move(bytes);

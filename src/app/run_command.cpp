@@ -12,6 +12,8 @@
 #include "app/slurm_scripts.hpp"
 #include "app/task_list.hpp"
 #include "core/error.hpp"
+#include "engine/exchange.hpp"
+#include "engine/thread_exchange.hpp"
 #include "io/folder_lock.hpp"
 #include "io/scenario.hpp"
 #include "io/scenario_fingerprint.hpp"
@@ -64,9 +66,11 @@ Scenario scenario_of(const RunOptions& o, toml::table& table) {
   return sc;
 }
 
+fs::path output_path(const RunOptions& o) { return o.out_dir ? fs::path(*o.out_dir) : fs::path("runs") / fs::path(o.scenario_path).stem(); }
+
 // The output folder; one that holds results needs --resume or --force.
 fs::path output_folder(const RunOptions& o) {
-  const fs::path out = o.out_dir ? fs::path(*o.out_dir) : fs::path("runs") / fs::path(o.scenario_path).stem();
+  const fs::path out = output_path(o);
   if (fs::exists(out) && !fs::is_empty(out) && !o.resume && !o.force) {
     throw InputError("--out", out.string(), "already holds results; give --force to start over (or another --out)");
   }
@@ -107,27 +111,50 @@ void print_task_list(const RunOptions& o, const Scenario& sc) {
 
 }  // namespace
 
-void run_study(const RunOptions& o) {
+void run_study(const RunOptions& o, Exchange* ranks) {
+  if (o.virtual_ranks < 1 || o.virtual_ranks > 64) {
+    throw InputError("--virtual-ranks", std::to_string(o.virtual_ranks), "must be in [1, 64]");
+  }
+  if (o.virtual_ranks > 1) {
+    if (ranks != nullptr) throw InputError("--virtual-ranks", std::to_string(o.virtual_ranks), "is for a job of one process, not under mpirun");
+    RunOptions each = o;
+    each.virtual_ranks = 1;
+    run_virtual_ranks(o.virtual_ranks, [&](Exchange& exchange) { run_study(each, &exchange); });
+    return;
+  }
+  const bool writer = ranks == nullptr || ranks->is_root();
   toml::table table;
   const Scenario sc = scenario_of(o, table);
   if (o.list) {
-    print_task_list(o, sc);
+    if (writer) print_task_list(o, sc);
     return;
+  }
+  if (ranks != nullptr && ranks->size() > 1 && o.slurm) {
+    throw InputError("--slurm", "(over ranks)", "writes the job scripts once: run it without mpirun");
   }
   // A bed file is read and checked against the container before anything is written.
   if (!sc.preparation.bed_file.empty()) read_bed_file(sc, make_container(sc));
-  const fs::path out = output_folder(o);
+  // Rank 0 checks, locks and (with --force) empties the folder before any rank reads it.
+  const fs::path out = writer ? output_folder(o) : output_path(o);
   const StudyFingerprints fingerprints = study_fingerprints(table, sc);
-  const std::vector<FolderLock> locks = lock_folder(o, sc, out);
+  std::vector<FolderLock> locks;
+  if (writer) locks = lock_folder(o, sc, out);
+  if (ranks != nullptr) {
+    double nothing = 0.0;
+    ranks->max_in_place(std::span<double>(&nothing, 1));
+  }
   if (o.slurm) {
     write_slurm_scripts(o, sc, out);
     return;
   }
-  ProgressLine line(o.quiet);
-  StudyOptions options{out, o.resume, o.prepare_only, o.speed_index, o.jobs, {}};
+  ProgressLine line(o.quiet || !writer);
+  StudyOptions options{out, o.resume, o.prepare_only, o.speed_index, o.jobs, {}, ranks};
   options.report.show = [&](const std::string& text, bool now) { line.show(text, now); };
   options.report.end_line = [&] { line.done(); };
-  options.report.warn = [](const std::string& text) { std::fprintf(stderr, "warning: %s\n", text.c_str()); };
+  options.report.warn = [writer](const std::string& text) {
+    if (writer) std::fprintf(stderr, "warning: %s\n", text.c_str());
+  };
+  // Over ranks, only rank 0's study reports itself done: the analysis and the report are its.
   if (!run_study_stages(sc, fingerprints, options)) return;
   // Array tasks that end together would otherwise write the same files at once.
   const fs::path analysis = out / "analysis";

@@ -7,6 +7,8 @@
 
 namespace intrude {
 
+class Exchange;
+
 struct RunOptions {
   std::string scenario_path;
   std::optional<std::string> out_dir;  // default runs/<scenario stem>
@@ -21,9 +23,12 @@ struct RunOptions {
   bool slurm = false;               // write Slurm scripts for the study instead of running it
   bool list = false;                // print the planned runs with their costs (CSV) and stop
   std::optional<double> grain_steps_per_s;  // --list's rate (default kDefaultGrainStepsPerSecond)
+  int virtual_ranks = 1;            // hidden: the runs split over this many ranks as threads (tests)
 };
 
 // Throws InputError for bad input (nothing written), RunError for a failure while running.
-void run_study(const RunOptions& options);
+// `ranks` (issue 30): the ranks of an MPI job, each calling this alike; rank 0 alone writes.
+// Null: one rank, or options.virtual_ranks of them as threads of this process.
+void run_study(const RunOptions& options, Exchange* ranks = nullptr);
 
 }  // namespace intrude

@@ -9,8 +9,10 @@
 #endif
 #include <filesystem>
 #include <iostream>
+#include <chrono>
 #include <optional>
 #include <string_view>
+#include <thread>
 
 #include "app/analyze_command.hpp"
 #include "app/export_lammps_command.hpp"
@@ -21,8 +23,55 @@
 #include "app/run_command.hpp"
 #include "core/build_info.hpp"
 #include "core/error.hpp"
+#include "engine/exchange.hpp"
+#if defined(INTRUDE_MPI)
+#include <mpi.h>
+
+#include "mpi/mpi_exchange.hpp"
+#endif
 
 namespace {
+
+// The job's ranks (issue 30): in an MPI build, the ranks mpirun started, of which `intrude run`
+// splits each run's grains over all; elsewhere, and in a job of one rank, none. The build owns
+// MPI_Init and MPI_Finalize here.
+class Ranks {
+ public:
+#if defined(INTRUDE_MPI)
+  Ranks(int& argc, char**& argv) {
+    MPI_Init(&argc, &argv);
+    exchange_.emplace(MPI_COMM_WORLD);
+  }
+  ~Ranks() { MPI_Finalize(); }
+  intrude::Exchange* exchange() { return exchange_->size() > 1 ? &*exchange_ : nullptr; }
+#else
+  Ranks(int&, char**&) {}
+  intrude::Exchange* exchange() { return nullptr; }
+#endif
+  Ranks(const Ranks&) = delete;
+  Ranks& operator=(const Ranks&) = delete;
+  // The one line of a failure, and its exit code. In a job of several ranks, a rank that fails
+  // may be alone (its data) or one of all (the same input): rank 0 speaks first and takes the
+  // job down; another rank waits a moment for it, then speaks and takes the job down itself,
+  // so that the job never hangs and says its failure once.
+  int fail(const std::string& line, int code) {
+    intrude::Exchange* ranks = exchange();
+    if (ranks != nullptr && !ranks->is_root()) std::this_thread::sleep_for(std::chrono::seconds(2));
+    std::cerr << line << "\n";
+#if defined(INTRUDE_MPI)
+    if (ranks != nullptr) {
+      std::cerr.flush();
+      MPI_Abort(MPI_COMM_WORLD, code);
+    }
+#endif
+    return code;
+  }
+
+ private:
+#if defined(INTRUDE_MPI)
+  std::optional<intrude::MpiExchange> exchange_;
+#endif
+};
 
 // CLI11 reports an unknown sub-command only as a missing one; this names it instead. Empty if
 // `first` is a sub-command or a help flag.
@@ -90,6 +139,8 @@ void add_run_command(CLI::App& app, CommandLine& c) {
   run->add_flag("--prepare-only", o.prepare_only, "stop once the bed is settled and saved");
   run->add_option("--speed-index", o.speed_index, "run only this planned run: entry of intruder.speeds times realizations (0-based)");
   run->add_flag("--slurm", o.slurm, "write Slurm scripts (prepare job, then an array job of speeds) to DIR");
+  run->add_option("--virtual-ranks", o.virtual_ranks, "split each run's grains over N ranks, threads of this process (tests)")
+      ->group("");
   run->add_flag("--list", o.list, "print the planned runs (the tasks --speed-index takes) with their costs, CSV, and stop");
   run->add_option("--rate", o.grain_steps_per_s, "with --list: grain-steps per second for the wall-time estimates");
 }
@@ -152,13 +203,18 @@ void add_model_commands(CLI::App& app, CommandLine& c) {
   c.predict->add_option("--out", p.out_path, "CSV file (default stdout)");
 }
 
-// The parsed sub-command, run; throws InputError or RunError.
-void dispatch(CommandLine& c) {
+// The parsed sub-command, run; throws InputError or RunError. Over several ranks only `run`
+// runs: every other command is one process's work.
+void dispatch(CommandLine& c, intrude::Exchange* ranks) {
+  if (ranks != nullptr && !c.run_command->parsed()) {
+    throw intrude::InputError("command", "(under mpirun, " + std::to_string(ranks->size()) + " ranks)",
+                              "only intrude run is split over ranks: run the others without mpirun");
+  }
   if (c.impact->parsed()) {
     std::cout << intrude::run_impact_file(c.impact_spec).dump(2) << "\n";
   } else if (c.run_command->parsed()) {
     check_run_flags(c.run);
-    intrude::run_study(c.run);
+    intrude::run_study(c.run, ranks);
   } else if (c.analyze->parsed()) {
     if (c.trace.csv_path.empty()) {
       if (c.analyze_dir.empty()) throw intrude::InputError("DIR", "(missing)", "give the result folder of intrude run");
@@ -197,6 +253,7 @@ void configure_allocator() {
 
 int main(int argc, char** argv) {
   configure_allocator();
+  Ranks ranks(argc, argv);
   CLI::App app{"intrude: discrete-element simulation of objects driven into granular beds"};
   const intrude::BuildInfo& build = intrude::build_info();
   app.set_version_flag("--version", fmt::format("intrude {}\ncommit {}\ncompiler {}\nflags {}", build.version, build.commit,
@@ -228,16 +285,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    dispatch(c);
+    dispatch(c, ranks.exchange());
   } catch (const intrude::InputError& e) {
-    std::cerr << "intrude: " << one_line(e.what()) << "\n";
-    return 2;
+    return ranks.fail("intrude: " + one_line(e.what()), 2);
   } catch (const intrude::RunError& e) {
-    std::cerr << "intrude: " << one_line(e.what()) << "\n";
-    return 1;
+    return ranks.fail("intrude: " + one_line(e.what()), 1);
   } catch (const std::exception& e) {
-    std::cerr << "intrude: internal error: " << one_line(e.what()) << "\n";
-    return 1;
+    return ranks.fail("intrude: internal error: " + one_line(e.what()), 1);
   }
   return 0;
 }

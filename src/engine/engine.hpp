@@ -90,6 +90,10 @@ class Engine {
   const Particles& particles() const { return particles_; }
   // Mutable access for set-up or edits between steps: the lists are rebuilt and the forces
   // recomputed before the next step, and contact histories are kept (under grain ids).
+  // A fault on purpose (run.inject_nan_at_step): grain `id`'s x velocity made NaN between steps,
+  // as an edit through mutable_particles(); decomposed (a collective), on the rank that owns
+  // the grain, its ghosts refreshed, the forces computed again, the lists not rebuilt.
+  void inject_nan_velocity(GrainId id);
   Particles& mutable_particles() {
     list_state_.drift.known = false;
     if (list_state_.built) {
@@ -196,6 +200,14 @@ class Engine {
     SavedContacts<History> contacts;
   };
   WholeBed whole_bed(int root) const;
+  // The grains as the one-rank engine holds them, on every rank: this engine's own, or,
+  // decomposed, the whole bed gathered into `scratch` (a collective, between steps). For the
+  // decisions a protocol takes from all the grains, such as where an intruder starts.
+  const Particles& whole_grains(Particles& scratch) const {
+    if (!decomposition_.split) return particles_;
+    scratch = whole_grains_everywhere();
+    return scratch;
+  }
 
  private:
   void rebuild_lists();

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <fmt/format.h>
 
 #include "contact/hertz_history.hpp"
@@ -414,7 +415,26 @@ Particles Engine<Law>::whole_grains_everywhere() const {
   return particles_of(records_of_bytes<GrainRecord>(bytes), particles_.next_id());
 }
 
+template <class Law>
+void Engine<Law>::inject_nan_velocity(GrainId id) {
+  if (!decomposition_.split) {
+    Particles& p = mutable_particles();
+    const std::size_t i = p.index_of(id);
+    if (i < p.size()) p.motion[i].vx = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
+  const std::size_t i = particles_.index_of(id);
+  for (const auto& [begin, end] : decomposition_.own_ranges) {
+    if (i >= begin && i < end) particles_.motion[i].vx = std::numeric_limits<double>::quiet_NaN();
+  }
+  // As after the edit of one rank's grains: the forces computed again before the next step,
+  // from every ghost as its owner now holds it.
+  refresh_ghosts();
+  step_state_.forces_current = false;
+}
+
 #define INTRUDE_ENGINE_MEMBERS(L) \
+  template void Engine<L>::inject_nan_velocity(GrainId id); \
   template void Engine<L>::gather_recorded_contacts(); \
   template Particles Engine<L>::whole_grains_everywhere() const; \
   template typename Engine<L>::WholeBed Engine<L>::whole_bed(int root) const; \

@@ -199,7 +199,8 @@ IntrusionResult drive_intruder(Engine<Law> engine, std::size_t intruder_index, c
   } else {
     // Start just above the highest grain under the intruder's footprint (a plate's: the
     // rectangle its tilted box covers, seen from above).
-    const Particles& p = engine.particles();
+    Particles gathered;  // over ranks: the whole bed
+    const Particles& p = engine.whole_grains(gathered);
     const Body placed = make_intruder(spec, {0.0, 0.0, 0.0});
     const double reach = 0.5 * spec.diameter_m + s.grains.diameter_m;
     const double reach_x = placed.half_size.x * std::fabs(placed.side_axis.x) + placed.half_size.z * std::fabs(placed.axis.x) +

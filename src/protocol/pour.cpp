@@ -194,9 +194,7 @@ void run_steps(Engine<Law>& engine, std::uint64_t n, std::span<const ProbeSchedu
   // that boundary's checkpoint: a checkpoint holds only states the run reached unharmed.
   if (inject > 0 && inject >= now && inject < now + n) {
     engine.run(inject - now, probes);
-    Particles& p = engine.mutable_particles();
-    const std::size_t i = p.index_of(0);
-    if (i < p.size()) p.motion[i].vx = std::numeric_limits<double>::quiet_NaN();
+    engine.inject_nan_velocity(0);
     engine.run(now + n - inject, probes);
     return;
   }

@@ -12,6 +12,10 @@
 //   4. write_summary  summary.json: the plan and the bed, once the bed is ready and after the
 //                     runs (the same bytes; `analyze` finds which runs are done).
 // The analysis and the report (app) follow the summary.
+//
+// Over ranks (StudyOptions::ranks, issue 30), every rank runs these stages alike and rank 0
+// alone writes: the preparation whole on every rank (not yet split), each run's grains split
+// over the ranks (Engine::decompose), which gives the one-rank run's bytes.
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -21,6 +25,8 @@
 #include "io/scenario_fingerprint.hpp"
 
 namespace intrude {
+
+class Exchange;
 
 // How a study speaks: a progress line (`now`: show it even if the last came a moment ago), the
 // end of that line, and a warning.
@@ -37,6 +43,7 @@ struct StudyOptions {
   std::optional<int> run_index;   // run only this planned run (Slurm's array index)
   int jobs = 1;                   // runs at once, each on threads / jobs threads
   StudyReporter report;
+  Exchange* ranks = nullptr;      // the ranks the runs' grains are split over; null: one rank
 };
 
 // Throws InputError for a checkpoint of another scenario or a bad --speed-index (nothing run),

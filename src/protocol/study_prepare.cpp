@@ -7,6 +7,7 @@
 
 #include "core/build_info.hpp"
 #include "core/error.hpp"
+#include "engine/exchange.hpp"
 #include "io/atomic_file.hpp"
 #include "protocol/bed_file.hpp"
 #include "protocol/checkpoint_clock.hpp"
@@ -67,6 +68,32 @@ Study<Law>::Study(const Scenario& sc, const StudyFingerprints& fp, const StudyOp
     }
     runs_ = {runs_[static_cast<std::size_t>(*o.run_index)]};
   }
+  if (split() && sc.run.rest_speed_m_s > 0.0) {
+    throw InputError("run.rest_speed", fmt::format("{:g}", sc.run.rest_speed_m_s),
+                     "must be 0 when a run is split over ranks (resting grains are not split yet: docs/mpi-design.md)");
+  }
+  if (split() && o.jobs > 1) {
+    throw InputError("--jobs", std::to_string(o.jobs), "must be 1 when the runs are split over ranks (one run at a time)");
+  }
+}
+
+template <class Law>
+bool Study<Law>::writes() const {
+  return o_.ranks == nullptr || o_.ranks->is_root();
+}
+
+template <class Law>
+bool Study<Law>::split() const {
+  return o_.ranks != nullptr && o_.ranks->size() > 1;
+}
+
+// A collective with nothing in it: no rank leaves before rank 0 has come, so what rank 0 wrote
+// before it is on disk for every rank after it.
+template <class Law>
+void Study<Law>::wait_for_writer() const {
+  if (o_.ranks == nullptr) return;
+  double nothing = 0.0;
+  o_.ranks->max_in_place(std::span<double>(&nothing, 1));
 }
 
 // An engine restored from a checkpoint continues its trajectory bit for bit (Engine::restore).
@@ -92,6 +119,7 @@ Engine<Law> Study<Law>::restored_engine(Particles grains, const std::vector<Body
   if (timestep_s) settings.timestep_s = *timestep_s;
   if (use == EngineFor::intrusion) settings.rest = rest_settings(sc_);
   Engine<Law> e(std::move(grains), container_.domain, with_bodies, grain_laws<Law>(sc_, with_bodies.size()), settings);
+  if (use == EngineFor::intrusion && split()) e.decompose(*o_.ranks);
   e.restore(contacts, step);
   return e;
 }
@@ -140,6 +168,7 @@ void Study<Law>::read_resume_points() {
 // writes both again.
 template <class Law>
 void Study<Law>::write_bed_outputs(const BedProfile& profile, double prep_wall, nlohmann::json bed_json) {
+  if (!writes()) return;
   bed_json.update({{"n_grains", bed_.particles.size()},
                    {"phi0", bed_.phi0},
                    {"phi0_uncertainty", profile.phi_bulk_uncertainty},
@@ -159,7 +188,7 @@ void Study<Law>::write_bed_outputs(const BedProfile& profile, double prep_wall, 
 template <class Law>
 void Study<Law>::prepare_bed() {
   if (have_bed_) {
-    remove_run_checkpoints(prepare_path_.string());  // left by a kill between the bed and their removal
+    if (writes()) remove_run_checkpoints(prepare_path_.string());  // left by a kill between the bed and their removal
     say_.show(fmt::format("prepare: reusing the settled bed in {}", bed_path_.string()), true);
     say_.end_line();
   } else if (!sc_.preparation.bed_file.empty()) {
@@ -169,6 +198,7 @@ void Study<Law>::prepare_bed() {
   } else {
     prepare_by_lattice();
   }
+  wait_for_writer();  // bed.checkpoint, read back below and by every run
   n_grains_ = bed_.particles.size();
   bed_checksum_ = fmt::format("{:016x}", stored_bed_checkpoint_checksum(bed_path_.string()));
   for (double m : bed_.particles.mass) bed_mass_kg_ += m;
@@ -215,7 +245,7 @@ void Study<Law>::prepare_by_rain() {
   CheckpointClock clock(sc_.run, state.engine_start_s + engine->time());
   const RainBoundary<Law> at_boundary = [&](const Engine<Law>& e, const RainState& st) {
     const double elapsed = st.engine_start_s + e.time();
-    if (!clock.due(elapsed)) return;
+    if (!writes() || !clock.due(elapsed)) return;
     const std::vector<Body> now(e.bodies().begin(), e.bodies().end());
     write_run_checkpoint<History>(prepare_path_.string(),
                                   {RunStage::prepare, fp_.bed, 0.0, e.step_count(), e.particles(), e.saved_contacts(), now,
@@ -236,7 +266,7 @@ void Study<Law>::prepare_by_rain() {
   const BedProfile profile = bed.profile;
   const double rms = bed.rms_speed_m_s, relax_peak = bed.relax_peak_rms_m_s;
   const double settle_time = bed.simulated_s;
-  write_file_atomically((o_.out / "preparation.csv").string(), preparation_csv(bed.log, kRainStageNames));
+  if (writes()) write_file_atomically((o_.out / "preparation.csv").string(), preparation_csv(bed.log, kRainStageNames));
   bed_ = bed_checkpoint(fp_.bed, std::move(bed), settle_time);
   bed_.step = 0;  // the preparation's engines ran other time steps: the intrusion's clock starts at 0
   write_bed_outputs(profile, prep_wall, nlohmann::json{{"method", "rain"}, {"rms_speed_m_s", rms}, {"settled_speed_m_s", settled},
@@ -262,7 +292,7 @@ void Study<Law>::prepare_by_lattice() {
   }
   CheckpointClock clock(sc_.run, engine->time());
   const SettleBoundary<Law> at_boundary = [&](const Engine<Law>& e, const SettleState& st) {
-    if (!clock.due(e.time())) return;
+    if (!writes() || !clock.due(e.time())) return;
     const std::vector<Body> now(e.bodies().begin(), e.bodies().end());
     write_run_checkpoint<History>(prepare_path_.string(),
                                   {RunStage::prepare, fp_.bed, 0.0, e.step_count(), e.particles(), e.saved_contacts(), now,
@@ -282,7 +312,7 @@ void Study<Law>::prepare_by_lattice() {
   const double settle_time = bed.engine.time();
   const double rms = bed.rms_speed_m_s;
   static constexpr const char* kLatticeStages[] = {"settle"};
-  write_file_atomically((o_.out / "preparation.csv").string(), preparation_csv(bed.log, kLatticeStages));
+  if (writes()) write_file_atomically((o_.out / "preparation.csv").string(), preparation_csv(bed.log, kLatticeStages));
   bed_ = bed_checkpoint(fp_.bed, std::move(bed), settle_time);
   write_bed_outputs(profile, prep_wall, nlohmann::json{{"method", "lattice"}, {"rms_speed_m_s", rms}, {"settled_speed_m_s", settled}});
 }

@@ -10,6 +10,7 @@
 
 #include "core/build_info.hpp"
 #include "core/error.hpp"
+#include "engine/exchange.hpp"
 #include "geometry/body_path.hpp"
 #include "geometry/mesh_patches.hpp"
 #include "geometry/plate_patches.hpp"
@@ -84,7 +85,7 @@ void Study<Law>::run_speed(std::size_t k) {
   // never called).
   const bool in_situ = in_situ_analysis(sc_.intruder);
   const double probe_v0 = v0 > 0.0 ? v0 : 1.0;
-  fs::create_directories(o_.out / dir);
+  if (writes()) fs::create_directories(o_.out / dir);
   if (o_.resume && finished(dir)) return;
   const double surface_z = bed_.surface_z_m;
   const TipDepth tip{intruder_index_, &sc_.intruder, surface_z};
@@ -112,6 +113,13 @@ void Study<Law>::run_speed(std::size_t k) {
     engine.emplace(restored_engine(std::move(bed.particles), bodies_, bed.contacts, bed.step, plan.timestep_s, EngineFor::intrusion));
   }
   engine->set_threads(threads_per_job_);
+  // Over ranks: how many grains each rank owns as the run starts (the split's balance).
+  std::vector<double> own_grains_per_rank;
+  if (split()) {
+    own_grains_per_rank.assign(static_cast<std::size_t>(o_.ranks->size()), 0.0);
+    for (const auto& [begin, end] : engine->own_grain_ranges()) own_grains_per_rank[static_cast<std::size_t>(o_.ranks->rank())] += static_cast<double>(end - begin);
+    o_.ranks->max_in_place(std::span<double>(own_grains_per_rank));
+  }
   // A plate, a mesh, a rod or a sphere on a path gets a stress map of its surface over the
   // steady half of each segment.
   std::optional<StressMapProbe> stress;
@@ -135,12 +143,24 @@ void Study<Law>::run_speed(std::size_t k) {
   const auto t_run = WallClock::now();
   CheckpointClock clock(sc_.run, engine->time());
   const IntrusionBoundary<Law> at_boundary = [&](const Engine<Law>& e, const IntrusionState& st) {
-    if (!clock.due(e.time())) return;
+    // Over ranks the checkpoint is a collective (the whole bed gathered at rank 0), so rank 0's
+    // clock decides for all.
+    double due = clock.due(e.time()) && writes() ? 1.0 : 0.0;
+    if (split()) o_.ranks->max_in_place(std::span<double>(&due, 1));
+    if (due == 0.0) return;
     const std::vector<Body> now(e.bodies().begin(), e.bodies().end());
-    write_run_checkpoint<History>(run_checkpoint.string(),
-                                  {RunStage::intrusion, fp_.run, v0, e.step_count(), e.particles(), e.saved_contacts(), now,
-                                   encode_intrusion_state(st, statistics, fields, stress ? &*stress : nullptr,
-                                                          wall_before + seconds_since(t_run))});
+    const std::string state = encode_intrusion_state(st, statistics, fields, stress ? &*stress : nullptr,
+                                                         wall_before + seconds_since(t_run));
+    if (split()) {
+      const typename Engine<Law>::WholeBed whole = e.whole_bed(0);
+      if (writes()) {
+        write_run_checkpoint<History>(run_checkpoint.string(), {RunStage::intrusion, fp_.run, v0, e.step_count(), whole.particles,
+                                                                whole.contacts, now, state});
+      }
+    } else {
+      write_run_checkpoint<History>(run_checkpoint.string(),
+                                    {RunStage::intrusion, fp_.run, v0, e.step_count(), e.particles(), e.saved_contacts(), now, state});
+    }
     clock.taken(e.time());
   };
   const IntrusionResult r = drive_intruder<Law>(std::move(*engine), intruder_index_, run_scenario, v0, surface_z, [&](const IntrusionProgress& p) {
@@ -155,9 +175,10 @@ void Study<Law>::run_speed(std::size_t k) {
     say_.show(fmt::format("intrude {}: depth {:.1f} mm, t = {:.4f} s, {:.0f}% , ETA {:.0f} s", dir, 1e3 * p.depth_m, p.time_s,
                           100.0 * p.fraction_done, eta), false);
   }, [&](double depth, const StateView& state) {
-    write_snapshot(o_.out / dir, depth, state);
+    if (writes()) write_snapshot(o_.out / dir, depth, state);
   }, std::span<Probe* const>(analysis_probes), resume_state ? &*resume_state : nullptr, at_boundary);
   engine.reset();
+  if (!writes()) return;
   const double wall = wall_before + seconds_since(t_run);
   {
     const std::lock_guard<std::mutex> lock(print_);
@@ -165,7 +186,7 @@ void Study<Law>::run_speed(std::size_t k) {
                           static_cast<double>(n_grains_ * r.steps) / std::max(wall, 1e-9)), true);
     say_.end_line();
   }
-  write_run_outputs(plan, r, statistics, fields, wall);
+  write_run_outputs(plan, r, statistics, fields, wall, own_grains_per_rank);
   if (stress) write_stress_map(o_.out / dir, *stress);
   write_snapshot_collections(o_.out / dir);
   remove_run_checkpoints(run_checkpoint.string());
@@ -215,7 +236,7 @@ void Study<Law>::write_snapshot_collections(const fs::path& dir) const {
 
 template <class Law>
 void Study<Law>::write_run_outputs(const PlannedRun& plan, const IntrusionResult& r, const StatisticsProbe& statistics,
-                                   const FieldProbe& fields, double wall) const {
+                                   const FieldProbe& fields, double wall, const std::vector<double>& own_grains_per_rank) const {
   const fs::path dir = o_.out / plan.dir;
   const double surface_z = bed_.surface_z_m;
   write_file_atomically((dir / "force.csv").string(), force_csv(r.samples));
@@ -248,6 +269,11 @@ void Study<Law>::write_run_outputs(const PlannedRun& plan, const IntrusionResult
                                    {"bed_checksum", bed_checksum_},
                                    {"version", build_info().version},
                                    {"commit", build_info().commit}};
+  if (!own_grains_per_rank.empty()) {
+    nlohmann::json counts = nlohmann::json::array();
+    for (double n : own_grains_per_rank) counts.push_back(static_cast<std::uint64_t>(n));
+    run_json["own_grains_per_rank_at_start"] = counts;
+  }
   if (sc_.run.rest_speed_m_s > 0.0) {
     // The resting share is of this process's steps: a resumed run's, of its last part.
     const RestSettings rest = rest_settings(sc_);
@@ -331,6 +357,7 @@ void Study<Law>::run_all() {
 // the same scenario and seed. Returns whether every planned run is done.
 template <class Law>
 bool Study<Law>::write_summary() const {
+  if (!writes()) return false;
   nlohmann::json run_list = nlohmann::json::array();
   for (const PlannedRun& run : all_runs_) {
     const std::string& dir = run.dir;

@@ -43,6 +43,10 @@ class Study {
                               std::uint64_t step, std::optional<double> timestep_s = std::nullopt,
                               EngineFor use = EngineFor::preparation) const;
   std::function<void(const RunCheckpoint<History>&)> belongs(const std::string& fingerprint, RunStage stage, double v0) const;
+  // Over ranks, rank 0 alone writes; the others wait for it where they read what it wrote.
+  bool writes() const;
+  void wait_for_writer() const;
+  bool split() const;  // the runs' grains split over more than one rank
   bool finished(const std::string& dir) const { return std::filesystem::exists(o_.out / dir / "run.json") && std::filesystem::exists(o_.out / dir / "force.csv"); }
   void write_bed_outputs(const BedProfile& profile, double prep_wall, nlohmann::json bed_json);
   void prepare_from_file();
@@ -53,7 +57,8 @@ class Study {
   void write_snapshot_collections(const std::filesystem::path& dir) const;
   void write_stress_map(const std::filesystem::path& dir, const StressMapProbe& stress) const;
   void write_run_outputs(const PlannedRun& plan, const IntrusionResult& r, const StatisticsProbe& statistics,
-                         const FieldProbe& fields, double wall) const;
+                         const FieldProbe& fields, double wall,
+                         const std::vector<double>& own_grains_per_rank) const;
 
   const Scenario& sc_;
   const StudyFingerprints& fp_;

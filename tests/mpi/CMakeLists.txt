@@ -15,3 +15,12 @@ foreach(case 1:1:10:6 2:1:10:6 3:1:10:6 4:1:10:6 2:2:20:12)
   add_test(NAME mpi_decomposed_${ranks}ranks_${threads}threads COMMAND ${mpi_run} ${ranks} $<TARGET_FILE:intrude_mpi_tests> ${threads} ${nx} ${layers})
   set_tests_properties(mpi_decomposed_${ranks}ranks_${threads}threads PROPERTIES LABELS mpi TIMEOUT 600 ENVIRONMENT OMP_WAIT_POLICY=passive)
 endforeach()
+# `mpirun -np N intrude run` against one rank (tests/mpi/run_over_ranks.sh).
+foreach(case 2:1 3:1 4:1 2:2)
+  string(REPLACE ":" ";" p ${case})
+  list(GET p 0 ranks)
+  list(GET p 1 threads)
+  add_test(NAME mpi_run_${ranks}ranks_${threads}threads
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_over_ranks.sh $<TARGET_FILE:intrude> ${mpi_run} -- ${ranks} ${threads})
+  set_tests_properties(mpi_run_${ranks}ranks_${threads}threads PROPERTIES LABELS mpi TIMEOUT 900 ENVIRONMENT OMP_WAIT_POLICY=passive)
+endforeach()
