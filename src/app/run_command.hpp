@@ -21,6 +21,7 @@ struct RunOptions {
   bool prepare_only = false;        // stop after the bed is settled and saved
   std::optional<int> speed_index;   // run only this entry of intruder.speeds
   bool slurm = false;               // write Slurm scripts for the study instead of running it
+  int slurm_ranks = 1;              // with slurm: the MPI ranks of each run's job (srun --ntasks)
   bool list = false;                // print the planned runs with their costs (CSV) and stop
   std::optional<double> grain_steps_per_s;  // --list's rate (default kDefaultGrainStepsPerSecond)
   int virtual_ranks = 1;            // hidden: the runs split over this many ranks as threads (tests)

@@ -104,6 +104,16 @@ void check_run_flags(const intrude::RunOptions& o) {
   if (o.threads && (*o.threads < 0 || *o.threads > 1024)) {
     throw intrude::InputError("--threads", std::to_string(*o.threads), "must be in [0, 1024] (0 = all cores)");
   }
+  if (o.slurm_ranks < 1 || o.slurm_ranks > 4096) {
+    throw intrude::InputError("--slurm-ranks", std::to_string(o.slurm_ranks), "must be in [1, 4096]");
+  }
+  if (o.slurm_ranks > 1 && !o.slurm) throw intrude::InputError("--slurm-ranks", std::to_string(o.slurm_ranks), "goes with --slurm");
+#if !defined(INTRUDE_MPI)
+  if (o.slurm_ranks > 1) {
+    throw intrude::InputError("--slurm-ranks", std::to_string(o.slurm_ranks),
+                              "needs an MPI build of intrude (cmake -DINTRUDE_MPI=ON; scripts/test-mpi makes one in build/mpi)");
+  }
+#endif
   if (o.speed_index && *o.speed_index < 0) {
     throw intrude::InputError("--speed-index", std::to_string(*o.speed_index), "must be >= 0 (an entry of intruder.speeds)");
   }
@@ -139,6 +149,7 @@ void add_run_command(CLI::App& app, CommandLine& c) {
   run->add_flag("--prepare-only", o.prepare_only, "stop once the bed is settled and saved");
   run->add_option("--speed-index", o.speed_index, "run only this planned run: entry of intruder.speeds times realizations (0-based)");
   run->add_flag("--slurm", o.slurm, "write Slurm scripts (prepare job, then an array job of speeds) to DIR");
+  run->add_option("--slurm-ranks", o.slurm_ranks, "with --slurm: each run's job is N MPI ranks (srun --mpi=pmix; an MPI build)");
   run->add_option("--virtual-ranks", o.virtual_ranks, "split each run's grains over N ranks, threads of this process (tests)")
       ->group("");
   run->add_flag("--list", o.list, "print the planned runs (the tasks --speed-index takes) with their costs, CSV, and stop");
