@@ -36,6 +36,10 @@ TEST(RunCli, BadOverridesExitTwoNamingTheKey) {
       {"--threads -1", "--threads"},
       {"--resume --force", "--resume"},
       {"--jobs 0", "--jobs"},
+      {"--slurm-ranks 0 --slurm", "--slurm-ranks"},
+      {"--slurm-ranks 2", "--slurm-ranks"},          // without --slurm
+      {"--slurm-ranks 2 --slurm", "--slurm-ranks"},  // this build has no MPI (tests/mpi/ has the MPI build's)
+      {"--virtual-ranks 0", "--virtual-ranks"},
   };
   for (const auto& [args, key] : cases) {
     SCOPED_TRACE(args);
