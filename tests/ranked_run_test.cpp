@@ -70,6 +70,14 @@ TEST_F(RankedRun, OneToFourRanksAndTwoByTwoWriteTheOneRankBytes) {
   compare("speed", {}, {{2, 1}, {3, 1}, {4, 1}, {2, 2}}, "v2.000");
 }
 
+// The same rank count cut three ways (run.rank_grid): 4 columns along x, 4 along y, 2 x 2.
+TEST_F(RankedRun, FourRanksCutThreeWaysWriteTheOneRankBytes) {
+  for (const char* grid : {"[4, 1]", "[1, 4]", "[2, 2]"}) {
+    SCOPED_TRACE(grid);
+    compare(std::string("grid") + grid[1] + grid[4], {"--set", std::string("run.rank_grid=") + grid}, {{4, 1}}, "v2.000");
+  }
+}
+
 TEST_F(RankedRun, FreeFlightConstantForceAndAPathWriteTheOneRankBytes) {
   compare("free", {"--set", "intruder.mode=\"free-flight\"", "--set", "intruder.mass=0.002", "--set", "intruder.speeds=[0.6]", "--set",
                    "intruder.max_depth=0.0055"},
@@ -127,7 +135,10 @@ TEST_F(RankedRun, WhatIsNotSplitYetIsRefusedWithTheKey) {
   const fs::path dir = root_ / "refused";
   for (const auto& [sets, key] : {std::pair{with({"--set", "run.rest_speed=0.05"}, ranks(2)), std::string("run.rest_speed")},
                                   std::pair{with({"--jobs", "2"}, ranks(2)), std::string("--jobs")},
-                                  std::pair{ranks(0), std::string("--virtual-ranks")}}) {
+                                  std::pair{ranks(0), std::string("--virtual-ranks")},
+                                  std::pair{with({"--set", "run.rank_grid=[2, 2]"}, ranks(2)), std::string("run.rank_grid")},
+                                  std::pair{with({"--set", "run.rank_grid=[1, 2.5]"}, ranks(2)), std::string("run.rank_grid")},
+                                  std::pair{with({"--set", "run.rank_grid=[9, 1]"}, ranks(9)), std::string("rank grid")}}) {
     const Finished f = run_intrude(with({"--out", dir.string(), "--force"}, sets), root_ / "err");
     EXPECT_EQ(f.exit_code, 2) << f.err;
     EXPECT_NE(f.err.find(key), std::string::npos) << f.err;

@@ -48,6 +48,17 @@ ColumnCut even_column_cut(const CellGrid& grid, const std::array<double, 2>& box
   return {even_cuts(slabs, best_px), even_cuts(rows, ranks / best_px)};
 }
 
+ColumnCut column_cut(const CellGrid& grid, int x_parts, int y_parts) {
+  const int slabs = grid.n_slabs();
+  const int rows = grid.dims()[1];
+  if (x_parts < 1 || y_parts < 1 || x_parts > slabs || y_parts > rows) {
+    throw InputError("rank grid", std::to_string(x_parts) + " x " + std::to_string(y_parts),
+                     "this box takes at most " + std::to_string(slabs) + " parts along x (its slabs) and " + std::to_string(rows) +
+                         " along y (its cell rows)");
+  }
+  return {even_cuts(slabs, x_parts), even_cuts(rows, y_parts)};
+}
+
 std::vector<GhostCell> ghost_cells(const CellGrid& grid, const ColumnCut& cut, int rank) {
   const std::array<int, 3> dims = grid.dims();
   const std::array<bool, 3>& periodic = grid.periodic();

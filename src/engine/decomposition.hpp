@@ -30,6 +30,9 @@ struct ColumnCut {
 // parts the one with the least halo per column (the columns' sides, Lx/px + Ly/py). Throws
 // InputError if the box has fewer slabs times rows than ranks.
 ColumnCut even_column_cut(const CellGrid& grid, const std::array<double, 2>& box_xy_m, int ranks);
+// x_parts by y_parts columns of as equal a size as whole slabs and rows allow (LAMMPS's
+// `processors` with a z count of 1). Throws InputError if the box has fewer slabs or rows.
+ColumnCut column_cut(const CellGrid& grid, int x_parts, int y_parts);
 
 struct GhostCell {
   std::uint32_t index;  // the global cell index

@@ -7,6 +7,7 @@
 // half kick. Within run() the last half kick is carried into the next step's first, in the
 // same pass (see StateView); between public calls every step is complete. The force loop parallelises over slabs (see neighbor/neighbor_lists.hpp); the
 // trajectory does not depend on the thread count.
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -188,7 +189,9 @@ class Engine {
   // first step or the restore. particles(), view() and for_each_contact() then see this rank's
   // grains (own and ghosts); whole_bed() and the probes inside run() see the whole bed. Not yet:
   // resting grains and edits between steps (docs/mpi-design.md).
-  void decompose(Exchange& exchange);
+  // `x_y_parts`: the columns along x and y (their product the rank count); {0, 0} picks the
+  // split with the least halo. Any split gives the same bytes.
+  void decompose(Exchange& exchange, std::array<int, 2> x_y_parts = {0, 0});
   // The local index ranges of this rank's own grains (all grains when not decomposed).
   std::vector<std::pair<std::size_t, std::size_t>> own_grain_ranges() const;
   // The whole bed as the one-rank engine would hold it here, at `root` (the other ranks get
@@ -428,6 +431,7 @@ class Engine {
   std::vector<History> old_body_history_;
   struct Decomposition {
     Exchange* exchange = nullptr;  // null: not decomposed
+    std::array<int, 2> parts{0, 0};  // the columns along x and y; {0, 0}: even_column_cut's
     bool split = false;            // the grains are split (after the first list build)
     std::vector<std::uint64_t> key;    // per local grain: its place in the one-rank order
     std::vector<std::uint8_t> ghost;   // per local grain

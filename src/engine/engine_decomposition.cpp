@@ -87,10 +87,15 @@ void Engine<Law>::own_contacts(std::size_t i, PairVisit&& pair, BodyVisit&& body
 }
 
 template <class Law>
-void Engine<Law>::decompose(Exchange& exchange) {
+void Engine<Law>::decompose(Exchange& exchange, std::array<int, 2> x_y_parts) {
   if (settings_.rest.on()) throw InputError("run.rest_speed", "> 0", "resting grains are not decomposed yet");
+  if (x_y_parts[0] != 0 && x_y_parts[0] * x_y_parts[1] != exchange.size()) {
+    throw InputError("rank grid", std::to_string(x_y_parts[0]) + " x " + std::to_string(x_y_parts[1]),
+                     "must multiply to the rank count, " + std::to_string(exchange.size()));
+  }
   decomposition_ = Decomposition{};
   decomposition_.exchange = &exchange;
+  decomposition_.parts = x_y_parts;
   list_state_.built = false;
   list_state_.drift.known = false;
   step_state_.forces_current = false;
@@ -169,7 +174,7 @@ void Engine<Law>::redistribute() {
 
   // This rank's share: its column's grains and its ghost cells' grains, in that order.
   const Vec3 l = domain_.length();
-  const ColumnCut cut = even_column_cut(grid, {l.x, l.y}, ranks);
+  const ColumnCut cut = dec.parts[0] > 0 ? column_cut(grid, dec.parts[0], dec.parts[1]) : even_column_cut(grid, {l.x, l.y}, ranks);
   std::vector<int> ghost_owner(grid.n_cells(), -1);
   for (const GhostCell& c : ghost_cells(grid, cut, me)) ghost_owner[c.index] = c.owner;
   // Which of this rank's cells each other rank sees as ghosts.
@@ -440,7 +445,7 @@ void Engine<Law>::inject_nan_velocity(GrainId id) {
   template typename Engine<L>::WholeBed Engine<L>::whole_bed(int root) const; \
   template GrainRecord Engine<L>::record_of(std::size_t i) const; \
   template void Engine<L>::fold_body_loads_over_ranks(); \
-  template void Engine<L>::decompose(Exchange& exchange); \
+  template void Engine<L>::decompose(Exchange& exchange, std::array<int, 2> x_y_parts); \
   template std::vector<std::pair<std::size_t, std::size_t>> Engine<L>::own_grain_ranges() const; \
   template void Engine<L>::redistribute(); \
   template void Engine<L>::share_own_grains(int team); \

@@ -445,6 +445,15 @@ RunSpec read_run(TomlSection s) {
   r.inject_nan_at_step = static_cast<std::uint64_t>(nan_step);
   r.rest_speed_m_s = require_non_negative(s.path_of("rest_speed"), s.number_or("rest_speed", r.rest_speed_m_s), "m/s (0 = off)");
   if (auto buffer = s.optional_number("rest_buffer")) r.rest_buffer_m = require_positive(s.path_of("rest_buffer"), *buffer, "m");
+  if (auto grid = s.optional_numbers("rank_grid")) {
+    const auto whole = [](double v) { return v >= 1.0 && v <= 4096.0 && v == std::floor(v); };
+    if (grid->size() != 2 || !whole((*grid)[0]) || !whole((*grid)[1])) {
+      std::string shown = "[";
+      for (std::size_t k = 0; k < grid->size(); ++k) shown += (k ? ", " : "") + g((*grid)[k]);
+      throw InputError(s.path_of("rank_grid"), shown + "]", "must be [x parts, y parts], two whole numbers >= 1 (their product the rank count)");
+    }
+    r.rank_grid = std::array<int, 2>{static_cast<int>((*grid)[0]), static_cast<int>((*grid)[1])};
+  }
   s.finish();
   return r;
 }

@@ -1,6 +1,7 @@
 #pragma once
 // A study's scenario (CONTRACTS.md, "Scenario keys"): plain structs in SI units, parsed and
 // validated strictly from TOML. Every key is documented in docs/scenario.md.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -168,6 +169,9 @@ struct RunSpec {
   // intruder, are held still. 0 = off; rest_buffer defaults to 3 grain diameters.
   double rest_speed_m_s = 0.0;
   std::optional<double> rest_buffer_m;
+  // Over MPI ranks (docs/parallel.md): the columns along x and y, as LAMMPS's `processors`;
+  // unset, the split with the least halo. Any split gives the same bytes.
+  std::optional<std::array<int, 2>> rank_grid;
 };
 
 struct Scenario;

@@ -72,6 +72,10 @@ Study<Law>::Study(const Scenario& sc, const StudyFingerprints& fp, const StudyOp
     throw InputError("run.rest_speed", fmt::format("{:g}", sc.run.rest_speed_m_s),
                      "must be 0 when a run is split over ranks (resting grains are not split yet: docs/mpi-design.md)");
   }
+  if (split() && sc.run.rank_grid && (*sc.run.rank_grid)[0] * (*sc.run.rank_grid)[1] != o.ranks->size()) {
+    throw InputError("run.rank_grid", fmt::format("[{}, {}]", (*sc.run.rank_grid)[0], (*sc.run.rank_grid)[1]),
+                     fmt::format("must multiply to the rank count, {}", o.ranks->size()));
+  }
   if (split() && o.jobs > 1) {
     throw InputError("--jobs", std::to_string(o.jobs), "must be 1 when the runs are split over ranks (one run at a time)");
   }
@@ -119,7 +123,7 @@ Engine<Law> Study<Law>::restored_engine(Particles grains, const std::vector<Body
   if (timestep_s) settings.timestep_s = *timestep_s;
   if (use == EngineFor::intrusion) settings.rest = rest_settings(sc_);
   Engine<Law> e(std::move(grains), container_.domain, with_bodies, grain_laws<Law>(sc_, with_bodies.size()), settings);
-  if (use == EngineFor::intrusion && split()) e.decompose(*o_.ranks);
+  if (use == EngineFor::intrusion && split()) e.decompose(*o_.ranks, sc_.run.rank_grid.value_or(std::array<int, 2>{0, 0}));
   e.restore(contacts, step);
   return e;
 }

@@ -24,3 +24,8 @@ foreach(case 2:1 3:1 4:1 2:2)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_over_ranks.sh $<TARGET_FILE:intrude> ${mpi_run} -- ${ranks} ${threads})
   set_tests_properties(mpi_run_${ranks}ranks_${threads}threads PROPERTIES LABELS mpi TIMEOUT 900 ENVIRONMENT OMP_WAIT_POLICY=passive)
 endforeach()
+# Over TCP, the transport of a job across nodes: the engine and `intrude run` on 3 ranks.
+set(mpi_run_tcp ${MPIEXEC_EXECUTABLE} --oversubscribe --allow-run-as-root --mca btl tcp,self ${MPIEXEC_NUMPROC_FLAG})
+add_test(NAME mpi_decomposed_3ranks_tcp COMMAND ${mpi_run_tcp} 3 $<TARGET_FILE:intrude_mpi_tests> 1 10 6)
+add_test(NAME mpi_run_3ranks_tcp COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_over_ranks.sh $<TARGET_FILE:intrude> ${mpi_run_tcp} -- 3 1)
+set_tests_properties(mpi_decomposed_3ranks_tcp mpi_run_3ranks_tcp PROPERTIES LABELS mpi TIMEOUT 900 ENVIRONMENT OMP_WAIT_POLICY=passive)
