@@ -2,9 +2,11 @@
 // column's grains and, as ghosts, the grains within a cell of it, all in the one-rank run's
 // order, so the force loop adds every own grain's contributions in the one-rank order.
 //
-// This first form trades speed for plainness: at each list build every rank sends all its
-// grains and contacts to every rank (an all-gather), and each takes its share from the whole,
-// which is then exactly the one-rank run's sorted bed. Each step only the ghosts travel.
+// At each list build each rank sends each of its grains, with its contacts, to the ranks that
+// hold the grain's new cell (its new owner and the ranks that see the cell as a ghost), and
+// each rank sorts what it holds as the one-rank run sorts the whole bed: every cell's grains
+// are all on each rank that holds the cell, which is all that sort needs. Each step only the
+// ghosts travel.
 #include "engine/engine.hpp"
 
 #include <algorithm>
@@ -27,19 +29,6 @@ struct GhostState {
   GrainMotion motion;
   double x, y, z;
 };
-
-// Every rank's records on every rank, in rank order.
-template <class Record>
-std::vector<Record> all_gather(Exchange& exchange, const std::vector<Record>& mine) {
-  const Bytes bytes = bytes_of_records(std::span<const Record>(mine));
-  std::vector<Bytes> incoming = exchange.all_to_all(std::vector<Bytes>(static_cast<std::size_t>(exchange.size()), bytes));
-  std::vector<Record> all;
-  for (const Bytes& b : incoming) {
-    const std::vector<Record> theirs = records_of_bytes<Record>(b);
-    all.insert(all.end(), theirs.begin(), theirs.end());
-  }
-  return all;
-}
 
 // Grains from their records, in the records' order.
 Particles particles_of(const std::vector<GrainRecord>& records, GrainId next_id) {
@@ -144,26 +133,67 @@ void Engine<Law>::redistribute() {
   const std::size_t n = p.size();
   auto own = [&](std::size_t i) { return dec.split ? dec.ghost[i] == 0 : me == 0; };
 
-  // What this rank owns: its grains (before the first build, rank 0 speaks for all, each rank
-  // holding the same grains) and the contacts whose list entry an own grain holds.
-  std::vector<GrainRecord> grains;
-  std::vector<PairRecord<History>> pairs;
-  std::vector<BodyRecord<History>> body_contacts;
+  // The cut of the grid as it now is: the largest radius is an exact maximum over the ranks.
+  double largest_radius = max_radius_;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (own(i)) largest_radius = std::max(largest_radius, p.radius[i]);
+  }
+  exchange.max_in_place(std::span<double>(&largest_radius, 1));
+  max_radius_ = largest_radius;
+  const CellGrid grid(domain_, 2.0 * max_radius_ + settings_.skin_m);
+  const Vec3 l = domain_.length();
+  const ColumnCut cut = dec.parts[0] > 0 ? column_cut(grid, dec.parts[0], dec.parts[1]) : even_column_cut(grid, {l.x, l.y}, ranks);
+  // The ranks that see each cell as a ghost cell, and this rank's ghost cells with their owners.
+  std::vector<std::vector<int>> seers(grid.n_cells());
+  std::vector<int> ghost_owner(grid.n_cells(), -1);
+  for (int q = 0; q < ranks; ++q) {
+    for (const GhostCell& c : ghost_cells(grid, cut, q)) {
+      seers[c.index].push_back(q);
+      if (q == me) ghost_owner[c.index] = c.owner;
+    }
+  }
+
+  // Each own grain (before the first build rank 0 speaks for all, each rank holding the same
+  // grains) goes, with the contacts whose list entry it holds, to every rank that holds its new
+  // cell, as its own or as a ghost, and stays here if this rank is one of them. So each rank
+  // ends with every grain of its cells and its ghost cells, which is all the one-rank sort
+  // below needs. Only neighbouring columns exchange anything.
+  std::vector<std::vector<GrainRecord>> grains_to(static_cast<std::size_t>(ranks));
+  std::vector<std::vector<PairRecord<History>>> pairs_to(static_cast<std::size_t>(ranks));
+  std::vector<std::vector<BodyRecord<History>>> bodies_to(static_cast<std::size_t>(ranks));
+  std::vector<int> targets;
   for (std::size_t i = 0; i < n; ++i) {
     if (!own(i)) continue;
-    grains.push_back(record_of(i));
-    if (!list_state_.built) continue;
-    own_contacts(i, [&](std::uint32_t, GrainId low, GrainId high, const History& h) { pairs.push_back({low, high, h}); },
-                 [&](std::uint32_t, std::uint16_t body, const History& h) { body_contacts.push_back({p.id[i], body, h}); });
+    GrainRecord g = record_of(i);
+    const std::array<int, 3> c = grid.coords(g.x, g.y, g.z);
+    g.cell = grid.index(c);
+    targets.assign(1, cut.rank_of_cell(grid, c));
+    targets.insert(targets.end(), seers[g.cell].begin(), seers[g.cell].end());
+    for (int q : targets) {
+      const auto to = static_cast<std::size_t>(q);
+      grains_to[to].push_back(g);
+      if (!list_state_.built) continue;
+      own_contacts(i, [&](std::uint32_t, GrainId low, GrainId high, const History& h) { pairs_to[to].push_back({low, high, h}); },
+                   [&](std::uint32_t, std::uint16_t body, const History& h) { bodies_to[to].push_back({p.id[i], body, h}); });
+    }
   }
-  std::vector<GrainRecord> all = all_gather(exchange, grains);
-  const std::vector<PairRecord<History>> all_pairs = all_gather(exchange, pairs);
-  const std::vector<BodyRecord<History>> all_body = all_gather(exchange, body_contacts);
+  auto exchanged = [&](auto& outgoing) {
+    using Record = typename std::decay_t<decltype(outgoing)>::value_type::value_type;
+    std::vector<Bytes> bytes(static_cast<std::size_t>(ranks));
+    for (std::size_t q = 0; q < bytes.size(); ++q) bytes[q] = bytes_of_records(std::span<const Record>(outgoing[q]));
+    std::vector<Record> in;
+    for (const Bytes& b : exchange.all_to_all(std::move(bytes))) {
+      const std::vector<Record> theirs = records_of_bytes<Record>(b);
+      in.insert(in.end(), theirs.begin(), theirs.end());
+    }
+    return in;
+  };
+  std::vector<GrainRecord> all = exchanged(grains_to);
+  const std::vector<PairRecord<History>> all_pairs = exchanged(pairs_to);
+  const std::vector<BodyRecord<History>> all_body = exchanged(bodies_to);
 
-  // The whole bed in the one-rank order: a stable sort by cell of the last build's order.
-  for (const GrainRecord& g : all) max_radius_ = std::max(max_radius_, g.radius);
-  const CellGrid grid(domain_, 2.0 * max_radius_ + settings_.skin_m);
-  for (GrainRecord& g : all) g.cell = grid.index(grid.coords(g.x, g.y, g.z));
+  // These grains in the one-rank order: a stable sort by cell of the last build's order, which
+  // needs only each cell's own grains, all of them here.
   std::sort(all.begin(), all.end(), [](const GrainRecord& a, const GrainRecord& b) {
     return a.cell != b.cell ? a.cell < b.cell : a.key < b.key;
   });
@@ -171,19 +201,15 @@ void Engine<Law>::redistribute() {
     in_cell = k > 0 && all[k].cell == all[k - 1].cell ? in_cell + 1 : 0;
     all[k].key = (static_cast<std::uint64_t>(all[k].cell) << 32) | in_cell;
   }
-
-  // This rank's share: its column's grains and its ghost cells' grains, in that order.
-  const Vec3 l = domain_.length();
-  const ColumnCut cut = dec.parts[0] > 0 ? column_cut(grid, dec.parts[0], dec.parts[1]) : even_column_cut(grid, {l.x, l.y}, ranks);
-  std::vector<int> ghost_owner(grid.n_cells(), -1);
-  for (const GhostCell& c : ghost_cells(grid, cut, me)) ghost_owner[c.index] = c.owner;
   // Which of this rank's cells each other rank sees as ghosts.
   std::vector<std::vector<std::uint8_t>> seen_by(static_cast<std::size_t>(ranks));
   for (int q = 0; q < ranks; ++q) {
     if (q == me) continue;
     seen_by[static_cast<std::size_t>(q)].assign(grid.n_cells(), 0);
-    for (const GhostCell& c : ghost_cells(grid, cut, q)) {
-      if (c.owner == me) seen_by[static_cast<std::size_t>(q)][c.index] = 1;
+  }
+  for (std::uint32_t c = 0; c < grid.n_cells(); ++c) {
+    for (int q : seers[c]) {
+      if (q != me) seen_by[static_cast<std::size_t>(q)][c] = 1;
     }
   }
   const GrainId next_id = particles_.next_id();
