@@ -215,9 +215,9 @@ class Engine {
  private:
   void rebuild_lists();
   void rebuild_body_lists_only();
-  // Decomposed (decompose): at each list build, every rank's grains and contacts to every rank,
-  // and this rank's own and ghost grains taken from them in the one-rank order; each step, the
-  // ghosts' positions and motion from their owners.
+  // Decomposed (decompose): at each list build, each own grain and its contacts to the ranks
+  // that hold its new cell, and what this rank then holds put in the one-rank order; each step,
+  // the ghosts' positions and motion from their owners.
   void redistribute();
   void refresh_ghosts();
   GrainRecord record_of(std::size_t i) const;  // key: the one-rank order (decomposed), else the index
