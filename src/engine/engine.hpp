@@ -442,6 +442,15 @@ class Engine {
     std::vector<std::vector<std::pair<std::size_t, std::size_t>>> thread_ranges;
     std::vector<std::vector<std::uint32_t>> send, receive;  // per rank: local grains, in order
     std::vector<std::vector<BodyLoadRecord>> body_records;  // per slab
+    // The cut's halo, for the grid and cut it was made for: the ranks that see each cell as a
+    // ghost (seers[seer_start[c] .. seer_start[c + 1]]), and this rank's ghost cells' owners.
+    struct Halo {
+      std::array<int, 3> dims{0, 0, 0};
+      std::vector<int> slab_cuts, row_cuts;
+      std::vector<std::uint32_t> seer_start;
+      std::vector<int> seers;
+      std::vector<int> ghost_owner;  // per cell; -1: not a ghost cell here
+    } halo;
   } decomposition_;
 };
 

@@ -30,9 +30,14 @@ struct GhostState {
   double x, y, z;
 };
 
-// Grains from their records, in the records' order.
-Particles particles_of(const std::vector<GrainRecord>& records, GrainId next_id) {
-  Particles p;
+// Grains from their records, in the records' order, into `p`'s storage (kept: fresh arrays
+// of this size cost more in page faults than the copy itself).
+void fill_particles(Particles& p, const std::vector<GrainRecord>& records, GrainId next_id) {
+  for (auto* v : {&p.x, &p.y, &p.z, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia}) v->clear();
+  p.motion.clear();
+  p.load.clear();
+  p.id.clear();
+  p.material.clear();
   for (const GrainRecord& g : records) {
     p.x.push_back(g.x);
     p.y.push_back(g.y);
@@ -47,6 +52,11 @@ Particles particles_of(const std::vector<GrainRecord>& records, GrainId next_id)
     p.material.push_back(g.material);
   }
   p.set_next_id(next_id);
+}
+
+Particles particles_of(const std::vector<GrainRecord>& records, GrainId next_id) {
+  Particles p;
+  fill_particles(p, records, next_id);
   return p;
 }
 
@@ -143,15 +153,28 @@ void Engine<Law>::redistribute() {
   const CellGrid grid(domain_, 2.0 * max_radius_ + settings_.skin_m);
   const Vec3 l = domain_.length();
   const ColumnCut cut = dec.parts[0] > 0 ? column_cut(grid, dec.parts[0], dec.parts[1]) : even_column_cut(grid, {l.x, l.y}, ranks);
-  // The ranks that see each cell as a ghost cell, and this rank's ghost cells with their owners.
-  std::vector<std::vector<int>> seers(grid.n_cells());
-  std::vector<int> ghost_owner(grid.n_cells(), -1);
-  for (int q = 0; q < ranks; ++q) {
-    for (const GhostCell& c : ghost_cells(grid, cut, q)) {
-      seers[c.index].push_back(q);
-      if (q == me) ghost_owner[c.index] = c.owner;
+  // The ranks that see each cell as a ghost cell (seers[seer_start[c]] on), and this rank's
+  // ghost cells with their owners: kept while the grid and the cut stay as they are.
+  auto& halo = dec.halo;
+  if (halo.dims != grid.dims() || halo.slab_cuts != cut.slab_cuts || halo.row_cuts != cut.row_cuts) {
+    halo = {grid.dims(), cut.slab_cuts, cut.row_cuts, {}, {}, std::vector<int>(grid.n_cells(), -1)};
+    std::vector<std::pair<std::uint32_t, int>> seen;
+    for (int q = 0; q < ranks; ++q) {
+      for (const GhostCell& c : ghost_cells(grid, cut, q)) {
+        seen.push_back({c.index, q});
+        if (q == me) halo.ghost_owner[c.index] = c.owner;
+      }
     }
+    std::sort(seen.begin(), seen.end());
+    halo.seer_start.assign(grid.n_cells() + 1, 0);
+    for (const auto& [c, q] : seen) ++halo.seer_start[c + 1];
+    for (std::size_t c = 0; c < grid.n_cells(); ++c) halo.seer_start[c + 1] += halo.seer_start[c];
+    for (const auto& [c, q] : seen) halo.seers.push_back(q);
   }
+  const std::vector<int>& ghost_owner = halo.ghost_owner;
+  auto seers_of = [&](std::uint32_t c) {
+    return std::span<const int>(halo.seers.data() + halo.seer_start[c], halo.seer_start[c + 1] - halo.seer_start[c]);
+  };
 
   // Each own grain (before the first build rank 0 speaks for all, each rank holding the same
   // grains) goes, with the contacts whose list entry it holds, to every rank that holds its new
@@ -168,7 +191,8 @@ void Engine<Law>::redistribute() {
     const std::array<int, 3> c = grid.coords(g.x, g.y, g.z);
     g.cell = grid.index(c);
     targets.assign(1, cut.rank_of_cell(grid, c));
-    targets.insert(targets.end(), seers[g.cell].begin(), seers[g.cell].end());
+    const std::span<const int> seers = seers_of(g.cell);
+    targets.insert(targets.end(), seers.begin(), seers.end());
     for (int q : targets) {
       const auto to = static_cast<std::size_t>(q);
       grains_to[to].push_back(g);
@@ -201,17 +225,6 @@ void Engine<Law>::redistribute() {
     in_cell = k > 0 && all[k].cell == all[k - 1].cell ? in_cell + 1 : 0;
     all[k].key = (static_cast<std::uint64_t>(all[k].cell) << 32) | in_cell;
   }
-  // Which of this rank's cells each other rank sees as ghosts.
-  std::vector<std::vector<std::uint8_t>> seen_by(static_cast<std::size_t>(ranks));
-  for (int q = 0; q < ranks; ++q) {
-    if (q == me) continue;
-    seen_by[static_cast<std::size_t>(q)].assign(grid.n_cells(), 0);
-  }
-  for (std::uint32_t c = 0; c < grid.n_cells(); ++c) {
-    for (int q : seers[c]) {
-      if (q != me) seen_by[static_cast<std::size_t>(q)][c] = 1;
-    }
-  }
   const GrainId next_id = particles_.next_id();
   std::vector<GrainRecord> kept;
   dec.key.clear();
@@ -229,12 +242,10 @@ void Engine<Law>::redistribute() {
     if (owner != me) {
       dec.receive[static_cast<std::size_t>(owner)].push_back(i);
     } else {
-      for (int q = 0; q < ranks; ++q) {
-        if (q != me && seen_by[static_cast<std::size_t>(q)][g.cell]) dec.send[static_cast<std::size_t>(q)].push_back(i);
-      }
+      for (int q : seers_of(g.cell)) dec.send[static_cast<std::size_t>(q)].push_back(i);
     }
   }
-  particles_ = particles_of(kept, next_id);
+  fill_particles(particles_, kept, next_id);
   dec.own_ranges.clear();
   dec.thread_team = 0;
   for (std::size_t i = 0; i < dec.ghost.size(); ++i) {
