@@ -29,3 +29,6 @@ set(mpi_run_tcp ${MPIEXEC_EXECUTABLE} --oversubscribe --allow-run-as-root --mca 
 add_test(NAME mpi_decomposed_3ranks_tcp COMMAND ${mpi_run_tcp} 3 $<TARGET_FILE:intrude_mpi_tests> 1 10 6)
 add_test(NAME mpi_run_3ranks_tcp COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_over_ranks.sh $<TARGET_FILE:intrude> ${mpi_run_tcp} -- 3 1)
 set_tests_properties(mpi_decomposed_3ranks_tcp mpi_run_3ranks_tcp PROPERTIES LABELS mpi TIMEOUT 900 ENVIRONMENT OMP_WAIT_POLICY=passive)
+# kill -9 of one rank: the job ends, its last checkpoint resumes on 2 ranks to the same bytes.
+add_test(NAME mpi_run_kill_one_rank COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_one_rank.sh $<TARGET_FILE:intrude> ${mpi_run})
+set_tests_properties(mpi_run_kill_one_rank PROPERTIES LABELS mpi TIMEOUT 900 ENVIRONMENT OMP_WAIT_POLICY=passive)
