@@ -121,6 +121,22 @@ TEST(Cuts, FourRanksOnASquareBoxAreTwoByTwo) {
   EXPECT_EQ(cut.y_parts(), 2);
 }
 
+// Worked by hand: the cut falls where the running load comes nearest each equal share.
+TEST(Cuts, ABalancedCutGivesEachPartAnEqualShareOfTheLoadAsWholeSlabsAllow) {
+  const ColumnCut even{{0, 2, 4}, {0, 5, 10}};
+  const std::vector<double> slabs{10.0, 1.0, 1.0, 1.0};  // total 13: the share 6.5 is nearest 10 (slab 0 alone)
+  const std::vector<double> rows{1, 1, 1, 1, 1, 1, 1, 1, 4, 4};  // total 16: 8 is reached after the eighth row
+  const ColumnCut cut = balanced_column_cut(even, slabs, rows);
+  EXPECT_EQ(cut.slab_cuts, (std::vector<int>{0, 1, 4}));
+  EXPECT_EQ(cut.row_cuts, (std::vector<int>{0, 8, 10}));
+  // Every part keeps at least one slab, even where the load is all in the last one.
+  const ColumnCut three{{0, 1, 2, 4}, {0, 10}};
+  EXPECT_EQ(balanced_column_cut(three, std::vector<double>{0, 0, 0, 10}, std::vector<double>(10, 1.0)).slab_cuts,
+            (std::vector<int>{0, 1, 2, 4}));
+  // No load: the cut as it was.
+  EXPECT_EQ(balanced_column_cut(even, std::vector<double>(4, 0.0), std::vector<double>(10, 0.0)).row_cuts, even.row_cuts);
+}
+
 TEST(Cuts, MoreRanksThanSlabsTimesRowsAreRefusedNamingTheRanks) {
   const Domain d = box(true, true);
   try {

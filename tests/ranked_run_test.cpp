@@ -78,6 +78,11 @@ TEST_F(RankedRun, FourRanksCutThreeWaysWriteTheOneRankBytes) {
   }
 }
 
+// Re-cut at every list build by grains and contacts (run.rank_balance = "load").
+TEST_F(RankedRun, ReCutByLoadAtEveryBuildWritesTheOneRankBytes) {
+  compare("balanced", {"--set", "run.rank_balance=\"load\""}, {{3, 1}}, "v2.000");
+}
+
 TEST_F(RankedRun, FreeFlightConstantForceAndAPathWriteTheOneRankBytes) {
   compare("free", {"--set", "intruder.mode=\"free-flight\"", "--set", "intruder.mass=0.002", "--set", "intruder.speeds=[0.6]", "--set",
                    "intruder.max_depth=0.0055"},
@@ -138,7 +143,8 @@ TEST_F(RankedRun, WhatIsNotSplitYetIsRefusedWithTheKey) {
                                   std::pair{ranks(0), std::string("--virtual-ranks")},
                                   std::pair{with({"--set", "run.rank_grid=[2, 2]"}, ranks(2)), std::string("run.rank_grid")},
                                   std::pair{with({"--set", "run.rank_grid=[1, 2.5]"}, ranks(2)), std::string("run.rank_grid")},
-                                  std::pair{with({"--set", "run.rank_grid=[9, 1]"}, ranks(9)), std::string("rank grid")}}) {
+                                  std::pair{with({"--set", "run.rank_grid=[9, 1]"}, ranks(9)), std::string("rank grid")},
+                                  std::pair{with({"--set", "run.rank_balance=\"grains\""}, ranks(2)), std::string("run.rank_balance")}}) {
     const Finished f = run_intrude(with({"--out", dir.string(), "--force"}, sets), root_ / "err");
     EXPECT_EQ(f.exit_code, 2) << f.err;
     EXPECT_NE(f.err.find(key), std::string::npos) << f.err;

@@ -1,6 +1,7 @@
 #include "engine/decomposition.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 
@@ -57,6 +58,36 @@ ColumnCut column_cut(const CellGrid& grid, int x_parts, int y_parts) {
                          " along y (its cell rows)");
   }
   return {even_cuts(slabs, x_parts), even_cuts(rows, y_parts)};
+}
+
+namespace {
+
+// The first index of each of `parts` parts of load[0..n), each cut where the running sum comes
+// nearest its share k / parts of the total (the first such index on a tie), every part at least
+// one index wide.
+std::vector<int> balanced_cuts(std::span<const double> load, int parts, const std::vector<int>& fallback) {
+  const int n = static_cast<int>(load.size());
+  std::vector<double> before(static_cast<std::size_t>(n) + 1, 0.0);
+  for (int i = 0; i < n; ++i) before[static_cast<std::size_t>(i) + 1] = before[static_cast<std::size_t>(i)] + load[static_cast<std::size_t>(i)];
+  const double total = before.back();
+  if (!(total > 0.0) || parts > n) return fallback;
+  std::vector<int> cuts(static_cast<std::size_t>(parts) + 1, 0);
+  cuts.back() = n;
+  for (int k = 1; k < parts; ++k) {
+    const double share = total * k / parts;
+    int best = cuts[static_cast<std::size_t>(k) - 1] + 1;
+    for (int i = best + 1; i <= n - (parts - k); ++i) {
+      if (std::fabs(before[static_cast<std::size_t>(i)] - share) < std::fabs(before[static_cast<std::size_t>(best)] - share)) best = i;
+    }
+    cuts[static_cast<std::size_t>(k)] = best;
+  }
+  return cuts;
+}
+
+}  // namespace
+
+ColumnCut balanced_column_cut(const ColumnCut& cut, std::span<const double> slab_load, std::span<const double> row_load) {
+  return {balanced_cuts(slab_load, cut.x_parts(), cut.slab_cuts), balanced_cuts(row_load, cut.y_parts(), cut.row_cuts)};
 }
 
 std::vector<GhostCell> ghost_cells(const CellGrid& grid, const ColumnCut& cut, int rank) {

@@ -6,6 +6,7 @@
 // never what: any cut gives the same bytes.
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "neighbor/cell_grid.hpp"
@@ -33,6 +34,10 @@ ColumnCut even_column_cut(const CellGrid& grid, const std::array<double, 2>& box
 // x_parts by y_parts columns of as equal a size as whole slabs and rows allow (LAMMPS's
 // `processors` with a z count of 1). Throws InputError if the box has fewer slabs or rows.
 ColumnCut column_cut(const CellGrid& grid, int x_parts, int y_parts);
+// The same parts, re-cut so that each holds as nearly equal a share of the load as whole slabs
+// and rows allow: `slab_load` per slab and `row_load` per cell row (the load summed over the
+// other direction), each part at least one slab or row wide. Loads of zero give `cut` back.
+ColumnCut balanced_column_cut(const ColumnCut& cut, std::span<const double> slab_load, std::span<const double> row_load);
 
 struct GhostCell {
   std::uint32_t index;  // the global cell index

@@ -190,8 +190,10 @@ class Engine {
   // grains (own and ghosts); whole_bed() and the probes inside run() see the whole bed. Not yet:
   // resting grains and edits between steps (docs/mpi-design.md).
   // `x_y_parts`: the columns along x and y (their product the rank count); {0, 0} picks the
-  // split with the least halo. Any split gives the same bytes.
-  void decompose(Exchange& exchange, std::array<int, 2> x_y_parts = {0, 0});
+  // split with the least halo. `balance_load`: at every list build the cuts move so that each
+  // column holds as nearly equal a share of the grains and their contacts as whole slabs and
+  // rows allow. Any split gives the same bytes.
+  void decompose(Exchange& exchange, std::array<int, 2> x_y_parts = {0, 0}, bool balance_load = false);
   // The local index ranges of this rank's own grains (all grains when not decomposed).
   std::vector<std::pair<std::size_t, std::size_t>> own_grain_ranges() const;
   // The whole bed as the one-rank engine would hold it here, at `root` (the other ranks get
@@ -432,6 +434,7 @@ class Engine {
   struct Decomposition {
     Exchange* exchange = nullptr;  // null: not decomposed
     std::array<int, 2> parts{0, 0};  // the columns along x and y; {0, 0}: even_column_cut's
+    bool balance_load = false;       // re-cut at each list build by grains and contacts
     bool split = false;            // the grains are split (after the first list build)
     std::vector<std::uint64_t> key;    // per local grain: its place in the one-rank order
     std::vector<std::uint8_t> ghost;   // per local grain

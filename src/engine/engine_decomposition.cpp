@@ -86,7 +86,7 @@ void Engine<Law>::own_contacts(std::size_t i, PairVisit&& pair, BodyVisit&& body
 }
 
 template <class Law>
-void Engine<Law>::decompose(Exchange& exchange, std::array<int, 2> x_y_parts) {
+void Engine<Law>::decompose(Exchange& exchange, std::array<int, 2> x_y_parts, bool balance_load) {
   if (settings_.rest.on()) throw InputError("run.rest_speed", "> 0", "resting grains are not decomposed yet");
   if (x_y_parts[0] != 0 && x_y_parts[0] * x_y_parts[1] != exchange.size()) {
     throw InputError("rank grid", std::to_string(x_y_parts[0]) + " x " + std::to_string(x_y_parts[1]),
@@ -95,6 +95,7 @@ void Engine<Law>::decompose(Exchange& exchange, std::array<int, 2> x_y_parts) {
   decomposition_ = Decomposition{};
   decomposition_.exchange = &exchange;
   decomposition_.parts = x_y_parts;
+  decomposition_.balance_load = balance_load;
   list_state_.built = false;
   list_state_.drift.known = false;
   step_state_.forces_current = false;
@@ -152,7 +153,26 @@ void Engine<Law>::redistribute() {
   max_radius_ = largest_radius;
   const CellGrid grid(domain_, 2.0 * max_radius_ + settings_.skin_m);
   const Vec3 l = domain_.length();
-  const ColumnCut cut = dec.parts[0] > 0 ? column_cut(grid, dec.parts[0], dec.parts[1]) : even_column_cut(grid, {l.x, l.y}, ranks);
+  ColumnCut cut = dec.parts[0] > 0 ? column_cut(grid, dec.parts[0], dec.parts[1]) : even_column_cut(grid, {l.x, l.y}, ranks);
+  if (dec.balance_load) {
+    // Each own grain weighs one plus the near-list entries it holds; the sums over the ranks are
+    // of whole numbers, so exact in any order, and every rank gets the same cut.
+    const std::size_t slabs = static_cast<std::size_t>(grid.n_slabs()), rows = static_cast<std::size_t>(grid.dims()[1]);
+    std::vector<double> load(slabs + rows, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!own(i)) continue;
+      const std::array<int, 3> c = grid.coords(p.x[i], p.y[i], p.z[i]);
+      const double w = 1.0 + (list_state_.built ? static_cast<double>(near_.offsets[i + 1] - near_.offsets[i]) : 0.0);
+      load[static_cast<std::size_t>(grid.slab_of_layer(c[0]))] += w;
+      load[slabs + static_cast<std::size_t>(c[1])] += w;
+    }
+    std::vector<double> total(load.size(), 0.0);
+    for (const Bytes& b : exchange.all_to_all(std::vector<Bytes>(static_cast<std::size_t>(ranks), bytes_of_records(std::span<const double>(load))))) {
+      const std::vector<double> theirs = records_of_bytes<double>(b);
+      for (std::size_t k = 0; k < total.size(); ++k) total[k] += theirs[k];
+    }
+    cut = balanced_column_cut(cut, std::span<const double>(total.data(), slabs), std::span<const double>(total.data() + slabs, rows));
+  }
   // The ranks that see each cell as a ghost cell (seers[seer_start[c]] on), and this rank's
   // ghost cells with their owners: kept while the grid and the cut stay as they are.
   auto& halo = dec.halo;
@@ -482,7 +502,7 @@ void Engine<Law>::inject_nan_velocity(GrainId id) {
   template typename Engine<L>::WholeBed Engine<L>::whole_bed(int root) const; \
   template GrainRecord Engine<L>::record_of(std::size_t i) const; \
   template void Engine<L>::fold_body_loads_over_ranks(); \
-  template void Engine<L>::decompose(Exchange& exchange, std::array<int, 2> x_y_parts); \
+  template void Engine<L>::decompose(Exchange& exchange, std::array<int, 2> x_y_parts, bool balance_load); \
   template std::vector<std::pair<std::size_t, std::size_t>> Engine<L>::own_grain_ranges() const; \
   template void Engine<L>::redistribute(); \
   template void Engine<L>::share_own_grains(int team); \

@@ -454,6 +454,11 @@ RunSpec read_run(TomlSection s) {
     }
     r.rank_grid = std::array<int, 2>{static_cast<int>((*grid)[0]), static_cast<int>((*grid)[1])};
   }
+  const std::string balance = s.string_or("rank_balance", "even");
+  if (balance != "even" && balance != "load") {
+    throw InputError(s.path_of("rank_balance"), balance, "must be \"even\" (equal shares of the box) or \"load\" (re-cut by grains and contacts at each list build)");
+  }
+  r.rank_balance_load = balance == "load";
   s.finish();
   return r;
 }

@@ -172,6 +172,10 @@ struct RunSpec {
   // Over MPI ranks (docs/parallel.md): the columns along x and y, as LAMMPS's `processors`;
   // unset, the split with the least halo. Any split gives the same bytes.
   std::optional<std::array<int, 2>> rank_grid;
+  // Re-cut the columns at every list build so that each holds as nearly equal a share of the
+  // grains and their contacts as whole slabs and rows allow ("load"), or keep equal shares of
+  // the box ("even").
+  bool rank_balance_load = false;
 };
 
 struct Scenario;

@@ -28,7 +28,7 @@ StudyFingerprints study_fingerprints(const toml::table& table, const Scenario& s
   run_keys.erase("threads");
   if (auto* t = run_keys["run"].as_table()) {
     for (const char* k : {"checkpoint_interval", "checkpoint_wall_interval", "max_overlap", "allow_unsafe_timestep",
-                          "inject_nan_at_step", "rank_grid"}) {
+                          "inject_nan_at_step", "rank_grid", "rank_balance"}) {
       t->erase(k);
     }
   }

@@ -123,7 +123,9 @@ Engine<Law> Study<Law>::restored_engine(Particles grains, const std::vector<Body
   if (timestep_s) settings.timestep_s = *timestep_s;
   if (use == EngineFor::intrusion) settings.rest = rest_settings(sc_);
   Engine<Law> e(std::move(grains), container_.domain, with_bodies, grain_laws<Law>(sc_, with_bodies.size()), settings);
-  if (use == EngineFor::intrusion && split()) e.decompose(*o_.ranks, sc_.run.rank_grid.value_or(std::array<int, 2>{0, 0}));
+  if (use == EngineFor::intrusion && split()) {
+    e.decompose(*o_.ranks, sc_.run.rank_grid.value_or(std::array<int, 2>{0, 0}), sc_.run.rank_balance_load);
+  }
   e.restore(contacts, step);
   return e;
 }
