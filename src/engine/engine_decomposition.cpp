@@ -221,13 +221,21 @@ void Engine<Law>::redistribute() {
                    [&](std::uint32_t, std::uint16_t body, const History& h) { bodies_to[to].push_back({p.id[i], body, h}); });
     }
   }
+  // What each rank sent here, in rank order; this rank's own share stays as it is, unsent.
   auto exchanged = [&](auto& outgoing) {
     using Record = typename std::decay_t<decltype(outgoing)>::value_type::value_type;
     std::vector<Bytes> bytes(static_cast<std::size_t>(ranks));
-    for (std::size_t q = 0; q < bytes.size(); ++q) bytes[q] = bytes_of_records(std::span<const Record>(outgoing[q]));
+    for (std::size_t q = 0; q < bytes.size(); ++q) {
+      if (q != static_cast<std::size_t>(me)) bytes[q] = bytes_of_records(std::span<const Record>(outgoing[q]));
+    }
+    const std::vector<Bytes> incoming = exchange.all_to_all(std::move(bytes));
     std::vector<Record> in;
-    for (const Bytes& b : exchange.all_to_all(std::move(bytes))) {
-      const std::vector<Record> theirs = records_of_bytes<Record>(b);
+    for (std::size_t q = 0; q < incoming.size(); ++q) {
+      if (q == static_cast<std::size_t>(me)) {
+        in.insert(in.end(), outgoing[q].begin(), outgoing[q].end());
+        continue;
+      }
+      const std::vector<Record> theirs = records_of_bytes<Record>(incoming[q]);
       in.insert(in.end(), theirs.begin(), theirs.end());
     }
     return in;
