@@ -139,10 +139,7 @@ void run_study(const RunOptions& o, Exchange* ranks) {
   const StudyFingerprints fingerprints = study_fingerprints(table, sc);
   std::vector<FolderLock> locks;
   if (writer) locks = lock_folder(o, sc, out);
-  if (ranks != nullptr) {
-    double nothing = 0.0;
-    ranks->max_in_place(std::span<double>(&nothing, 1));
-  }
+  if (ranks != nullptr) ranks->wait_for_all();
   if (o.slurm) {
     write_slurm_scripts(o, sc, out);
     return;

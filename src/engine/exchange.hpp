@@ -29,6 +29,12 @@ class Exchange {
   virtual void broadcast(int root, Bytes& bytes) = 0;
 
   bool is_root() const { return rank() == 0; }
+  // A collective with nothing in it: no rank leaves before every rank has come (so what one
+  // rank wrote to disk before it, every rank can read after it).
+  void wait_for_all() {
+    double nothing = 0.0;
+    max_in_place(std::span<double>(&nothing, 1));
+  }
 };
 
 // max_in_place's rule, for every implementation: rows holds every rank's values, rank by

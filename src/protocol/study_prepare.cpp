@@ -91,13 +91,9 @@ bool Study<Law>::split() const {
   return o_.ranks != nullptr && o_.ranks->size() > 1;
 }
 
-// A collective with nothing in it: no rank leaves before rank 0 has come, so what rank 0 wrote
-// before it is on disk for every rank after it.
 template <class Law>
 void Study<Law>::wait_for_writer() const {
-  if (o_.ranks == nullptr) return;
-  double nothing = 0.0;
-  o_.ranks->max_in_place(std::span<double>(&nothing, 1));
+  if (o_.ranks != nullptr) o_.ranks->wait_for_all();
 }
 
 // An engine restored from a checkpoint continues its trajectory bit for bit (Engine::restore).
